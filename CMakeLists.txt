@@ -1,0 +1,61 @@
+cmake_minimum_required(VERSION 3.22)
+# C is enabled on purpose: PCL's VTK on Debian 12 references MPI::MPI_C, which only exists
+# when the C language is on and MPI was found with its C component before PCL.
+project(voxmatch VERSION 0.1.0 LANGUAGES C CXX
+        DESCRIPTION "Multi-perspective positive mining for robot camera logs")
+
+option(VOXMATCH_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(VOXMATCH_BUILD_BENCHMARKS "Build the Google Benchmark kernels" OFF)
+
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+include(GNUInstallDirs)
+include(CMakePackageConfigHelpers)
+
+# The six core dependencies are found from the start so the environment is fixed; each is
+# linked only where it is used.
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(OpenCV 4 REQUIRED COMPONENTS core calib3d)
+find_package(octomap REQUIRED)
+find_package(MPI REQUIRED COMPONENTS C)
+find_package(PCL 1.13 REQUIRED COMPONENTS common io)
+find_package(Ceres 2.1 REQUIRED)
+find_package(yaml-cpp REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
+find_package(CLI11 2 REQUIRED)
+
+set(VOXMATCH_WARNINGS -Wall -Wextra -Wpedantic)
+
+add_subdirectory(src)
+add_subdirectory(apps)
+
+if(VOXMATCH_BUILD_TESTS)
+  enable_testing()
+  find_package(GTest REQUIRED)
+  add_subdirectory(tests)
+endif()
+
+if(VOXMATCH_BUILD_BENCHMARKS)
+  find_package(benchmark REQUIRED)
+  add_subdirectory(benchmarks)
+endif()
+
+# --- install: a CMake package usable with find_package(voxmatch) ---------------------------
+install(DIRECTORY include/voxmatch DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(DIRECTORY calib/ DESTINATION ${CMAKE_INSTALL_DATADIR}/voxmatch/calib)
+install(EXPORT voxmatchTargets NAMESPACE voxmatch::
+        DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/voxmatch)
+configure_package_config_file(cmake/voxmatchConfig.cmake.in
+  ${CMAKE_CURRENT_BINARY_DIR}/voxmatchConfig.cmake
+  INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/voxmatch)
+write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/voxmatchConfigVersion.cmake
+  COMPATIBILITY SameMinorVersion)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/voxmatchConfig.cmake
+              ${CMAKE_CURRENT_BINARY_DIR}/voxmatchConfigVersion.cmake
+        DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/voxmatch)

@@ -1,0 +1,127 @@
+// voxmatch import-kitti ROOT --out DATASET: KITTI tracking sequences to session folders.
+
+#include <algorithm>
+#include <iostream>
+#include <memory>
+
+#include "commands.hpp"
+#include "voxmatch/core/error.hpp"
+#include "voxmatch/io/kitti.hpp"
+#include "voxmatch/io/session.hpp"
+
+namespace voxmatch::cli {
+namespace {
+
+namespace fs = std::filesystem;
+
+struct ImportArgs {
+  fs::path root;
+  fs::path out;
+  std::vector<std::string> sequences;
+  std::string poses = "oxts";
+  fs::path calibration;
+  std::string image_size = "1242x375";
+  bool force = false;
+};
+
+fs::path findCalibration(const fs::path& root) {
+  const fs::path folder = root / "calib";
+  if (!fs::is_directory(folder)) throw DataError(folder, 0, "calibration folder not found");
+  std::vector<fs::path> files;
+  for (const auto& entry : fs::directory_iterator(folder)) {
+    if (entry.path().extension() == ".txt") files.push_back(entry.path());
+  }
+  if (files.size() != 1) {
+    throw DataError(folder, 0, "expected exactly one calibration .txt file; name one with --calib",
+                    std::to_string(files.size()) + " found");
+  }
+  return files.front();
+}
+
+std::vector<std::string> findSequences(const fs::path& root) {
+  const fs::path folder = root / "label_02";
+  if (!fs::is_directory(folder)) throw DataError(folder, 0, "label folder not found");
+  std::vector<std::string> sequences;
+  for (const auto& entry : fs::directory_iterator(folder)) {
+    if (entry.path().extension() == ".txt") sequences.push_back(entry.path().stem().string());
+  }
+  std::sort(sequences.begin(), sequences.end());
+  if (sequences.empty()) throw DataError(folder, 0, "no label files (NNNN.txt)");
+  return sequences;
+}
+
+int runImportKitti(const ImportArgs& args) {
+  io::KittiImportOptions options;
+  if (args.poses == "oxts") {
+    options.pose_source = io::KittiPoseSource::kOxts;
+  } else if (args.poses == "orbslam3") {
+    options.pose_source = io::KittiPoseSource::kOrbSlam3;
+  } else {
+    throw OptionError("--poses", "must be oxts or orbslam3", args.poses);
+  }
+  int width = 0;
+  int height = 0;
+  char extra = 0;
+  if (std::sscanf(args.image_size.c_str(), "%dx%d%c", &width, &height, &extra) != 2) {
+    throw OptionError("--image-size", "expected WIDTHxHEIGHT", args.image_size);
+  }
+  options.image_width_px = width;
+  options.image_height_px = height;
+  options.calibration = args.calibration.empty() ? findCalibration(args.root) : args.calibration;
+  const std::vector<std::string> sequences =
+      args.sequences.empty() ? findSequences(args.root) : args.sequences;
+  const std::string pose_folder = args.poses == "oxts" ? "oxts_tum" : "orbslam3";
+
+  // Convert everything first, so that a bad sequence leaves no output at all.
+  std::vector<io::KittiSequence> converted;
+  for (const std::string& sequence : sequences) {
+    options.labels = args.root / "label_02" / (sequence + ".txt");
+    options.poses = args.root / pose_folder / (sequence + ".txt");
+    const std::string name = "kitti_" + sequence +
+                             (options.pose_source == io::KittiPoseSource::kOxts ? "" : "_orbslam3");
+    converted.push_back(io::importKittiSequence(options, name));
+  }
+  for (const auto& s : converted) {
+    if (!args.force && fs::exists(args.out / s.episode.id())) {
+      throw DataError(args.out / s.episode.id(), 0,
+                      "output already exists (pass --force to replace it)");
+    }
+  }
+  fs::create_directories(args.out);
+  for (const auto& s : converted) {
+    io::writeSession(args.out / s.episode.id(), s.episode, s.trajectory, args.force);
+    std::cerr << "wrote " << (args.out / s.episode.id()).string() << ": "
+              << s.episode.frames().size() << " frames, " << s.episode.detections().size()
+              << " detections\n";
+  }
+  return kExitOk;
+}
+
+}  // namespace
+
+void registerImportKitti(CLI::App& app, Runner& runner) {
+  auto args = std::make_shared<ImportArgs>();
+  CLI::App* sub = app.add_subcommand(
+      "import-kitti",
+      "Convert KITTI tracking sequences (label_02, oxts_tum or orbslam3 poses, calib) into "
+      "session folders");
+  sub->add_option("root", args->root,
+                  "KITTI folder holding label_02/, oxts_tum/ or orbslam3/, and calib/")
+      ->required()
+      ->check(CLI::ExistingDirectory);
+  sub->add_option("--out", args->out, "dataset folder to write (one session per sequence)")
+      ->required();
+  sub->add_option("--sequence", args->sequences,
+                  "sequence(s) to convert, e.g. 0000 (default: every label file)")
+      ->delimiter(',');
+  sub->add_option("--poses", args->poses, "pose source: oxts (reference) or orbslam3 (VSLAM)")
+      ->capture_default_str();
+  sub->add_option("--calib", args->calibration,
+                  "calibration file (default: the single .txt under ROOT/calib)");
+  sub->add_option("--image-size", args->image_size, "image_02 size, WIDTHxHEIGHT")
+      ->capture_default_str();
+  sub->add_flag("--force", args->force, "replace existing session folders");
+  sub->callback([args, &runner] { runner = [args] { return runImportKitti(*args); }; });
+}
+
+}  // namespace voxmatch::cli

@@ -1,0 +1,126 @@
+// voxmatch info DATASET [--json]: validate a dataset and describe it.
+
+#include <cstdio>
+#include <iostream>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "commands.hpp"
+#include "voxmatch/core/summary.hpp"
+#include "voxmatch/io/session.hpp"
+
+namespace voxmatch::cli {
+namespace {
+
+struct InfoArgs {
+  std::string dataset;
+  bool json = false;
+  io::ReadOptions read;
+};
+
+nlohmann::json toJson(const EpisodeSummary& s, const io::SessionReport* report) {
+  nlohmann::json j = {{"episode", s.episode},
+                      {"frames", s.frames},
+                      {"detections", s.detections},
+                      {"time_span_s", s.time_span_s},
+                      {"path_length_m", s.path_length_m},
+                      {"boxes_per_frame_mean", s.boxes_per_frame_mean},
+                      {"boxes_per_frame_max", s.boxes_per_frame_max},
+                      {"frames_with_detections", s.frames_with_detections}};
+  if (s.episode == "total") j["episodes"] = s.episodes;
+  if (report) {
+    j["folder"] = report->folder.string();
+    j["dropped_frames"] = report->dropped_frames;
+    j["dropped_detections"] = report->dropped_detections;
+  }
+  if (s.ground_truth) {
+    j["ground_truth"] = {
+        {"objects", s.ground_truth->objects},
+        {"detections_per_object_median", s.ground_truth->detections_per_object_median},
+        {"detections_per_object_max", s.ground_truth->detections_per_object_max},
+        {"false_positive_detections", s.ground_truth->false_positive_detections}};
+  } else {
+    j["ground_truth"] = nullptr;
+  }
+  return j;
+}
+
+std::string row(const EpisodeSummary& s, std::size_t dropped_frames) {
+  char buffer[512];
+  std::string truth = "        -       -     -";
+  if (s.ground_truth) {
+    char t[128];
+    std::snprintf(t, sizeof(t), "%9zu %7.1f %5zu", s.ground_truth->objects,
+                  s.ground_truth->detections_per_object_median,
+                  s.ground_truth->detections_per_object_max);
+    truth = t;
+  }
+  const std::string fp =
+      s.ground_truth ? std::to_string(s.ground_truth->false_positive_detections) : "-";
+  std::snprintf(buffer, sizeof(buffer), "%-24s %7zu %10zu %9.1f %9.1f %6.2f %4zu %s %9s %8zu",
+                s.episode.c_str(), s.frames, s.detections, s.time_span_s, s.path_length_m,
+                s.boxes_per_frame_mean, s.boxes_per_frame_max, truth.c_str(), fp.c_str(),
+                dropped_frames);
+  return buffer;
+}
+
+int runInfo(const InfoArgs& args) {
+  std::vector<io::SessionReport> reports;
+  const std::vector<Episode> episodes = io::readDataset(args.dataset, args.read, &reports);
+  std::vector<EpisodeSummary> summaries;
+  for (const Episode& e : episodes) summaries.push_back(summarize(e));
+  const EpisodeSummary total = summarizeTotal(episodes);
+  std::size_t dropped_total = 0;
+  for (const auto& r : reports) dropped_total += r.dropped_frames;
+
+  std::ostringstream out;
+  if (args.json) {
+    nlohmann::json j;
+    j["dataset"] = args.dataset;
+    j["episodes"] = nlohmann::json::array();
+    for (std::size_t i = 0; i < summaries.size(); ++i) {
+      j["episodes"].push_back(toJson(summaries[i], &reports[i]));
+    }
+    j["total"] = toJson(total, nullptr);
+    j["total"]["dropped_frames"] = dropped_total;
+    out << j.dump(2) << '\n';
+  } else {
+    out << "dataset " << args.dataset << ": " << episodes.size() << " episode"
+        << (episodes.size() == 1 ? "" : "s") << ", valid\n\n";
+    char header[512];
+    std::snprintf(header, sizeof(header), "%-24s %7s %10s %9s %9s %6s %4s %9s %7s %5s %9s %8s",
+                  "episode", "frames", "detections", "span_s", "path_m", "boxes/", "max", "objects",
+                  "det/obj", "max", "false_pos", "dropped");
+    out << header << '\n';
+    std::snprintf(header, sizeof(header), "%-24s %7s %10s %9s %9s %6s %4s %9s %7s %5s %9s %8s", "",
+                  "", "", "", "", "frame", "", "", "median", "", "", "frames");
+    out << header << '\n';
+    for (std::size_t i = 0; i < summaries.size(); ++i) {
+      out << row(summaries[i], reports[i].dropped_frames) << '\n';
+    }
+    if (summaries.size() > 1) out << row(total, dropped_total) << '\n';
+    if (!total.ground_truth) out << "\n(no ground truth: detections carry no object_id)\n";
+  }
+  std::cout << out.str();
+  return kExitOk;
+}
+
+}  // namespace
+
+void registerInfo(CLI::App& app, Runner& runner) {
+  auto args = std::make_shared<InfoArgs>();
+  CLI::App* sub = app.add_subcommand(
+      "info", "Validate a dataset (a session folder or a folder of them) and describe it");
+  sub->add_option("dataset", args->dataset, "session folder, or folder of session folders")
+      ->required();
+  sub->add_flag("--json", args->json, "print JSON instead of a table");
+  sub->add_flag("--drop-frames-outside-trajectory", args->read.drop_frames_outside_trajectory,
+                "drop (and count) frames outside the trajectory's time span instead of failing");
+  sub->add_option("--max-box-outside", args->read.max_box_outside_fraction,
+                  "how far a box may reach beyond the image, as a fraction of its size")
+      ->capture_default_str();
+  sub->callback([args, &runner] { runner = [args] { return runInfo(*args); }; });
+}
+
+}  // namespace voxmatch::cli

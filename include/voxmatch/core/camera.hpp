@@ -1,0 +1,68 @@
+#pragma once
+// Pinhole camera with optional radial-tangential distortion, and its mounting extrinsic.
+//
+// Camera frame: x right, y down, z forward (optical axis), as in OpenCV and ROS. Pixel
+// coordinates are those of K (OpenCV, ROS, KITTI, COCO boxes): x to the right, y down, in
+// pixels; the image area is taken as [0, width] × [0, height].
+//
+// Distortion follows ROS camera_info's `plumb_bob` model (OpenCV's 5-coefficient model,
+// coefficients k1 k2 p1 p2 k3); `none` means an ideal pinhole. Distortion and undistortion
+// are done by OpenCV (cv::projectPoints, cv::undistortPoints).
+
+#include <Eigen/Geometry>
+#include <array>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace voxmatch {
+
+enum class DistortionModel { kNone, kPlumbBob };
+
+/// "none" or "plumb_bob" (ROS spelling; "radtan" is accepted as an alias when parsing).
+[[nodiscard]] std::string_view toString(DistortionModel model);
+[[nodiscard]] std::optional<DistortionModel> parseDistortionModel(std::string_view text);
+
+struct Camera {
+  int width_px = 0;
+  int height_px = 0;
+  /// Intrinsic matrix [fx s cx; 0 fy cy; 0 0 1], pixels.
+  Eigen::Matrix3d K = Eigen::Matrix3d::Identity();
+  DistortionModel distortion_model = DistortionModel::kNone;
+  /// k1 k2 p1 p2 k3 for kPlumbBob; all zero for kNone.
+  std::array<double, 5> distortion{};
+  /// The camera's mounting on the robot body: p_in_body = body_from_camera * p_in_camera.
+  Eigen::Isometry3d body_from_camera = Eigen::Isometry3d::Identity();
+
+  /// Throws std::invalid_argument naming the field when the camera is unusable: image size
+  /// not positive; K not of the form above with finite fx, fy > 0 and the principal point
+  /// inside the image; non-finite distortion; non-zero coefficients with model none;
+  /// body_from_camera not finite or its rotation not orthonormal.
+  void validate() const;
+
+  /// Pixel of a point in the camera frame (distorted when the model says so). std::nullopt
+  /// when the point is not in front of the camera (z <= 0). The pixel may lie outside the
+  /// image; see contains().
+  [[nodiscard]] std::optional<Eigen::Vector2d> project(const Eigen::Vector3d& p_in_camera) const;
+
+  /// Batch form of project(): one entry per point, std::nullopt for points behind.
+  [[nodiscard]] std::vector<std::optional<Eigen::Vector2d>> project(
+      const std::vector<Eigen::Vector3d>& p_in_camera) const;
+
+  /// Unit-length viewing ray (camera frame, z > 0) through a distorted pixel.
+  [[nodiscard]] Eigen::Vector3d unproject(const Eigen::Vector2d& pixel) const;
+
+  /// Undistorted pixel: where the ray through `pixel` meets the image of an ideal pinhole
+  /// camera with the same K. Identity for model none.
+  [[nodiscard]] Eigen::Vector2d undistort(const Eigen::Vector2d& pixel) const;
+  [[nodiscard]] std::vector<Eigen::Vector2d> undistort(
+      const std::vector<Eigen::Vector2d>& pixels) const;
+
+  /// Whether a pixel lies in the image area [0, width] × [0, height].
+  [[nodiscard]] bool contains(const Eigen::Vector2d& pixel) const;
+
+  [[nodiscard]] bool hasDistortion() const { return distortion_model != DistortionModel::kNone; }
+};
+
+}  // namespace voxmatch

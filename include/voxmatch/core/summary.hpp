@@ -1,0 +1,41 @@
+#pragma once
+// Descriptive statistics of episodes, as printed by `voxmatch info`.
+
+#include <cstddef>
+#include <optional>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "voxmatch/core/episode.hpp"
+
+namespace voxmatch {
+
+/// Ground-truth figures; present only when every detection carries an object_id.
+struct GroundTruthSummary {
+  std::size_t objects = 0;  ///< distinct object ids >= 0
+  double detections_per_object_median = 0.0;
+  std::size_t detections_per_object_max = 0;
+  std::size_t false_positive_detections = 0;  ///< object_id == -1
+};
+
+struct EpisodeSummary {
+  std::string episode;  ///< episode id; "total" for the dataset total
+  std::size_t episodes = 1;
+  std::size_t frames = 0;
+  std::size_t detections = 0;
+  double time_span_s = 0.0;    ///< last minus first frame timestamp (summed in the total)
+  double path_length_m = 0.0;  ///< sum of distances between consecutive frame positions
+  double boxes_per_frame_mean = 0.0;
+  std::size_t boxes_per_frame_max = 0;
+  std::size_t frames_with_detections = 0;
+  std::optional<GroundTruthSummary> ground_truth;
+};
+
+[[nodiscard]] EpisodeSummary summarize(const Episode& episode);
+
+/// Dataset total: counts, spans and lengths are summed; per-object figures are over every
+/// (episode, object) pair; ground truth is present only when every episode has it.
+[[nodiscard]] EpisodeSummary summarizeTotal(std::span<const Episode> episodes);
+
+}  // namespace voxmatch

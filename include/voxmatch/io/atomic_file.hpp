@@ -1,0 +1,39 @@
+#pragma once
+// Writing outputs so that a failed run leaves nothing half-written: files go to a temporary
+// name beside the target and are renamed into place; folders are staged the same way.
+
+#include <filesystem>
+#include <string_view>
+
+namespace voxmatch::io {
+
+/// Writes `content` to `<file>.tmp-<unique>` in the same folder, flushes, and renames it onto
+/// `file` (atomic on POSIX file systems). Throws DataError when the folder does not exist or
+/// writing fails; the temporary file is removed on failure.
+void writeFileAtomically(const std::filesystem::path& file, std::string_view content);
+
+/// A folder built under a temporary name and moved onto its target by commit(). The
+/// destructor removes the temporary folder when commit() was not reached.
+class StagedFolder {
+ public:
+  /// Creates `<target>.tmp-<unique>` next to target. Throws DataError when target exists and
+  /// `replace_existing` is false, or when the parent folder cannot be written.
+  StagedFolder(std::filesystem::path target, bool replace_existing);
+  ~StagedFolder();
+  StagedFolder(const StagedFolder&) = delete;
+  StagedFolder& operator=(const StagedFolder&) = delete;
+
+  /// Where to write the contents before commit().
+  [[nodiscard]] const std::filesystem::path& path() const { return staging_; }
+
+  /// Replaces target (when allowed) with the staged folder.
+  void commit();
+
+ private:
+  std::filesystem::path target_;
+  std::filesystem::path staging_;
+  bool replace_existing_;
+  bool committed_ = false;
+};
+
+}  // namespace voxmatch::io

@@ -1,0 +1,100 @@
+#pragma once
+// KITTI tracking import: labels (label_02), poses (OXTS as TUM, or ORB-SLAM3 3×4 camera
+// poses) and the object-format calibration become one Episode of the left colour camera
+// (image_02).
+//
+// Frames. Body = the OXTS/IMU frame (x forward, y left, z up). World = the body frame at
+// frame 0. Rectified camera 0 ("rect0", x right, y down, z forward) is tied to the body by
+//   rect0_from_imu = R0_rect · Tr_velo_to_cam · Tr_imu_to_velo   (each padded to 4×4).
+// image_02 is rectified camera 2: P2 = K [I | t2] with K t2 = P2[:, 3], so
+//   cam2_from_rect0 = translation(t2),
+//   body_from_camera = inverse(rect0_from_imu) · inverse(cam2_from_rect0).
+// ORB-SLAM3 poses give world_orb_from_rect0(i) with world_orb = rect0 at frame 0; they are
+// re-expressed in the body frame as
+//   world_from_body(i) = imu_from_rect0 · world_orb_from_rect0(i) · rect0_from_imu.
+// Labels give 3D positions in rect0 of their frame: p_in_world = world_from_body(i) ·
+// imu_from_rect0 · p_in_rect0.
+//
+// Reference: Geiger, Lenz, Urtasun, "Are we ready for Autonomous Driving? The KITTI Vision
+// Benchmark Suite", CVPR 2012 (data under CC BY-NC-SA 3.0).
+
+#include <Eigen/Geometry>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "voxmatch/core/camera.hpp"
+#include "voxmatch/core/episode.hpp"
+#include "voxmatch/core/trajectory.hpp"
+
+namespace voxmatch::io {
+
+struct KittiCalibration {
+  Eigen::Matrix<double, 3, 4> P2 = Eigen::Matrix<double, 3, 4>::Zero();
+  Eigen::Matrix3d R0_rect = Eigen::Matrix3d::Identity();
+  Eigen::Matrix<double, 3, 4> Tr_velo_to_cam = Eigen::Matrix<double, 3, 4>::Zero();
+  Eigen::Matrix<double, 3, 4> Tr_imu_to_velo = Eigen::Matrix<double, 3, 4>::Zero();
+
+  /// R0_rect · Tr_velo_to_cam · Tr_imu_to_velo, rotation re-orthonormalised.
+  [[nodiscard]] Eigen::Isometry3d rect0FromImu() const;
+  /// translation(K⁻¹ · P2[:, 3]).
+  [[nodiscard]] Eigen::Isometry3d cam2FromRect0() const;
+  /// The image_02 camera: K = P2[:, :3], no distortion (KITTI images are rectified), and
+  /// body_from_camera as in the file comment.
+  [[nodiscard]] Camera camera(int width_px, int height_px) const;
+};
+
+/// Reads `P2`, `R0_rect`, `Tr_velo_to_cam` and `Tr_imu_to_velo` (`Tr_velo_cam` and
+/// `Tr_imu_velo` spellings too) from an object-format calibration file; throws DataError
+/// naming the file and line for a missing key or a malformed number.
+[[nodiscard]] KittiCalibration readKittiCalibration(const std::filesystem::path& file);
+
+struct KittiLabel {
+  std::size_t line = 0;
+  std::int64_t frame = 0;
+  std::int64_t track_id = -1;
+  std::string type;  ///< Car, Van, …, DontCare
+  double truncated = 0.0;
+  int occluded = 0;
+  Box box_px;
+  Eigen::Vector3d size_hwl_m = Eigen::Vector3d::Zero();  ///< height, width, length
+  Eigen::Vector3d bottom_center_in_rect0 = Eigen::Vector3d::Zero();
+  double rotation_y = 0.0;
+};
+
+/// Reads a label_02 file (17 fields per line, an 18th score field is tolerated). Throws
+/// DataError for a wrong field count, a malformed number, a negative frame, or a box with
+/// x2 <= x1 or y2 <= y1 on a labelled (not DontCare) object.
+[[nodiscard]] std::vector<KittiLabel> readKittiLabels(const std::filesystem::path& file);
+
+enum class KittiPoseSource { kOxts, kOrbSlam3 };
+
+struct KittiImportOptions {
+  std::filesystem::path labels;       ///< label_02/NNNN.txt
+  std::filesystem::path poses;        ///< oxts_tum/NNNN.txt or orbslam3/NNNN.txt
+  std::filesystem::path calibration;  ///< calib/<date>.txt
+  KittiPoseSource pose_source = KittiPoseSource::kOxts;
+  /// image_02 size; 1242×375 for the 2011_09_26 sequences.
+  int image_width_px = 1242;
+  int image_height_px = 375;
+  /// Frame i gets timestamp i · frame_period_s (KITTI records at 10 Hz).
+  double frame_period_s = 0.1;
+
+  /// Throws OptionError naming the field: image size must be positive, the period positive
+  /// and finite, the paths non-empty.
+  void validate() const;
+};
+
+struct KittiSequence {
+  Episode episode;
+  /// One pose per frame, at the frames' timestamps.
+  Trajectory trajectory;
+};
+
+/// Converts one sequence. Detections are the labels minus DontCare, ids in file order from 0,
+/// score 1, label = type, object_id = track_id; frame i is line i of the pose file. Throws
+/// DataError for any file error and for a label whose frame has no pose.
+[[nodiscard]] KittiSequence importKittiSequence(const KittiImportOptions& options,
+                                                std::string episode_id);
+
+}  // namespace voxmatch::io

@@ -1,0 +1,29 @@
+add_library(voxmatch
+  core/camera.cpp
+  core/episode.cpp
+  core/error.cpp
+  core/summary.cpp
+  core/trajectory.cpp
+  core/transform.cpp
+  io/atomic_file.cpp
+  io/camera_yaml.cpp
+  io/coco_json.cpp
+  io/csv.cpp
+  io/kitti.cpp
+  io/session.cpp
+  io/text.cpp
+  io/trajectory_io.cpp
+)
+add_library(voxmatch::voxmatch ALIAS voxmatch)
+target_include_directories(voxmatch PUBLIC
+  $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_compile_features(voxmatch PUBLIC cxx_std_20)
+target_compile_options(voxmatch PRIVATE ${VOXMATCH_WARNINGS})
+target_link_libraries(voxmatch
+  PUBLIC Eigen3::Eigen
+  PRIVATE opencv_core opencv_calib3d yaml-cpp nlohmann_json::nlohmann_json)
+set_target_properties(voxmatch PROPERTIES POSITION_INDEPENDENT_CODE ON)
+install(TARGETS voxmatch EXPORT voxmatchTargets
+        ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+        LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})

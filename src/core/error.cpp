@@ -1,0 +1,40 @@
+#include "voxmatch/core/error.hpp"
+
+#include <utility>
+
+namespace voxmatch {
+namespace {
+
+std::string formatDataError(const std::filesystem::path& file, std::size_t line,
+                            const std::string& message, const std::string& value) {
+  // Appended piece by piece: GCC 12 warns falsely (-Wrestrict) on `"x" + std::string`.
+  std::string text = file.string();
+  if (line > 0) text.append(":").append(std::to_string(line));
+  text.append(": ").append(message);
+  if (!value.empty()) text.append(" (").append(value).append(")");
+  return text;
+}
+
+std::string formatOptionError(const std::string& option, const std::string& message,
+                              const std::string& value) {
+  std::string text = "option ";
+  text.append(option).append(": ").append(message);
+  if (!value.empty()) text.append(" (").append(value).append(")");
+  return text;
+}
+
+}  // namespace
+
+DataError::DataError(std::filesystem::path file, std::size_t line, std::string message,
+                     std::string value)
+    : std::runtime_error(formatDataError(file, line, message, value)),
+      file_(std::move(file)),
+      line_(line),
+      message_(std::move(message)),
+      value_(std::move(value)) {}
+
+OptionError::OptionError(std::string option, std::string message, std::string value)
+    : std::invalid_argument(formatOptionError(option, message, value)),
+      option_(std::move(option)) {}
+
+}  // namespace voxmatch

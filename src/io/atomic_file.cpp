@@ -1,0 +1,88 @@
+#include "voxmatch/io/atomic_file.hpp"
+
+#include <unistd.h>
+
+#include <atomic>
+#include <fstream>
+#include <system_error>
+
+#include "voxmatch/core/error.hpp"
+
+namespace voxmatch::io {
+namespace {
+
+std::filesystem::path uniqueSibling(const std::filesystem::path& target) {
+  static std::atomic<unsigned> counter{0};
+  const std::string suffix =
+      ".tmp-" + std::to_string(::getpid()) + "-" + std::to_string(counter.fetch_add(1));
+  return target.string() + suffix;
+}
+
+std::filesystem::path parentOf(const std::filesystem::path& path) {
+  const auto parent = path.parent_path();
+  return parent.empty() ? std::filesystem::path(".") : parent;
+}
+
+}  // namespace
+
+void writeFileAtomically(const std::filesystem::path& file, std::string_view content) {
+  const auto folder = parentOf(file);
+  if (!std::filesystem::is_directory(folder)) {
+    throw DataError(file, 0, "output folder does not exist", folder.string());
+  }
+  const auto temporary = uniqueSibling(file);
+  {
+    std::ofstream out(temporary, std::ios::binary | std::ios::trunc);
+    out.write(content.data(), static_cast<std::streamsize>(content.size()));
+    out.flush();
+    if (!out) {
+      std::error_code ignored;
+      std::filesystem::remove(temporary, ignored);
+      throw DataError(file, 0, "cannot write file");
+    }
+  }
+  std::error_code ec;
+  std::filesystem::rename(temporary, file, ec);
+  if (ec) {
+    std::error_code ignored;
+    std::filesystem::remove(temporary, ignored);
+    throw DataError(file, 0, "cannot move file into place", ec.message());
+  }
+}
+
+StagedFolder::StagedFolder(std::filesystem::path target, bool replace_existing)
+    : target_(std::move(target)), replace_existing_(replace_existing) {
+  if (std::filesystem::exists(target_) && !replace_existing_) {
+    throw DataError(target_, 0, "output already exists (pass --force to replace it)");
+  }
+  const auto parent = parentOf(target_);
+  std::error_code ec;
+  std::filesystem::create_directories(parent, ec);
+  if (ec) throw DataError(parent, 0, "cannot create folder", ec.message());
+  staging_ = uniqueSibling(target_);
+  std::filesystem::create_directory(staging_, ec);
+  if (ec) throw DataError(staging_, 0, "cannot create folder", ec.message());
+}
+
+StagedFolder::~StagedFolder() {
+  if (!committed_) {
+    std::error_code ignored;
+    std::filesystem::remove_all(staging_, ignored);
+  }
+}
+
+void StagedFolder::commit() {
+  std::error_code ec;
+  if (std::filesystem::exists(target_)) {
+    if (!replace_existing_) {
+      throw DataError(target_, 0, "output already exists (pass --force to replace it)");
+    }
+    std::filesystem::remove_all(target_, ec);
+    if (ec) throw DataError(target_, 0, "cannot replace existing output", ec.message());
+  }
+  std::filesystem::rename(staging_, target_, ec);
+  if (ec) throw DataError(target_, 0, "cannot move output into place", ec.message());
+  committed_ = true;
+}
+
+}  // namespace voxmatch::io

@@ -1,0 +1,296 @@
+#include "voxmatch/io/camera_yaml.hpp"
+
+#include <yaml-cpp/yaml.h>
+
+#include <cmath>
+#include <opencv2/core.hpp>
+#include <sstream>
+#include <vector>
+
+#include "voxmatch/core/error.hpp"
+#include "voxmatch/core/transform.hpp"
+#include "voxmatch/io/atomic_file.hpp"
+#include "voxmatch/io/text.hpp"
+
+namespace voxmatch::io {
+namespace {
+
+std::size_t lineOf(const YAML::Node& node) {
+  return static_cast<std::size_t>(node.Mark().line + 1);
+}
+
+std::string describe(const YAML::Node& node) {
+  if (node.IsScalar()) return node.Scalar();
+  YAML::Emitter out;
+  out << YAML::Flow << node;
+  return out.c_str();
+}
+
+class RosReader {
+ public:
+  explicit RosReader(std::filesystem::path file) : file_(std::move(file)) {}
+
+  Camera read(const YAML::Node& root) const {
+    if (!root.IsMap()) throw DataError(file_, 1, "expected a YAML map of camera fields");
+    Camera camera;
+    camera.width_px = integer(root, "image_width");
+    camera.height_px = integer(root, "image_height");
+    const YAML::Node k_node = required(root, "camera_matrix");
+    const std::vector<double> k = matrixData(k_node, "camera_matrix", 3, 3);
+    for (int i = 0; i < 9; ++i) camera.K(i / 3, i % 3) = k[static_cast<std::size_t>(i)];
+    std::size_t distortion_line = 0;
+    std::string model_text = "none";
+    if (root["distortion_model"]) {
+      model_text = root["distortion_model"].as<std::string>();
+      distortion_line = lineOf(root["distortion_model"]);
+    }
+    const auto model = parseDistortionModel(model_text);
+    if (!model) {
+      throw DataError(file_, distortion_line,
+                      "unsupported distortion_model (use plumb_bob or none)", model_text);
+    }
+    camera.distortion_model = *model;
+    if (const YAML::Node d_node = root["distortion_coefficients"]) {
+      const std::vector<double> d =
+          numbers(d_node["data"] ? d_node["data"] : d_node, "distortion_coefficients");
+      const bool all_zero = std::all_of(d.begin(), d.end(), [](double v) { return v == 0.0; });
+      if (*model == DistortionModel::kPlumbBob && d.size() != 5) {
+        throw DataError(file_, lineOf(d_node), "plumb_bob needs 5 distortion_coefficients",
+                        describe(d_node));
+      }
+      if (*model == DistortionModel::kNone && !all_zero) {
+        throw DataError(file_, lineOf(d_node),
+                        "distortion_model none with non-zero distortion_coefficients",
+                        describe(d_node));
+      }
+      if (*model == DistortionModel::kPlumbBob) {
+        for (std::size_t i = 0; i < 5; ++i) camera.distortion[i] = d[i];
+      }
+    } else if (*model == DistortionModel::kPlumbBob) {
+      throw DataError(file_, distortion_line, "missing field", "distortion_coefficients");
+    }
+    const YAML::Node extrinsic = required(root, "body_from_camera");
+    camera.body_from_camera = rigid(extrinsic);
+    checkCamera(camera, file_, lineOf(k_node));
+    return camera;
+  }
+
+  static void checkCamera(const Camera& camera, const std::filesystem::path& file,
+                          std::size_t line) {
+    try {
+      camera.validate();
+    } catch (const std::invalid_argument& e) {
+      throw DataError(file, line, "invalid camera", e.what());
+    }
+  }
+
+ private:
+  YAML::Node required(const YAML::Node& parent, const std::string& key) const {
+    const YAML::Node node = parent[key];
+    if (!node) throw DataError(file_, lineOf(parent), "missing field", key);
+    return node;
+  }
+
+  int integer(const YAML::Node& parent, const std::string& key) const {
+    const YAML::Node node = required(parent, key);
+    if (!node.IsScalar()) throw DataError(file_, lineOf(node), key + ": expected an integer");
+    const auto value = parseInt(node.Scalar(), file_, lineOf(node), key);
+    if (value <= 0 || value > 1'000'000) {
+      throw DataError(file_, lineOf(node), key + ": must be a positive pixel count", node.Scalar());
+    }
+    return static_cast<int>(value);
+  }
+
+  std::vector<double> numbers(const YAML::Node& node, const std::string& what) const {
+    if (!node.IsSequence()) throw DataError(file_, lineOf(node), what + ": expected a list");
+    std::vector<double> values;
+    for (const auto& item : node) {
+      if (!item.IsScalar()) {
+        throw DataError(file_, lineOf(item), what + ": expected a number", describe(item));
+      }
+      values.push_back(parseDouble(item.Scalar(), file_, lineOf(item), what));
+    }
+    return values;
+  }
+
+  std::vector<double> matrixData(const YAML::Node& node, const std::string& what, int rows,
+                                 int cols) const {
+    const YAML::Node data = node.IsMap() ? node["data"] : node;
+    if (!data) throw DataError(file_, lineOf(node), what + ": missing field", "data");
+    std::vector<double> values = numbers(data, what);
+    if (values.size() != static_cast<std::size_t>(rows * cols)) {
+      throw DataError(file_, lineOf(data),
+                      what + ": expected " + std::to_string(rows * cols) + " numbers",
+                      describe(data));
+    }
+    return values;
+  }
+
+  Eigen::Isometry3d rigid(const YAML::Node& node) const {
+    if (!node.IsMap()) {
+      throw DataError(file_, lineOf(node), "body_from_camera: expected translation and quaternion");
+    }
+    const YAML::Node t_node = required(node, "translation");
+    const YAML::Node q_node = required(node, "quaternion");
+    const std::vector<double> t = numbers(t_node, "body_from_camera.translation");
+    const std::vector<double> q = numbers(q_node, "body_from_camera.quaternion");
+    if (t.size() != 3) {
+      throw DataError(file_, lineOf(t_node), "body_from_camera.translation: expected 3 numbers",
+                      describe(t_node));
+    }
+    if (q.size() != 4) {
+      throw DataError(file_, lineOf(q_node),
+                      "body_from_camera.quaternion: expected 4 numbers (x y z w)",
+                      describe(q_node));
+    }
+    const auto rotation = quaternionFromXyzw(q[0], q[1], q[2], q[3]);
+    if (!rotation) {
+      throw DataError(file_, lineOf(q_node), "body_from_camera.quaternion: not of unit length",
+                      describe(q_node));
+    }
+    return makeRigid(*rotation, Eigen::Vector3d(t[0], t[1], t[2]));
+  }
+
+  std::filesystem::path file_;
+};
+
+// OpenCV FileStorage YAML ("%YAML:1.0", !!opencv-matrix).
+Camera readOpenCv(const std::filesystem::path& file) {
+  cv::FileStorage fs;
+  try {
+    fs.open(file.string(), cv::FileStorage::READ | cv::FileStorage::FORMAT_YAML);
+  } catch (const cv::Exception& e) {
+    throw DataError(file, 0, "malformed OpenCV YAML", e.msg);
+  }
+  if (!fs.isOpened()) throw DataError(file, 0, "cannot parse OpenCV YAML");
+  auto matrix = [&](const char* key) {
+    cv::Mat m;
+    const cv::FileNode node = fs[key];
+    if (node.empty()) throw DataError(file, 0, "missing field", key);
+    try {
+      node >> m;
+    } catch (const cv::Exception& e) {
+      throw DataError(file, 0, std::string(key) + ": malformed matrix", e.msg);
+    }
+    cv::Mat d;
+    m.convertTo(d, CV_64F);
+    return d;
+  };
+  auto integer = [&](const char* key) {
+    const cv::FileNode node = fs[key];
+    if (node.empty()) throw DataError(file, 0, "missing field", key);
+    if (!node.isInt()) throw DataError(file, 0, std::string(key) + ": expected an integer");
+    return static_cast<int>(node);
+  };
+  Camera camera;
+  camera.width_px = integer("image_width");
+  camera.height_px = integer("image_height");
+  const cv::Mat k = matrix("camera_matrix");
+  if (k.rows != 3 || k.cols != 3) {
+    throw DataError(file, 0, "camera_matrix: expected 3x3",
+                    std::to_string(k.rows) + "x" + std::to_string(k.cols));
+  }
+  for (int r = 0; r < 3; ++r) {
+    for (int c = 0; c < 3; ++c) camera.K(r, c) = k.at<double>(r, c);
+  }
+  if (!fs["distortion_coefficients"].empty()) {
+    const cv::Mat d = matrix("distortion_coefficients").reshape(1, 1);
+    const bool all_zero = cv::countNonZero(d) == 0;
+    if (!all_zero) {
+      if (d.cols != 5) {
+        throw DataError(file, 0, "distortion_coefficients: expected 5 (k1 k2 p1 p2 k3)",
+                        std::to_string(d.cols));
+      }
+      camera.distortion_model = DistortionModel::kPlumbBob;
+      for (int i = 0; i < 5; ++i) {
+        camera.distortion[static_cast<std::size_t>(i)] = d.at<double>(0, i);
+      }
+    }
+  }
+  const cv::FileNode extrinsic = fs["body_from_camera"];
+  if (extrinsic.empty()) throw DataError(file, 0, "missing field", "body_from_camera");
+  if (extrinsic.isMap() && !extrinsic["translation"].empty()) {
+    std::vector<double> t;
+    std::vector<double> q;
+    extrinsic["translation"] >> t;
+    extrinsic["quaternion"] >> q;
+    if (t.size() != 3 || q.size() != 4) {
+      throw DataError(file, 0, "body_from_camera: expected translation[3] and quaternion[4]");
+    }
+    const auto rotation = quaternionFromXyzw(q[0], q[1], q[2], q[3]);
+    if (!rotation) throw DataError(file, 0, "body_from_camera.quaternion: not of unit length");
+    camera.body_from_camera = makeRigid(*rotation, Eigen::Vector3d(t[0], t[1], t[2]));
+  } else {
+    const cv::Mat t = matrix("body_from_camera");
+    if (t.rows != 4 || t.cols != 4) {
+      throw DataError(file, 0, "body_from_camera: expected a 4x4 matrix");
+    }
+    Eigen::Matrix<double, 3, 4> rt;
+    for (int r = 0; r < 3; ++r) {
+      for (int c = 0; c < 4; ++c) rt(r, c) = t.at<double>(r, c);
+    }
+    if (!rt.allFinite()) throw DataError(file, 0, "body_from_camera: not finite");
+    camera.body_from_camera = Eigen::Isometry3d::Identity();
+    camera.body_from_camera.matrix().topRows<3>() = rt;
+  }
+  RosReader::checkCamera(camera, file, 0);
+  return camera;
+}
+
+std::string list(std::initializer_list<double> values) {
+  std::string text = "[";
+  bool first = true;
+  for (const double v : values) {
+    if (!first) text += ", ";
+    text += formatDouble(v);
+    first = false;
+  }
+  return text + "]";
+}
+
+}  // namespace
+
+Camera readCamera(const std::filesystem::path& file) {
+  const std::string content = readFile(file);
+  if (content.rfind("%YAML:", 0) == 0 || content.find("!!opencv-matrix") != std::string::npos) {
+    return readOpenCv(file);
+  }
+  YAML::Node root;
+  try {
+    root = YAML::Load(content);
+  } catch (const YAML::Exception& e) {
+    throw DataError(file, static_cast<std::size_t>(e.mark.line + 1), "malformed YAML", e.msg);
+  }
+  try {
+    return RosReader(file).read(root);
+  } catch (const YAML::Exception& e) {
+    throw DataError(file, static_cast<std::size_t>(e.mark.line + 1), "malformed camera field",
+                    e.msg);
+  }
+}
+
+std::string formatCamera(const Camera& camera) {
+  const auto& k = camera.K;
+  const auto& d = camera.distortion;
+  const Eigen::Quaterniond q(camera.body_from_camera.rotation());
+  const Eigen::Vector3d t = camera.body_from_camera.translation();
+  std::ostringstream out;
+  out << "image_width: " << camera.width_px << "\n"
+      << "image_height: " << camera.height_px << "\n"
+      << "camera_matrix:\n  rows: 3\n  cols: 3\n  data: "
+      << list({k(0, 0), k(0, 1), k(0, 2), k(1, 0), k(1, 1), k(1, 2), k(2, 0), k(2, 1), k(2, 2)})
+      << "\n"
+      << "distortion_model: " << toString(camera.distortion_model) << "\n"
+      << "distortion_coefficients:\n  rows: 1\n  cols: 5\n  data: "
+      << list({d[0], d[1], d[2], d[3], d[4]}) << "\n"
+      << "body_from_camera:\n"
+      << "  translation: " << list({t.x(), t.y(), t.z()}) << "\n"
+      << "  quaternion: " << list({q.x(), q.y(), q.z(), q.w()}) << "  # x y z w\n";
+  return out.str();
+}
+
+void writeCamera(const std::filesystem::path& file, const Camera& camera) {
+  writeFileAtomically(file, formatCamera(camera));
+}
+
+}  // namespace voxmatch::io

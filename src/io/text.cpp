@@ -1,0 +1,99 @@
+#include "voxmatch/io/text.hpp"
+
+#include <charconv>
+#include <cmath>
+#include <fstream>
+#include <sstream>
+
+#include "voxmatch/core/error.hpp"
+
+namespace voxmatch::io {
+namespace {
+
+std::string_view trim(std::string_view text) {
+  const auto first = text.find_first_not_of(" \t\r");
+  if (first == std::string_view::npos) return {};
+  const auto last = text.find_last_not_of(" \t\r");
+  return text.substr(first, last - first + 1);
+}
+
+std::ifstream openOrThrow(const std::filesystem::path& file) {
+  if (!std::filesystem::exists(file)) throw DataError(file, 0, "file not found");
+  if (std::filesystem::is_directory(file)) throw DataError(file, 0, "is a folder, not a file");
+  std::ifstream in(file, std::ios::binary);
+  if (!in) throw DataError(file, 0, "cannot open file");
+  return in;
+}
+
+}  // namespace
+
+std::vector<TextLine> readTextLines(const std::filesystem::path& file) {
+  std::ifstream in = openOrThrow(file);
+  std::vector<TextLine> lines;
+  std::string text;
+  std::size_t number = 0;
+  while (std::getline(in, text)) {
+    ++number;
+    if (!text.empty() && text.back() == '\r') text.pop_back();
+    const std::string_view content = trim(text);
+    if (content.empty() || content.front() == '#') continue;
+    lines.push_back({number, std::move(text)});
+  }
+  return lines;
+}
+
+std::string readFile(const std::filesystem::path& file) {
+  std::ifstream in = openOrThrow(file);
+  std::ostringstream buffer;
+  buffer << in.rdbuf();
+  return buffer.str();
+}
+
+std::vector<std::string_view> splitWhitespace(std::string_view text) {
+  std::vector<std::string_view> tokens;
+  std::size_t i = 0;
+  while (i < text.size()) {
+    while (i < text.size() && (text[i] == ' ' || text[i] == '\t' || text[i] == '\r')) ++i;
+    const std::size_t start = i;
+    while (i < text.size() && text[i] != ' ' && text[i] != '\t' && text[i] != '\r') ++i;
+    if (i > start) tokens.push_back(text.substr(start, i - start));
+  }
+  return tokens;
+}
+
+double parseDouble(std::string_view text, const std::filesystem::path& file, std::size_t line,
+                   std::string_view what) {
+  const std::string_view t = trim(text);
+  std::string_view digits = t;
+  if (!digits.empty() && digits.front() == '+') digits.remove_prefix(1);
+  double value = 0.0;
+  const auto [end, ec] = std::from_chars(digits.data(), digits.data() + digits.size(), value);
+  if (digits.empty() || ec != std::errc() || end != digits.data() + digits.size()) {
+    throw DataError(file, line, std::string(what) + ": malformed number", std::string(t));
+  }
+  if (!std::isfinite(value)) {
+    throw DataError(file, line, std::string(what) + ": not finite", std::string(t));
+  }
+  return value;
+}
+
+std::int64_t parseInt(std::string_view text, const std::filesystem::path& file, std::size_t line,
+                      std::string_view what) {
+  const std::string_view t = trim(text);
+  std::string_view digits = t;
+  if (!digits.empty() && digits.front() == '+') digits.remove_prefix(1);
+  std::int64_t value = 0;
+  const auto [end, ec] = std::from_chars(digits.data(), digits.data() + digits.size(), value);
+  if (digits.empty() || ec != std::errc() || end != digits.data() + digits.size()) {
+    throw DataError(file, line, std::string(what) + ": malformed integer", std::string(t));
+  }
+  return value;
+}
+
+std::string formatDouble(double value) {
+  char buffer[64];
+  const auto [end, ec] = std::to_chars(buffer, buffer + sizeof(buffer), value);
+  return std::string(buffer, end);
+}
+
+}  // namespace voxmatch::io
