@@ -1,1 +1,38 @@
 include(GoogleTest)
+
+add_executable(voxmatch_tests
+  test_util.cpp
+  core/camera_test.cpp
+  core/episode_test.cpp
+  core/error_test.cpp
+  core/summary_test.cpp
+  core/trajectory_test.cpp
+  core/transform_test.cpp
+  io/atomic_file_test.cpp
+  io/camera_yaml_test.cpp
+  io/coco_json_test.cpp
+  io/csv_test.cpp
+  io/kitti_test.cpp
+  io/session_test.cpp
+  io/text_test.cpp
+  io/trajectory_io_test.cpp
+  apps/cli_test.cpp
+)
+target_compile_options(voxmatch_tests PRIVATE ${VOXMATCH_WARNINGS})
+target_compile_definitions(voxmatch_tests PRIVATE
+  VOXMATCH_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  VOXMATCH_BINARY="$<TARGET_FILE:voxmatch_cli>")
+target_include_directories(voxmatch_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(voxmatch_tests PRIVATE voxmatch::voxmatch GTest::gtest GTest::gmock
+                      GTest::gtest_main opencv_core opencv_calib3d nlohmann_json::nlohmann_json)
+add_dependencies(voxmatch_tests voxmatch_cli)
+gtest_discover_tests(voxmatch_tests DISCOVERY_TIMEOUT 60)
+
+# A downstream project builds against the installed package (find_package(voxmatch)).
+add_test(NAME install_consumer
+  COMMAND ${CMAKE_COMMAND}
+    -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
+    -DBINARY_DIR=${PROJECT_BINARY_DIR}
+    -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/install_consumer
+    -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run_consumer_test.cmake)
+set_tests_properties(install_consumer PROPERTIES TIMEOUT 600)

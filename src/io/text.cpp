@@ -1,5 +1,6 @@
 #include "voxmatch/io/text.hpp"
 
+#include <cctype>
 #include <charconv>
 #include <cmath>
 #include <fstream>
@@ -23,6 +24,13 @@ std::ifstream openOrThrow(const std::filesystem::path& file) {
   std::ifstream in(file, std::ios::binary);
   if (!in) throw DataError(file, 0, "cannot open file");
   return in;
+}
+
+// YAML spells NaN and infinity .nan and .inf (any case).
+bool isYamlNonFinite(std::string_view text) {
+  std::string lower(text);
+  for (char& c : lower) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  return lower == ".nan" || lower == ".inf";
 }
 
 }  // namespace
@@ -66,6 +74,11 @@ double parseDouble(std::string_view text, const std::filesystem::path& file, std
   const std::string_view t = trim(text);
   std::string_view digits = t;
   if (!digits.empty() && digits.front() == '+') digits.remove_prefix(1);
+  std::string_view unsigned_digits = digits;
+  if (!unsigned_digits.empty() && unsigned_digits.front() == '-') unsigned_digits.remove_prefix(1);
+  if (isYamlNonFinite(unsigned_digits)) {
+    throw DataError(file, line, std::string(what) + ": not finite", std::string(t));
+  }
   double value = 0.0;
   const auto [end, ec] = std::from_chars(digits.data(), digits.data() + digits.size(), value);
   if (digits.empty() || ec != std::errc() || end != digits.data() + digits.size()) {

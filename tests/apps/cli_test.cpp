@@ -1,0 +1,143 @@
+// End-to-end tests of the voxmatch binary: exit codes, one-line errors, no partial output.
+
+#include <sys/wait.h>
+
+#include <cstdlib>
+#include <nlohmann/json.hpp>
+
+#include "test_util.hpp"
+
+namespace voxmatch {
+namespace {
+
+using test::TempDir;
+
+struct Result {
+  int exit_code = -1;
+  std::string out;
+  std::string err;
+};
+
+Result run(const std::string& arguments, const TempDir& scratch) {
+  const auto out = scratch / "stdout.txt";
+  const auto err = scratch / "stderr.txt";
+  const std::string command = test::voxmatchBinary().string() + " " + arguments + " >" +
+                              out.string() + " 2>" + err.string();
+  const int status = std::system(command.c_str());
+  Result r;
+  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  r.out = test::readText(out);
+  r.err = test::readText(err);
+  return r;
+}
+
+std::size_t lines(const std::string& text) {
+  return static_cast<std::size_t>(std::count(text.begin(), text.end(), '\n'));
+}
+
+TEST(Cli, ImportsKittiThenDescribesIt) {
+  TempDir dir;
+  const auto data = dir / "data";
+  Result r = run("import-kitti " + test::kittiExample().string() + " --out " + data.string(), dir);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_TRUE(std::filesystem::exists(data / "kitti_0000" / "detections.csv"));
+
+  r = run("info " + data.string(), dir);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_THAT(r.out, ::testing::HasSubstr("1 episode, valid"));
+  EXPECT_THAT(r.out, ::testing::ContainsRegex("kitti_0000 +154 +711 +15.3"));
+
+  r = run("info --json " + (data / "kitti_0000").string(), dir);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["total"]["frames"], 154);
+  EXPECT_EQ(j["total"]["detections"], 711);
+  EXPECT_EQ(j["episodes"][0]["ground_truth"]["objects"], 15);
+  EXPECT_EQ(j["episodes"][0]["ground_truth"]["false_positive_detections"], 0);
+}
+
+TEST(Cli, ImportRefusesToOverwriteWithoutForce) {
+  TempDir dir;
+  const std::string args =
+      "import-kitti " + test::kittiExample().string() + " --out " + (dir / "d").string();
+  ASSERT_EQ(run(args, dir).exit_code, 0);
+  const Result again = run(args, dir);
+  EXPECT_EQ(again.exit_code, 1);
+  EXPECT_THAT(again.err, ::testing::HasSubstr("already exists (pass --force"));
+  EXPECT_EQ(run(args + " --force", dir).exit_code, 0);
+}
+
+TEST(Cli, BadDataGivesOneErrorLineAndNoOutput) {
+  TempDir dir;
+  test::SessionFiles files = test::validSessionFiles();
+  files.detections_csv.replace(files.detections_csv.find("3,2,420"), 7, "3,9,420");
+  test::writeSessionFiles(dir / "ep", files);
+  const Result r = run("info " + (dir / "ep").string(), dir);
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_EQ(r.out, "");
+  EXPECT_EQ(lines(r.err), 1u);
+  EXPECT_THAT(r.err, ::testing::HasSubstr("ep/detections.csv:5: unknown frame_id (not in "
+                                          "frames.csv) (9)"));
+}
+
+TEST(Cli, BadImportLeavesNoOutput) {
+  TempDir dir;
+  const auto root = dir / "kitti";
+  std::filesystem::copy(test::kittiExample(), root, std::filesystem::copy_options::recursive);
+  std::filesystem::permissions(root / "label_02" / "0000.txt", std::filesystem::perms::owner_write,
+                               std::filesystem::perm_options::add);
+  std::string labels = test::readText(root / "label_02" / "0000.txt");
+  labels += "3 99 Car 0 0 0 100 100 50 150 1 1 1 0 0 5 0\n";
+  test::writeText(root / "label_02" / "0000.txt", labels);
+  const Result r = run("import-kitti " + root.string() + " --out " + (dir / "out").string(), dir);
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_EQ(lines(r.err), 1u);
+  EXPECT_THAT(r.err, ::testing::HasSubstr("0000.txt:1090: box has x2 <= x1"));
+  EXPECT_FALSE(std::filesystem::exists(dir / "out"));
+}
+
+TEST(Cli, EmptyDatasetIsAnError) {
+  TempDir dir;
+  std::filesystem::create_directories(dir / "empty");
+  const Result r = run("info " + (dir / "empty").string(), dir);
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_THAT(r.err, ::testing::HasSubstr("empty dataset"));
+  EXPECT_EQ(r.out, "");
+}
+
+TEST(Cli, DroppedFramesAreCounted) {
+  TempDir dir;
+  test::SessionFiles files = test::validSessionFiles();
+  files.frames_csv += "5,7.5,images/000005.png\n";
+  test::writeSessionFiles(dir / "ep", files);
+  EXPECT_EQ(run("info " + (dir / "ep").string(), dir).exit_code, 1);
+  const Result r =
+      run("info --json --drop-frames-outside-trajectory " + (dir / "ep").string(), dir);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(nlohmann::json::parse(r.out)["episodes"][0]["dropped_frames"], 1);
+}
+
+TEST(Cli, BadOptionsAreRejected) {
+  TempDir dir;
+  EXPECT_EQ(run("info", dir).exit_code, 2);
+  EXPECT_EQ(run("no-such-command", dir).exit_code, 2);
+  EXPECT_EQ(run("info --frobnicate x", dir).exit_code, 2);
+  const Result poses = run("import-kitti " + test::kittiExample().string() + " --out " +
+                               (dir / "o").string() + " --poses gps",
+                           dir);
+  EXPECT_EQ(poses.exit_code, 1);
+  EXPECT_THAT(poses.err, ::testing::HasSubstr("option --poses: must be oxts or orbslam3 (gps)"));
+  const Result size = run("import-kitti " + test::kittiExample().string() + " --out " +
+                              (dir / "o").string() + " --image-size 12x",
+                          dir);
+  EXPECT_EQ(size.exit_code, 1);
+  EXPECT_THAT(size.err, ::testing::HasSubstr("--image-size"));
+  const Result fraction = run("info --max-box-outside -2 " + test::kittiExample().string(), dir);
+  EXPECT_EQ(fraction.exit_code, 1);
+  EXPECT_THAT(fraction.err, ::testing::HasSubstr("max_box_outside_fraction"));
+  EXPECT_FALSE(std::filesystem::exists(dir / "o"));
+  EXPECT_EQ(run("--help", dir).exit_code, 0);
+}
+
+}  // namespace
+}  // namespace voxmatch

@@ -1,0 +1,27 @@
+#include "voxmatch/core/error.hpp"
+
+#include <gtest/gtest.h>
+
+namespace voxmatch {
+namespace {
+
+TEST(DataError, FormatsFileLineMessageAndValue) {
+  const DataError e("a/detections.csv", 7, "malformed number", "1.2.3");
+  EXPECT_STREQ(e.what(), "a/detections.csv:7: malformed number (1.2.3)");
+  EXPECT_EQ(e.line(), 7u);
+  EXPECT_EQ(e.value(), "1.2.3");
+  EXPECT_EQ(e.file(), "a/detections.csv");
+}
+
+TEST(DataError, LeavesOutLineZeroAndEmptyValue) {
+  EXPECT_STREQ(DataError("camera.yaml", 0, "file not found").what(), "camera.yaml: file not found");
+}
+
+TEST(OptionError, NamesTheOption) {
+  const OptionError e("max_depth_m", "must be positive", "-1");
+  EXPECT_STREQ(e.what(), "option max_depth_m: must be positive (-1)");
+  EXPECT_EQ(e.option(), "max_depth_m");
+}
+
+}  // namespace
+}  // namespace voxmatch

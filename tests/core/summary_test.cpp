@@ -1,0 +1,81 @@
+#include "voxmatch/core/summary.hpp"
+
+#include <gtest/gtest.h>
+
+namespace voxmatch {
+namespace {
+
+Camera camera() {
+  Camera c;
+  c.width_px = 640;
+  c.height_px = 480;
+  c.K << 400, 0, 320, 0, 400, 240, 0, 0, 1;
+  return c;
+}
+
+// Four frames on an L-shaped path (3 m then 4 m), 2 s long.
+Episode episode(std::string id, bool truth) {
+  std::vector<Frame> frames(4);
+  const Eigen::Vector3d positions[4] = {{0, 0, 0}, {3, 0, 0}, {3, 4, 0}, {3, 4, 0}};
+  for (int i = 0; i < 4; ++i) {
+    auto& f = frames[static_cast<std::size_t>(i)];
+    f.id = FrameId(i);
+    f.timestamp_s = 10.0 + 0.5 * i;
+    f.world_from_body.translation() = positions[i];
+  }
+  // Frame 0: three boxes (objects 1, 1?, 2), frame 2: one (object 1), frame 3: one FP.
+  const std::int64_t frame_of[5] = {0, 0, 0, 2, 3};
+  const std::int64_t object_of[5] = {1, 2, 3, 1, -1};
+  std::vector<Detection> detections;
+  for (int i = 0; i < 5; ++i) {
+    Detection d;
+    d.id = DetectionId(i);
+    d.frame_id = FrameId(frame_of[i]);
+    d.box_px = {1, 1, 2, 2};
+    d.label = "toy";
+    if (truth) d.object_id = ObjectId(object_of[i]);
+    detections.push_back(d);
+  }
+  return Episode(std::move(id), camera(), frames, detections);
+}
+
+TEST(Summary, CountsAnEpisodeByHand) {
+  const EpisodeSummary s = summarize(episode("e", true));
+  EXPECT_EQ(s.episode, "e");
+  EXPECT_EQ(s.frames, 4u);
+  EXPECT_EQ(s.detections, 5u);
+  EXPECT_DOUBLE_EQ(s.time_span_s, 1.5);
+  EXPECT_DOUBLE_EQ(s.path_length_m, 7.0);
+  EXPECT_DOUBLE_EQ(s.boxes_per_frame_mean, 1.25);
+  EXPECT_EQ(s.boxes_per_frame_max, 3u);
+  EXPECT_EQ(s.frames_with_detections, 3u);
+  ASSERT_TRUE(s.ground_truth);
+  EXPECT_EQ(s.ground_truth->objects, 3u);                               // 1, 2, 3
+  EXPECT_DOUBLE_EQ(s.ground_truth->detections_per_object_median, 1.0);  // {2, 1, 1}
+  EXPECT_EQ(s.ground_truth->detections_per_object_max, 2u);
+  EXPECT_EQ(s.ground_truth->false_positive_detections, 1u);
+}
+
+TEST(Summary, NoGroundTruthWithoutObjectIds) {
+  EXPECT_FALSE(summarize(episode("e", false)).ground_truth);
+}
+
+TEST(Summary, TotalSumsEpisodesAndPoolsObjects) {
+  const std::vector<Episode> episodes = {episode("a", true), episode("b", true)};
+  const EpisodeSummary t = summarizeTotal(episodes);
+  EXPECT_EQ(t.episode, "total");
+  EXPECT_EQ(t.episodes, 2u);
+  EXPECT_EQ(t.frames, 8u);
+  EXPECT_EQ(t.detections, 10u);
+  EXPECT_DOUBLE_EQ(t.time_span_s, 3.0);
+  EXPECT_DOUBLE_EQ(t.path_length_m, 14.0);
+  ASSERT_TRUE(t.ground_truth);
+  EXPECT_EQ(t.ground_truth->objects, 6u);  // object ids are per episode
+  EXPECT_EQ(t.ground_truth->false_positive_detections, 2u);
+
+  const std::vector<Episode> mixed = {episode("a", true), episode("b", false)};
+  EXPECT_FALSE(summarizeTotal(mixed).ground_truth);
+}
+
+}  // namespace
+}  // namespace voxmatch

@@ -1,0 +1,151 @@
+#include "voxmatch/io/camera_yaml.hpp"
+
+#include <opencv2/core.hpp>
+
+#include "test_util.hpp"
+
+namespace voxmatch::io {
+namespace {
+
+using test::TempDir;
+
+std::string replaced(std::string text, const std::string& from, const std::string& to) {
+  const auto at = text.find(from);
+  EXPECT_NE(at, std::string::npos) << from;
+  return text.replace(at, from.size(), to);
+}
+
+TEST(CameraYaml, ReadsRosCameraInfoWithExtrinsic) {
+  TempDir dir;
+  test::writeText(dir / "camera.yaml", test::validSessionFiles().camera_yaml);
+  const Camera c = readCamera(dir / "camera.yaml");
+  EXPECT_EQ(c.width_px, 640);
+  EXPECT_EQ(c.height_px, 480);
+  EXPECT_EQ(c.K(0, 0), 320);
+  EXPECT_EQ(c.K(1, 2), 240);
+  EXPECT_EQ(c.distortion_model, DistortionModel::kPlumbBob);
+  EXPECT_EQ(c.distortion[1], -0.002);
+  // Camera z (optical axis) is body x; camera x is body −y; camera y is body −z.
+  EXPECT_NEAR(
+      (c.body_from_camera.rotation() * Eigen::Vector3d::UnitZ() - Eigen::Vector3d::UnitX()).norm(),
+      0.0, 1e-12);
+  EXPECT_NEAR(
+      (c.body_from_camera.rotation() * Eigen::Vector3d::UnitX() + Eigen::Vector3d::UnitY()).norm(),
+      0.0, 1e-12);
+  EXPECT_EQ(c.body_from_camera.translation(), Eigen::Vector3d(0.1, 0, 0.1));
+}
+
+TEST(CameraYaml, WriteThenReadIsTheSameCamera) {
+  TempDir dir;
+  test::writeText(dir / "in.yaml", test::validSessionFiles().camera_yaml);
+  const Camera c = readCamera(dir / "in.yaml");
+  writeCamera(dir / "out.yaml", c);
+  const Camera back = readCamera(dir / "out.yaml");
+  EXPECT_EQ(back.width_px, c.width_px);
+  EXPECT_EQ(back.K, c.K);
+  EXPECT_EQ(back.distortion, c.distortion);
+  EXPECT_EQ(back.distortion_model, c.distortion_model);
+  EXPECT_TRUE(back.body_from_camera.isApprox(c.body_from_camera, 1e-15));
+  EXPECT_EQ(formatCamera(back), formatCamera(c));
+}
+
+TEST(CameraYaml, ReadsOpenCvFileStorage) {
+  TempDir dir;
+  const auto file = (dir / "opencv.yaml").string();
+  {
+    cv::FileStorage fs(file, cv::FileStorage::WRITE | cv::FileStorage::FORMAT_YAML);
+    fs << "image_width" << 640 << "image_height" << 480;
+    fs << "camera_matrix" << (cv::Mat_<double>(3, 3) << 500, 0, 319.5, 0, 505, 239.5, 0, 0, 1);
+    fs << "distortion_coefficients" << (cv::Mat_<double>(1, 5) << -0.2, 0.05, 0.001, 0.002, 0);
+    cv::Mat t = cv::Mat::eye(4, 4, CV_64F);
+    t.at<double>(2, 3) = 0.08;
+    fs << "body_from_camera" << t;
+  }
+  const Camera c = readCamera(file);
+  EXPECT_EQ(c.K(1, 1), 505);
+  EXPECT_EQ(c.K(0, 2), 319.5);
+  EXPECT_EQ(c.distortion_model, DistortionModel::kPlumbBob);
+  EXPECT_EQ(c.distortion[0], -0.2);
+  EXPECT_EQ(c.body_from_camera.translation().z(), 0.08);
+}
+
+TEST(CameraYaml, OpenCvFileWithoutExtrinsicIsAnError) {
+  TempDir dir;
+  const auto file = (dir / "opencv.yaml").string();
+  {
+    cv::FileStorage fs(file, cv::FileStorage::WRITE | cv::FileStorage::FORMAT_YAML);
+    fs << "image_width" << 640 << "image_height" << 480;
+    fs << "camera_matrix" << (cv::Mat_<double>(3, 3) << 500, 0, 320, 0, 500, 240, 0, 0, 1);
+  }
+  EXPECT_DATA_ERROR((void)readCamera(file), "opencv.yaml", "missing field (body_from_camera)");
+}
+
+class CameraYamlError : public ::testing::Test {
+ protected:
+  void expectError(const std::string& text, const std::string& where, const std::string& what) {
+    test::writeText(dir_ / "camera.yaml", text);
+    EXPECT_DATA_ERROR((void)readCamera(dir_ / "camera.yaml"), "camera.yaml" + where, what);
+  }
+  const std::string good_ = test::validSessionFiles().camera_yaml;
+  TempDir dir_;
+};
+
+TEST_F(CameraYamlError, MissingFileOrField) {
+  EXPECT_DATA_ERROR((void)readCamera(dir_ / "nope.yaml"), "nope.yaml", "file not found");
+  expectError(replaced(good_, "image_height: 480\n", ""), ":1", "missing field (image_height)");
+  expectError(good_.substr(0, good_.find("body_from_camera")), ":1",
+              "missing field (body_from_camera)");
+}
+
+TEST_F(CameraYamlError, MalformedNumberNamesItsLine) {
+  expectError(replaced(good_, "[320, 0, 320,", "[320, 0, 3x0,"), ":6",
+              "camera_matrix: malformed number (3x0)");
+  expectError(replaced(good_, "image_width: 640", "image_width: wide"), ":1",
+              "image_width: malformed integer (wide)");
+  expectError(replaced(good_, "[0.1, 0, 0.1]", "[0.1, .nan, 0.1]"), ":13", "not finite");
+}
+
+TEST_F(CameraYamlError, InvalidCameraMatrix) {
+  expectError(replaced(good_, "[320, 0, 320, 0, 320, 240, 0, 0, 1]",
+                       "[320, 0, 320, 0, -320, 240, 0, 0, 1]"),
+              ":", "invalid camera (camera_matrix focal lengths must be positive");
+  expectError(
+      replaced(good_, "[320, 0, 320, 0, 320, 240, 0, 0, 1]", "[320, 0, 320, 0, 320, 240, 0, 1, 1]"),
+      ":", "not of the form");
+  expectError(replaced(good_, "[320, 0, 320, 0, 320, 240, 0, 0, 1]", "[320, 0, 320, 0, 320]"), ":6",
+              "camera_matrix: expected 9 numbers");
+}
+
+TEST_F(CameraYamlError, DistortionModelAndCoefficients) {
+  expectError(replaced(good_, "plumb_bob", "fisheye"), ":7",
+              "unsupported distortion_model (use plumb_bob or none) (fisheye)");
+  expectError(replaced(good_, "[0.01, -0.002, 0.0005, -0.0003, 0.0001]", "[0.01, -0.002]"), ":",
+              "plumb_bob needs 5 distortion_coefficients");
+  expectError(replaced(good_, "plumb_bob", "none"), ":",
+              "distortion_model none with non-zero distortion_coefficients");
+}
+
+TEST_F(CameraYamlError, QuaternionFarFromUnitLength) {
+  expectError(replaced(good_, "[-0.5, 0.5, -0.5, 0.5]", "[-0.5, 0.5, -0.5, 0.7]"), ":14",
+              "body_from_camera.quaternion: not of unit length");
+  expectError(replaced(good_, "[-0.5, 0.5, -0.5, 0.5]", "[-0.5, 0.5, -0.5]"), ":14",
+              "expected 4 numbers (x y z w)");
+}
+
+TEST_F(CameraYamlError, MalformedYaml) {
+  expectError("image_width: [640\n", ":", "malformed YAML");
+  expectError("- just\n- a list\n", ":1", "expected a YAML map");
+}
+
+TEST(CameraYaml, SmallQuaternionDeviationIsNormalised) {
+  TempDir dir;
+  test::writeText(dir / "camera.yaml",
+                  replaced(test::validSessionFiles().camera_yaml, "[-0.5, 0.5, -0.5, 0.5]",
+                           "[-0.5001, 0.5, -0.5, 0.5]"));
+  const Camera c = readCamera(dir / "camera.yaml");
+  const Eigen::Matrix3d r = c.body_from_camera.rotation();
+  EXPECT_NEAR((r * r.transpose() - Eigen::Matrix3d::Identity()).norm(), 0.0, 1e-12);
+}
+
+}  // namespace
+}  // namespace voxmatch::io

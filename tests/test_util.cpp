@@ -1,0 +1,99 @@
+#include "test_util.hpp"
+
+#include <unistd.h>
+
+#include <atomic>
+#include <sstream>
+
+namespace voxmatch::test {
+
+TempDir::TempDir() {
+  static std::atomic<int> counter{0};
+  path_ = std::filesystem::temp_directory_path() /
+          ("voxmatch_test_" + std::to_string(::getpid()) + "_" + std::to_string(counter++));
+  std::filesystem::remove_all(path_);
+  std::filesystem::create_directories(path_);
+}
+
+TempDir::~TempDir() {
+  std::error_code ignored;
+  std::filesystem::remove_all(path_, ignored);
+}
+
+void writeText(const std::filesystem::path& file, const std::string& content) {
+  std::filesystem::create_directories(file.parent_path());
+  std::ofstream out(file, std::ios::binary);
+  out << content;
+}
+
+std::string readText(const std::filesystem::path& file) {
+  std::ifstream in(file, std::ios::binary);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+SessionFiles validSessionFiles() {
+  SessionFiles f;
+  // body x forward, y left, z up; camera z forward = body x, camera x right = body -y,
+  // camera y down = body -z: the rotation body_from_camera has quaternion
+  // (x, y, z, w) = (-0.5, 0.5, -0.5, 0.5).
+  f.camera_yaml =
+      "image_width: 640\n"
+      "image_height: 480\n"
+      "camera_matrix:\n"
+      "  rows: 3\n"
+      "  cols: 3\n"
+      "  data: [320, 0, 320, 0, 320, 240, 0, 0, 1]\n"
+      "distortion_model: plumb_bob\n"
+      "distortion_coefficients:\n"
+      "  rows: 1\n"
+      "  cols: 5\n"
+      "  data: [0.01, -0.002, 0.0005, -0.0003, 0.0001]\n"
+      "body_from_camera:\n"
+      "  translation: [0.1, 0, 0.1]\n"
+      "  quaternion: [-0.5, 0.5, -0.5, 0.5]\n";
+  f.trajectory_txt =
+      "# timestamp tx ty tz qx qy qz qw\n"
+      "0 0 0 0 0 0 0 1\n"
+      "0.5 0.5 0 0 0 0 0 1\n"
+      "1.0 1.0 0 0 0 0 0.0998334 0.9950042\n";
+  f.frames_csv =
+      "frame_id,timestamp,image\n"
+      "0,0,images/000000.png\n"
+      "1,0.25,images/000001.png\n"
+      "2,0.5,images/000002.png\n"
+      "3,0.75,images/000003.png\n"
+      "4,1.0,images/000004.png\n";
+  f.detections_csv =
+      "detection_id,frame_id,x_min,y_min,x_max,y_max,score,label,object_id\n"
+      "0,0,100,200,150,260,0.9,sock,3\n"
+      "1,1,110,205,165,270,0.8,sock,3\n"
+      "2,1,400,300,460,380,0.7,shoe,4\n"
+      "3,2,420,310,490,400,0.95,shoe,4\n"
+      "4,3,10,10,30,40,0.3,cable,-1\n"
+      "5,4,200,220,260,300,0.6,sock,3\n";
+  return f;
+}
+
+void writeSessionFiles(const std::filesystem::path& folder, const SessionFiles& files) {
+  std::filesystem::create_directories(folder);
+  writeText(folder / "camera.yaml", files.camera_yaml);
+  writeText(folder / "trajectory.txt", files.trajectory_txt);
+  writeText(folder / "frames.csv", files.frames_csv);
+  writeText(folder / "detections.csv", files.detections_csv);
+}
+
+std::filesystem::path kittiExample() {
+  return std::filesystem::path(VOXMATCH_SOURCE_DIR) / "examples" / "kitti_0000";
+}
+
+std::filesystem::path sharedKitti() {
+  const auto path =
+      std::filesystem::path(VOXMATCH_SOURCE_DIR) / ".." / "shared" / "data" / "kitti_tracking";
+  return std::filesystem::exists(path / "label_02") ? path : std::filesystem::path();
+}
+
+std::filesystem::path voxmatchBinary() { return VOXMATCH_BINARY; }
+
+}  // namespace voxmatch::test

@@ -1,0 +1,69 @@
+#pragma once
+// Helpers shared by the tests: temporary folders, file writing, and a small valid session
+// that individual tests then break in one place.
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <string>
+
+#include "voxmatch/core/error.hpp"
+
+namespace voxmatch::test {
+
+/// A fresh folder under the system temp folder, removed with everything in it at scope end.
+class TempDir {
+ public:
+  TempDir();
+  ~TempDir();
+  TempDir(const TempDir&) = delete;
+  TempDir& operator=(const TempDir&) = delete;
+  [[nodiscard]] const std::filesystem::path& path() const { return path_; }
+  [[nodiscard]] std::filesystem::path operator/(const std::string& name) const {
+    return path_ / name;
+  }
+
+ private:
+  std::filesystem::path path_;
+};
+
+void writeText(const std::filesystem::path& file, const std::string& content);
+[[nodiscard]] std::string readText(const std::filesystem::path& file);
+
+/// The contents of a valid session: a 640×480 pinhole camera 10 cm above the body origin
+/// looking along body x, a trajectory driving 1 m along world x over 1 s, frames 0–4 at
+/// t = 0, 0.25, …, 1.0 s and six detections with ground truth.
+struct SessionFiles {
+  std::string camera_yaml;
+  std::string trajectory_txt;
+  std::string frames_csv;
+  std::string detections_csv;
+};
+[[nodiscard]] SessionFiles validSessionFiles();
+
+/// Writes the files into `folder` (created).
+void writeSessionFiles(const std::filesystem::path& folder, const SessionFiles& files);
+
+/// Path of the KITTI sequence 0000 example shipped in the repository.
+[[nodiscard]] std::filesystem::path kittiExample();
+/// Path of the shared KITTI tracking data (sequences 0000–0005), or empty when absent.
+[[nodiscard]] std::filesystem::path sharedKitti();
+/// The built voxmatch binary.
+[[nodiscard]] std::filesystem::path voxmatchBinary();
+
+/// Expects `statement` to throw DataError whose what() contains `file_and_line` (for example
+/// "detections.csv:3") and `message`.
+#define EXPECT_DATA_ERROR(statement, file_and_line, message)          \
+  do {                                                                \
+    try {                                                             \
+      statement;                                                      \
+      ADD_FAILURE() << "expected DataError containing " << (message); \
+    } catch (const ::voxmatch::DataError& e) {                        \
+      EXPECT_THAT(e.what(), ::testing::HasSubstr(file_and_line));     \
+      EXPECT_THAT(e.what(), ::testing::HasSubstr(message));           \
+    }                                                                 \
+  } while (false)
+
+}  // namespace voxmatch::test
