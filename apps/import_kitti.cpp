@@ -50,6 +50,14 @@ std::vector<std::string> findSequences(const fs::path& root) {
   return sequences;
 }
 
+// Written into every imported session: derived data keeps the source's attribution.
+constexpr const char* kAttribution =
+    "# Attribution\n\n"
+    "This session folder was converted by `voxmatch import-kitti` from the KITTI Vision\n"
+    "Benchmark Suite, object tracking benchmark: Andreas Geiger, Philip Lenz, Raquel Urtasun,\n"
+    "\"Are we ready for Autonomous Driving? The KITTI Vision Benchmark Suite\", CVPR 2012.\n"
+    "Licence: Creative Commons Attribution-NonCommercial-ShareAlike 3.0 (CC BY-NC-SA 3.0).\n";
+
 int runImportKitti(const ImportArgs& args) {
   io::KittiImportOptions options;
   if (args.poses == "oxts") {
@@ -89,7 +97,8 @@ int runImportKitti(const ImportArgs& args) {
   }
   fs::create_directories(args.out);
   for (const auto& s : converted) {
-    io::writeSession(args.out / s.episode.id(), s.episode, s.trajectory, args.force);
+    io::writeSession(args.out / s.episode.id(), s.episode, s.trajectory, args.force,
+                     {{"ATTRIBUTION.md", kAttribution}});
     std::cerr << "wrote " << (args.out / s.episode.id()).string() << ": "
               << s.episode.frames().size() << " frames, " << s.episode.detections().size()
               << " detections\n";

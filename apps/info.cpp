@@ -72,7 +72,11 @@ int runInfo(const InfoArgs& args) {
   for (const Episode& e : episodes) summaries.push_back(summarize(e));
   const EpisodeSummary total = summarizeTotal(episodes);
   std::size_t dropped_total = 0;
-  for (const auto& r : reports) dropped_total += r.dropped_frames;
+  std::size_t dropped_detections_total = 0;
+  for (const auto& r : reports) {
+    dropped_total += r.dropped_frames;
+    dropped_detections_total += r.dropped_detections;
+  }
 
   std::ostringstream out;
   if (args.json) {
@@ -84,6 +88,7 @@ int runInfo(const InfoArgs& args) {
     }
     j["total"] = toJson(total, nullptr);
     j["total"]["dropped_frames"] = dropped_total;
+    j["total"]["dropped_detections"] = dropped_detections_total;
     out << j.dump(2) << '\n';
   } else {
     out << "dataset " << args.dataset << ": " << episodes.size() << " episode"
@@ -100,7 +105,13 @@ int runInfo(const InfoArgs& args) {
       out << row(summaries[i], reports[i].dropped_frames) << '\n';
     }
     if (summaries.size() > 1) out << row(total, dropped_total) << '\n';
-    if (!total.ground_truth) out << "\n(no ground truth: detections carry no object_id)\n";
+    if (dropped_total > 0) {
+      out << "\ndropped " << dropped_total << " frames outside their trajectory, with "
+          << dropped_detections_total << " detections\n";
+    }
+    if (!total.ground_truth) {
+      out << "\n(ground-truth columns are '-' for episodes whose detections carry no object_id)\n";
+    }
   }
   std::cout << out.str();
   return kExitOk;
@@ -117,7 +128,7 @@ void registerInfo(CLI::App& app, Runner& runner) {
   sub->add_flag("--json", args->json, "print JSON instead of a table");
   sub->add_flag("--drop-frames-outside-trajectory", args->read.drop_frames_outside_trajectory,
                 "drop (and count) frames outside the trajectory's time span instead of failing");
-  sub->add_option("--max-box-outside", args->read.max_box_outside_fraction,
+  sub->add_option("--max-box-outside-fraction", args->read.max_box_outside_fraction,
                   "how far a box may reach beyond the image, as a fraction of its size")
       ->capture_default_str();
   sub->callback([args, &runner] { runner = [args] { return runInfo(*args); }; });

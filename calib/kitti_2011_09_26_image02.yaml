@@ -1,7 +1,7 @@
 # KITTI 2011-09-26 rig, image_02 (left colour camera), rectified: K from P2, no distortion.
 # body = OXTS/IMU frame (x forward, y left, z up); body_from_camera =
 # inverse(R0_rect * Tr_velo_to_cam * Tr_imu_to_velo) * inverse(translation(K^-1 P2[:,3])).
-# Written by `voxmatch import-kitti` from calib/2011_09_26.txt of the KITTI Vision Benchmark
+# Camera part as written by `voxmatch import-kitti` from calib/2011_09_26.txt of the KITTI Vision Benchmark
 # Suite (Geiger, Lenz, Urtasun, CVPR 2012), CC BY-NC-SA 3.0.
 image_width: 1242
 image_height: 375

@@ -5,21 +5,31 @@
 namespace voxmatch {
 namespace {
 
+// An error is printed as one line: line breaks inside a message or value become spaces.
+std::string oneLine(std::string text) {
+  for (char& c : text) {
+    if (c == '\n' || c == '\r') c = ' ';
+  }
+  const auto last = text.find_last_not_of(' ');
+  text.erase(last == std::string::npos ? 0 : last + 1);
+  return text;
+}
+
 std::string formatDataError(const std::filesystem::path& file, std::size_t line,
                             const std::string& message, const std::string& value) {
   // Appended piece by piece: GCC 12 warns falsely (-Wrestrict) on `"x" + std::string`.
   std::string text = file.string();
   if (line > 0) text.append(":").append(std::to_string(line));
-  text.append(": ").append(message);
-  if (!value.empty()) text.append(" (").append(value).append(")");
+  text.append(": ").append(oneLine(message));
+  if (!value.empty()) text.append(" (").append(oneLine(value)).append(")");
   return text;
 }
 
 std::string formatOptionError(const std::string& option, const std::string& message,
                               const std::string& value) {
   std::string text = "option ";
-  text.append(option).append(": ").append(message);
-  if (!value.empty()) text.append(" (").append(value).append(")");
+  text.append(option).append(": ").append(oneLine(message));
+  if (!value.empty()) text.append(" (").append(oneLine(value)).append(")");
   return text;
 }
 

@@ -73,16 +73,26 @@ StagedFolder::~StagedFolder() {
 
 void StagedFolder::commit() {
   std::error_code ec;
+  std::filesystem::path backup;
   if (std::filesystem::exists(target_)) {
     if (!replace_existing_) {
       throw DataError(target_, 0, "output already exists (pass --force to replace it)");
     }
-    std::filesystem::remove_all(target_, ec);
+    // Move the old output aside first, so that a failed rename can put it back.
+    backup = uniqueSibling(target_.string() + ".old");
+    std::filesystem::rename(target_, backup, ec);
     if (ec) throw DataError(target_, 0, "cannot replace existing output", ec.message());
   }
   std::filesystem::rename(staging_, target_, ec);
-  if (ec) throw DataError(target_, 0, "cannot move output into place", ec.message());
+  if (ec) {
+    if (!backup.empty()) {
+      std::error_code ignored;
+      std::filesystem::rename(backup, target_, ignored);
+    }
+    throw DataError(target_, 0, "cannot move output into place", ec.message());
+  }
   committed_ = true;
+  if (!backup.empty()) std::filesystem::remove_all(backup, ec);
 }
 
 }  // namespace voxmatch::io

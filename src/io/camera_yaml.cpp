@@ -40,9 +40,10 @@ class RosReader {
     for (int i = 0; i < 9; ++i) camera.K(i / 3, i % 3) = k[static_cast<std::size_t>(i)];
     std::size_t distortion_line = 0;
     std::string model_text = "none";
-    if (root["distortion_model"]) {
-      model_text = root["distortion_model"].as<std::string>();
-      distortion_line = lineOf(root["distortion_model"]);
+    if (const YAML::Node m = root["distortion_model"]; m && !m.IsNull()) {
+      if (!m.IsScalar()) throw DataError(file_, lineOf(m), "distortion_model: expected a name");
+      model_text = m.Scalar();
+      distortion_line = lineOf(m);
     }
     const auto model = parseDistortionModel(model_text);
     if (!model) {
@@ -52,7 +53,7 @@ class RosReader {
     camera.distortion_model = *model;
     if (const YAML::Node d_node = root["distortion_coefficients"]) {
       const std::vector<double> d =
-          numbers(d_node["data"] ? d_node["data"] : d_node, "distortion_coefficients");
+          numbers(d_node.IsMap() ? d_node["data"] : d_node, "distortion_coefficients");
       const bool all_zero = std::all_of(d.begin(), d.end(), [](double v) { return v == 0.0; });
       if (*model == DistortionModel::kPlumbBob && d.size() != 5) {
         throw DataError(file_, lineOf(d_node), "plumb_bob needs 5 distortion_coefficients",
@@ -63,6 +64,7 @@ class RosReader {
                         "distortion_model none with non-zero distortion_coefficients",
                         describe(d_node));
       }
+      checkShape(d_node, "distortion_coefficients", d.size());
       if (*model == DistortionModel::kPlumbBob) {
         for (std::size_t i = 0; i < 5; ++i) camera.distortion[i] = d[i];
       }
@@ -123,7 +125,20 @@ class RosReader {
                       what + ": expected " + std::to_string(rows * cols) + " numbers",
                       describe(data));
     }
+    checkShape(node, what, values.size());
     return values;
+  }
+
+  // When a matrix node states rows and cols, they must agree with its data.
+  void checkShape(const YAML::Node& node, const std::string& what, std::size_t count) const {
+    if (!node.IsMap() || !node["rows"] || !node["cols"]) return;
+    const auto rows = parseInt(node["rows"].Scalar(), file_, lineOf(node["rows"]), what + ".rows");
+    const auto cols = parseInt(node["cols"].Scalar(), file_, lineOf(node["cols"]), what + ".cols");
+    if (rows < 0 || cols < 0 || static_cast<std::size_t>(rows * cols) != count) {
+      throw DataError(
+          file_, lineOf(node), what + ": rows x cols does not match the number of data values",
+          std::to_string(rows) + "x" + std::to_string(cols) + " vs " + std::to_string(count));
+    }
   }
 
   Eigen::Isometry3d rigid(const YAML::Node& node) const {
@@ -230,8 +245,15 @@ Camera readOpenCv(const std::filesystem::path& file) {
       for (int c = 0; c < 4; ++c) rt(r, c) = t.at<double>(r, c);
     }
     if (!rt.allFinite()) throw DataError(file, 0, "body_from_camera: not finite");
-    camera.body_from_camera = Eigen::Isometry3d::Identity();
-    camera.body_from_camera.matrix().topRows<3>() = rt;
+    const Eigen::Matrix3d r = rt.leftCols<3>();
+    const double error = (r.transpose() * r - Eigen::Matrix3d::Identity()).norm();
+    const bool bottom_row = t.at<double>(3, 0) == 0.0 && t.at<double>(3, 1) == 0.0 &&
+                            t.at<double>(3, 2) == 0.0 && t.at<double>(3, 3) == 1.0;
+    if (error > 1e-3 || r.determinant() <= 0.0 || !bottom_row) {
+      throw DataError(file, 0, "body_from_camera: not a rigid transform",
+                      "|RtR - I| = " + formatDouble(error));
+    }
+    camera.body_from_camera = rigidFromMatrix3x4(rt);
   }
   RosReader::checkCamera(camera, file, 0);
   return camera;

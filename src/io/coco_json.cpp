@@ -32,22 +32,30 @@ class CocoReader {
     } catch (const json::parse_error& e) {
       throw DataError(file_, lineAtByte(text, e.byte), "malformed JSON", e.what());
     }
+    if (root.is_array()) {
+      // A bare COCO results list: image_id is the frame id.
+      for (const Frame& f : frames_) frame_of_image_.emplace(f.id.value(), f.id);
+      return readList(root, "results");
+    }
     if (!root.is_object()) fail("", "expected a JSON object with images and annotations");
     readImages(member(root, "images", ""));
     if (root.contains("categories")) readCategories(root["categories"]);
     const char* key = root.contains("annotations") ? "annotations" : "results";
-    const json& list = member(root, key, "");
+    return readList(member(root, key, ""), key);
+  }
+
+ private:
+  std::vector<DetectionRecord> readList(const json& list, const std::string& key) {
     if (!list.is_array()) fail(key, "expected a list");
     std::vector<DetectionRecord> records;
     records.reserve(list.size());
     for (std::size_t i = 0; i < list.size(); ++i) {
-      records.push_back(readAnnotation(list[i], std::string(key) + "[" + std::to_string(i) + "]",
+      records.push_back(readAnnotation(list[i], key + "[" + std::to_string(i) + "]",
                                        static_cast<std::int64_t>(i)));
     }
     return records;
   }
 
- private:
   [[noreturn]] void fail(const std::string& where, const std::string& message,
                          const std::string& value = {}) const {
     throw DataError(file_, 0, where.empty() ? message : where + ": " + message, value);

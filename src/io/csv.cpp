@@ -61,6 +61,7 @@ CsvTable CsvTable::read(const std::filesystem::path& file) {
   while (std::getline(in, text)) {
     ++number;
     if (!text.empty() && text.back() == '\r') text.pop_back();
+    if (number == 1 && text.rfind("\xEF\xBB\xBF", 0) == 0) text.erase(0, 3);  // UTF-8 BOM
     if (text.find_first_not_of(" \t") == std::string::npos) continue;
     auto fields = splitCsvLine(text);
     if (!fields) throw DataError(file, number, "unterminated quote", text);

@@ -5,6 +5,7 @@
 
 #include "voxmatch/core/error.hpp"
 #include "voxmatch/core/transform.hpp"
+#include "voxmatch/io/session.hpp"
 #include "voxmatch/io/text.hpp"
 #include "voxmatch/io/trajectory_io.hpp"
 
@@ -150,6 +151,14 @@ KittiSequence importKittiSequence(const KittiImportOptions& options, std::string
   options.validate();
   const KittiCalibration calib = readKittiCalibration(options.calibration);
   const Camera camera = calib.camera(options.image_width_px, options.image_height_px);
+  try {
+    camera.validate();
+  } catch (const std::invalid_argument& e) {
+    throw DataError(options.calibration, 0,
+                    "invalid camera for image size " + std::to_string(options.image_width_px) +
+                        "x" + std::to_string(options.image_height_px),
+                    e.what());
+  }
   const Eigen::Isometry3d rect0_from_imu = calib.rect0FromImu();
 
   std::vector<Eigen::Isometry3d> world_from_body;
@@ -165,7 +174,8 @@ KittiSequence importKittiSequence(const KittiImportOptions& options, std::string
   std::vector<double> timestamps_s;
   std::vector<Frame> frames;
   for (std::size_t i = 0; i < world_from_body.size(); ++i) {
-    const double t_s = static_cast<double>(i) * options.frame_period_s;
+    // i / rate rather than i · period: 3 / 10.0 is 0.3, 3 · 0.1 is 0.30000000000000004.
+    const double t_s = static_cast<double>(i) / (1.0 / options.frame_period_s);
     timestamps_s.push_back(t_s);
     frames.push_back({FrameId(static_cast<std::int64_t>(i)), t_s, world_from_body[i], {}});
   }
@@ -186,6 +196,7 @@ KittiSequence importKittiSequence(const KittiImportOptions& options, std::string
     d.score = 1.0;
     d.label = label.type;
     d.object_id = ObjectId(label.track_id);
+    checkDetection({d, label.line, {}}, camera, ReadOptions{}, options.labels);
     detections.push_back(std::move(d));
   }
   return {Episode(std::move(episode_id), camera, std::move(frames), std::move(detections)),

@@ -87,7 +87,21 @@ std::string boxText(const Box& b) {
          formatDouble(b.y_max);
 }
 
-// Checks one detection against the camera and the frames; throws DataError at its location.
+// The folder's own name, also for "a/b/" and ".".
+std::string folderName(const fs::path& folder) {
+  return fs::weakly_canonical(fs::absolute(folder)).filename().string();
+}
+
+}  // namespace
+
+void ReadOptions::validate() const {
+  if (!std::isfinite(max_box_outside_fraction) || max_box_outside_fraction < 0.0 ||
+      max_box_outside_fraction > 10.0) {
+    throw OptionError("max_box_outside_fraction", "must be in [0, 10]",
+                      formatDouble(max_box_outside_fraction));
+  }
+}
+
 void checkDetection(const DetectionRecord& r, const Camera& camera, const ReadOptions& options,
                     const fs::path& file) {
   const auto fail = [&](const std::string& message, const std::string& value) {
@@ -113,21 +127,6 @@ void checkDetection(const DetectionRecord& r, const Camera& camera, const ReadOp
   if (d.object_id && d.object_id->value() < -1) {
     fail("object_id must be >= 0, or -1 for a false positive",
          std::to_string(d.object_id->value()));
-  }
-}
-
-// The folder's own name, also for "a/b/" and ".".
-std::string folderName(const fs::path& folder) {
-  return fs::weakly_canonical(fs::absolute(folder)).filename().string();
-}
-
-}  // namespace
-
-void ReadOptions::validate() const {
-  if (!std::isfinite(max_box_outside_fraction) || max_box_outside_fraction < 0.0 ||
-      max_box_outside_fraction > 10.0) {
-    throw OptionError("max_box_outside_fraction", "must be in [0, 10]",
-                      formatDouble(max_box_outside_fraction));
   }
 }
 
@@ -242,7 +241,7 @@ std::vector<Episode> readDataset(const fs::path& path, const ReadOptions& option
   if (sessions.empty()) {
     throw DataError(path, 0,
                     "empty dataset: no session folder (one holding camera.yaml, trajectory.txt "
-                    "and frames.csv) here or in its subfolders");
+                    "or frames.csv) here or in its subfolders");
   }
   std::vector<Episode> episodes;
   episodes.reserve(sessions.size());
@@ -283,12 +282,14 @@ std::string formatDetectionsCsv(const Episode& episode) {
 }
 
 void writeSession(const fs::path& folder, const Episode& episode, const Trajectory& trajectory,
-                  bool replace_existing) {
+                  bool replace_existing, const std::map<std::string, std::string>& extra_files) {
   StagedFolder staged(folder, replace_existing);
   writeCamera(staged.path() / "camera.yaml", episode.camera());
   writeTumTrajectory(staged.path() / "trajectory.txt", trajectory);
   writeFileAtomically(staged.path() / "frames.csv", formatFramesCsv(episode));
   writeFileAtomically(staged.path() / "detections.csv", formatDetectionsCsv(episode));
+  for (const auto& [name, content] : extra_files)
+    writeFileAtomically(staged.path() / name, content);
   staged.commit();
 }
 

@@ -41,6 +41,8 @@ TEST(Cli, ImportsKittiThenDescribesIt) {
   Result r = run("import-kitti " + test::kittiExample().string() + " --out " + data.string(), dir);
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_TRUE(std::filesystem::exists(data / "kitti_0000" / "detections.csv"));
+  EXPECT_THAT(test::readText(data / "kitti_0000" / "ATTRIBUTION.md"),
+              ::testing::HasSubstr("CC BY-NC-SA 3.0"));
 
   r = run("info " + data.string(), dir);
   ASSERT_EQ(r.exit_code, 0) << r.err;
@@ -132,7 +134,13 @@ TEST(Cli, BadOptionsAreRejected) {
                           dir);
   EXPECT_EQ(size.exit_code, 1);
   EXPECT_THAT(size.err, ::testing::HasSubstr("--image-size"));
-  const Result fraction = run("info --max-box-outside -2 " + test::kittiExample().string(), dir);
+  const Result small = run("import-kitti " + test::kittiExample().string() + " --out " +
+                               (dir / "o").string() + " --image-size 100x100",
+                           dir);
+  EXPECT_EQ(small.exit_code, 1);
+  EXPECT_THAT(small.err, ::testing::HasSubstr("invalid camera for image size 100x100"));
+  const Result fraction =
+      run("info --max-box-outside-fraction -2 " + test::kittiExample().string(), dir);
   EXPECT_EQ(fraction.exit_code, 1);
   EXPECT_THAT(fraction.err, ::testing::HasSubstr("max_box_outside_fraction"));
   EXPECT_FALSE(std::filesystem::exists(dir / "o"));

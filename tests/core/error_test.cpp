@@ -17,6 +17,11 @@ TEST(DataError, LeavesOutLineZeroAndEmptyValue) {
   EXPECT_STREQ(DataError("camera.yaml", 0, "file not found").what(), "camera.yaml: file not found");
 }
 
+TEST(DataError, IsAlwaysOneLine) {
+  EXPECT_STREQ(DataError("c.yaml", 3, "bad\nnode", "rows: 1\ncols: 5\n").what(),
+               "c.yaml:3: bad node (rows: 1 cols: 5)");
+}
+
 TEST(OptionError, NamesTheOption) {
   const OptionError e("max_depth_m", "must be positive", "-1");
   EXPECT_STREQ(e.what(), "option max_depth_m: must be positive (-1)");

@@ -125,6 +125,36 @@ TEST_F(CameraYamlError, DistortionModelAndCoefficients) {
               "distortion_model none with non-zero distortion_coefficients");
 }
 
+TEST_F(CameraYamlError, RowsAndColsMustMatchTheData) {
+  expectError(replaced(good_, "  rows: 3\n  cols: 3\n", "  rows: 3\n  cols: 4\n"), ":4",
+              "camera_matrix: rows x cols does not match the number of data values (3x4 vs 9)");
+  expectError(replaced(good_, "  rows: 1\n  cols: 5\n", "  rows: 1\n  cols: 4\n"), ":9",
+              "distortion_coefficients: rows x cols does not match");
+}
+
+TEST(CameraYaml, EmptyDistortionModelMeansNone) {
+  TempDir dir;
+  std::string text = replaced(test::validSessionFiles().camera_yaml, "plumb_bob", "");
+  text = replaced(text, "[0.01, -0.002, 0.0005, -0.0003, 0.0001]", "[0, 0, 0, 0, 0]");
+  test::writeText(dir / "camera.yaml", text);
+  EXPECT_EQ(readCamera(dir / "camera.yaml").distortion_model, DistortionModel::kNone);
+}
+
+TEST(CameraYaml, OpenCvExtrinsicMustBeRigid) {
+  TempDir dir;
+  const auto file = (dir / "opencv.yaml").string();
+  {
+    cv::FileStorage fs(file, cv::FileStorage::WRITE | cv::FileStorage::FORMAT_YAML);
+    fs << "image_width" << 640 << "image_height" << 480;
+    fs << "camera_matrix" << (cv::Mat_<double>(3, 3) << 500, 0, 320, 0, 500, 240, 0, 0, 1);
+    cv::Mat t = cv::Mat::eye(4, 4, CV_64F);
+    t.at<double>(0, 0) = 2.0;
+    fs << "body_from_camera" << t;
+  }
+  EXPECT_DATA_ERROR((void)readCamera(file), "opencv.yaml",
+                    "body_from_camera: not a rigid transform");
+}
+
 TEST_F(CameraYamlError, QuaternionFarFromUnitLength) {
   expectError(replaced(good_, "[-0.5, 0.5, -0.5, 0.5]", "[-0.5, 0.5, -0.5, 0.7]"), ":14",
               "body_from_camera.quaternion: not of unit length");

@@ -61,6 +61,20 @@ TEST(CocoJson, ResultsKeyAndCategoryIdsWithoutNames) {
   EXPECT_EQ(records[0].detection.object_id, ObjectId(9));
 }
 
+TEST(CocoJson, BareResultsListUsesImageIdAsFrameId) {
+  TempDir dir;
+  test::writeText(dir / "d.json",
+                  R"([{"image_id": 1, "category_id": 2, "bbox": [1, 2, 3, 4], "score": 0.5}])");
+  const auto records = readCocoDetections(dir / "d.json", frames());
+  ASSERT_EQ(records.size(), 1u);
+  EXPECT_EQ(records[0].detection.frame_id, FrameId(1));
+  EXPECT_EQ(records[0].location, "results[0]");
+  test::writeText(dir / "d.json",
+                  R"([{"image_id": 5, "category_id": 2, "bbox": [1, 2, 3, 4], "score": 0.5}])");
+  EXPECT_DATA_ERROR((void)readCocoDetections(dir / "d.json", frames()), "d.json",
+                    "results[0].image_id: unknown image id (5)");
+}
+
 TEST(CocoJson, RejectsBadInput) {
   TempDir dir;
   const auto expect = [&](const std::string& text, const std::string& where,
@@ -70,7 +84,7 @@ TEST(CocoJson, RejectsBadInput) {
                       "detections.json" + where, what);
   };
   expect("{\n  \"images\": [\n  ,]\n}", ":3", "malformed JSON");
-  expect("[]", ": ", "expected a JSON object");
+  expect("42", ": ", "expected a JSON object");
   expect(replaced(kGood, "\"image_id\": 11", "\"image_id\": 12"), ": ",
          "annotations[1].image_id: unknown image id (12)");
   expect(replaced(kGood, "[5.5, 6, 10, 4]", "[5.5, 6, -10, 4]"), ": ",

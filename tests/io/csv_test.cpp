@@ -20,6 +20,14 @@ TEST(Csv, ReadsHeaderAndRowsWithLineNumbers) {
   EXPECT_DATA_ERROR((void)t.column("z"), "t.csv:1", "missing column (z)");
 }
 
+TEST(Csv, IgnoresAUtf8ByteOrderMark) {
+  TempDir dir;
+  test::writeText(dir / "bom.csv",
+                  "\xEF\xBB\xBF"
+                  "frame_id,timestamp\n0,0\n");
+  EXPECT_EQ(CsvTable::read(dir / "bom.csv").column("frame_id"), 0u);
+}
+
 TEST(Csv, RejectsMalformedTables) {
   TempDir dir;
   test::writeText(dir / "count.csv", "a,b\n1,2\n1,2,3\n");

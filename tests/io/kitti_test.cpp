@@ -106,6 +106,26 @@ TEST(KittiImport, Sequence0000HasTheKnownCounts) {
             (Box{296.744956, 161.752147, 455.226042, 292.372804}));
 }
 
+TEST(KittiImport, TimestampsAreExactTenthsOfASecond) {
+  const KittiSequence s = importKittiSequence(example(), "k");
+  EXPECT_EQ(s.episode.frames()[3].timestamp_s, 0.3);
+  EXPECT_EQ(s.episode.frames()[7].timestamp_s, 0.7);
+}
+
+TEST(KittiImport, ImageSizeMustFitTheCalibrationAndTheBoxes) {
+  KittiImportOptions o = example();
+  o.image_width_px = 100;
+  o.image_height_px = 100;
+  EXPECT_DATA_ERROR((void)importKittiSequence(o, "k"), "2011_09_26.txt",
+                    "invalid camera for image size 100x100");
+  o = example();
+  o.image_width_px = 640;  // the principal point fits, but boxes reach x = 1241
+  EXPECT_DATA_ERROR((void)importKittiSequence(o, "k"), "0000.txt:", "box far outside the 640x375");
+  o = example();
+  o.frame_period_s = 0;
+  EXPECT_THROW((void)importKittiSequence(o, "k"), OptionError);
+}
+
 TEST(KittiImport, EverySharedSequenceHasItsDocumentedCounts) {
   const auto root = test::sharedKitti();
   if (root.empty()) GTEST_SKIP() << "shared KITTI data not present";

@@ -14,8 +14,8 @@ namespace voxmatch {
 
 class DataError : public std::runtime_error {
  public:
-  /// what() reads `file:line: message (value)`; `:line` is left out when line == 0 and
-  /// ` (value)` when value is empty.
+  /// what() reads `file:line: message (value)` on one line (line breaks in message or value
+  /// become spaces); `:line` is left out when line == 0 and ` (value)` when value is empty.
   DataError(std::filesystem::path file, std::size_t line, std::string message,
             std::string value = {});
 

@@ -8,9 +8,10 @@
 //                      "score": 0.9, "id": 12, "object_id": 3}, ...]
 //   }
 //
-// `annotations` may also be called `results`. Each image maps to a frame by `frame_id`, or
-// else by `file_name` equal to a frame's image in frames.csv. A detection's id is its `id`,
-// or else its index in the list; its label is the category name, or else the category id;
+// `annotations` may also be called `results`. A bare JSON list of results (the plain COCO
+// results format) is accepted too: its image_id is then the frame id. Each image maps to a frame by
+// `frame_id`, or else by `file_name` equal to a frame's image in frames.csv. A detection's id is
+// its `id`, or else its index in the list; its label is the category name, or else the category id;
 // `object_id` is optional ground truth (on every annotation or on none).
 
 #include <filesystem>

@@ -93,7 +93,8 @@ struct KittiSequence {
 
 /// Converts one sequence. Detections are the labels minus DontCare, ids in file order from 0,
 /// score 1, label = type, object_id = track_id; frame i is line i of the pose file. Throws
-/// DataError for any file error and for a label whose frame has no pose.
+/// DataError for any file error, a label whose frame has no pose, a box that fails
+/// checkDetection() for the image size, or an image size the calibration's K does not fit.
 [[nodiscard]] KittiSequence importKittiSequence(const KittiImportOptions& options,
                                                 std::string episode_id);
 

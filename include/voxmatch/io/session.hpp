@@ -12,11 +12,13 @@
 // The format is specified field by field in docs/dataset-format.md.
 
 #include <filesystem>
+#include <map>
 #include <string>
 #include <vector>
 
 #include "voxmatch/core/episode.hpp"
 #include "voxmatch/core/trajectory.hpp"
+#include "voxmatch/io/coco_json.hpp"
 
 namespace voxmatch::io {
 
@@ -42,6 +44,13 @@ struct SessionReport {
   std::size_t dropped_detections = 0;
 };
 
+/// Checks one detection against its camera: x_min < x_max, y_min < y_max, the box overlapping
+/// the image and reaching beyond it by no more than options allow, score in [0, 1], a
+/// non-empty label, object_id >= -1. Throws DataError(file, record.line, "[location: ]what",
+/// value) for the first problem.
+void checkDetection(const DetectionRecord& record, const Camera& camera, const ReadOptions& options,
+                    const std::filesystem::path& file);
+
 /// Whether a folder looks like a session: it holds camera.yaml, trajectory.txt or frames.csv.
 [[nodiscard]] bool isSessionFolder(const std::filesystem::path& folder);
 
@@ -66,10 +75,12 @@ struct SessionReport {
 /// detections.csv text (object_id column only when the episode has ground truth).
 [[nodiscard]] std::string formatDetectionsCsv(const Episode& episode);
 
-/// Writes camera.yaml, trajectory.txt, frames.csv and detections.csv into `folder`, built
-/// under a temporary name and renamed into place. Throws DataError when the folder exists and
-/// `replace_existing` is false, or on a write error (nothing is left behind).
+/// Writes camera.yaml, trajectory.txt, frames.csv and detections.csv, plus `extra_files`
+/// (name → content, e.g. an attribution README), into `folder`, built under a temporary name
+/// and renamed into place. Throws DataError when the folder exists and `replace_existing` is
+/// false, or on a write error (nothing is left behind).
 void writeSession(const std::filesystem::path& folder, const Episode& episode,
-                  const Trajectory& trajectory, bool replace_existing = false);
+                  const Trajectory& trajectory, bool replace_existing = false,
+                  const std::map<std::string, std::string>& extra_files = {});
 
 }  // namespace voxmatch::io
