@@ -56,8 +56,8 @@ void Camera::validate() const {
                                              std::to_string(width_px) + "x" +
                                              std::to_string(height_px) + ")");
   require(K.allFinite(), "camera_matrix has a non-finite entry");
-  require(K(1, 0) == 0.0 && K(2, 0) == 0.0 && K(2, 1) == 0.0 && K(2, 2) == 1.0,
-          "camera_matrix is not of the form [fx s cx; 0 fy cy; 0 0 1]");
+  require(K(0, 1) == 0.0 && K(1, 0) == 0.0 && K(2, 0) == 0.0 && K(2, 1) == 0.0 && K(2, 2) == 1.0,
+          "camera_matrix is not of the form [fx 0 cx; 0 fy cy; 0 0 1] (skew is not supported)");
   require(K(0, 0) > 0.0 && K(1, 1) > 0.0, "camera_matrix focal lengths must be positive (fx " +
                                               std::to_string(K(0, 0)) + ", fy " +
                                               std::to_string(K(1, 1)) + ")");
@@ -79,33 +79,21 @@ void Camera::validate() const {
 std::optional<Eigen::Vector2d> Camera::project(const Eigen::Vector3d& p_in_camera) const {
   if (!(p_in_camera.z() > 0.0)) return std::nullopt;
   if (!hasDistortion()) return pinholeProject(K, p_in_camera);
-  return project(std::vector<Eigen::Vector3d>{p_in_camera}).front();
+  // Brown–Conrady radial-tangential model, as OpenCV and ROS plumb_bob define it.
+  const double x = p_in_camera.x() / p_in_camera.z();
+  const double y = p_in_camera.y() / p_in_camera.z();
+  const auto& [k1, k2, p1, p2, k3] = distortion;
+  const double r2 = x * x + y * y;
+  const double radial = 1.0 + r2 * (k1 + r2 * (k2 + r2 * k3));
+  const double xd = x * radial + 2.0 * p1 * x * y + p2 * (r2 + 2.0 * x * x);
+  const double yd = y * radial + p1 * (r2 + 2.0 * y * y) + 2.0 * p2 * x * y;
+  return Eigen::Vector2d(K(0, 0) * xd + K(0, 2), K(1, 1) * yd + K(1, 2));
 }
 
 std::vector<std::optional<Eigen::Vector2d>> Camera::project(
     const std::vector<Eigen::Vector3d>& p_in_camera) const {
   std::vector<std::optional<Eigen::Vector2d>> pixels(p_in_camera.size());
-  if (!hasDistortion()) {
-    for (std::size_t i = 0; i < p_in_camera.size(); ++i) {
-      if (p_in_camera[i].z() > 0.0) pixels[i] = pinholeProject(K, p_in_camera[i]);
-    }
-    return pixels;
-  }
-  std::vector<cv::Point3d> in_front;
-  std::vector<std::size_t> index;
-  for (std::size_t i = 0; i < p_in_camera.size(); ++i) {
-    if (p_in_camera[i].z() > 0.0) {
-      in_front.emplace_back(p_in_camera[i].x(), p_in_camera[i].y(), p_in_camera[i].z());
-      index.push_back(i);
-    }
-  }
-  if (in_front.empty()) return pixels;
-  std::vector<cv::Point2d> projected;
-  cv::projectPoints(in_front, cv::Vec3d(0, 0, 0), cv::Vec3d(0, 0, 0), toCv(K),
-                    distortionCoefficients(*this), projected);
-  for (std::size_t j = 0; j < index.size(); ++j) {
-    pixels[index[j]] = Eigen::Vector2d(projected[j].x, projected[j].y);
-  }
+  for (std::size_t i = 0; i < p_in_camera.size(); ++i) pixels[i] = project(p_in_camera[i]);
   return pixels;
 }
 

@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <opencv2/calib3d.hpp>
 #include <random>
 
 namespace voxmatch {
@@ -54,6 +55,24 @@ TEST(Camera, DistortionMatchesTheModelWrittenByHand) {
     const auto pixel = c.project(p);
     ASSERT_TRUE(pixel);
     EXPECT_NEAR((*pixel - handDistort(c, p)).norm(), 0.0, 1e-9);
+  }
+}
+
+TEST(Camera, ProjectionAgreesWithOpenCv) {
+  const Camera c = distorted();
+  const std::vector<cv::Point3d> points = {{0.3, -0.2, 1.0}, {-0.7, 0.5, 1.2}, {0.05, 0.6, 2.5}};
+  std::vector<cv::Point2d> expected;
+  cv::Mat k(3, 3, CV_64F);
+  for (int r = 0; r < 3; ++r) {
+    for (int col = 0; col < 3; ++col) k.at<double>(r, col) = c.K(r, col);
+  }
+  cv::projectPoints(points, cv::Vec3d(0, 0, 0), cv::Vec3d(0, 0, 0), k,
+                    std::vector<double>(c.distortion.begin(), c.distortion.end()), expected);
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    const auto pixel = c.project(Eigen::Vector3d(points[i].x, points[i].y, points[i].z));
+    ASSERT_TRUE(pixel);
+    EXPECT_NEAR(pixel->x(), expected[i].x, 1e-9);
+    EXPECT_NEAR(pixel->y(), expected[i].y, 1e-9);
   }
 }
 
@@ -133,6 +152,9 @@ TEST(Camera, ValidateRejectsInvalidCameras) {
   c = pinhole();
   c.K(1, 0) = 0.1;
   rejects(c, "not of the form");
+  c = pinhole();
+  c.K(0, 1) = 0.1;
+  rejects(c, "skew is not supported");
   c = pinhole();
   c.K(0, 2) = 900;
   rejects(c, "principal point");

@@ -6,8 +6,11 @@
 // pixels; the image area is taken as [0, width] × [0, height].
 //
 // Distortion follows ROS camera_info's `plumb_bob` model (OpenCV's 5-coefficient model,
-// coefficients k1 k2 p1 p2 k3); `none` means an ideal pinhole. Distortion and undistortion
-// are done by OpenCV (cv::projectPoints, cv::undistortPoints).
+// coefficients k1 k2 p1 p2 k3); `none` means an ideal pinhole. Undistortion is done by
+// OpenCV (cv::undistortPoints, iterated to convergence); projection evaluates the same
+// closed-form model directly (it is checked against cv::projectPoints in the tests), since it
+// runs per sample point in the simulator and the miners and OpenCV's per-call overhead is
+// ~400× the arithmetic.
 
 #include <Eigen/Geometry>
 #include <array>
@@ -27,7 +30,7 @@ enum class DistortionModel { kNone, kPlumbBob };
 struct Camera {
   int width_px = 0;
   int height_px = 0;
-  /// Intrinsic matrix [fx s cx; 0 fy cy; 0 0 1], pixels.
+  /// Intrinsic matrix [fx 0 cx; 0 fy cy; 0 0 1], pixels (no skew, as in OpenCV's model).
   Eigen::Matrix3d K = Eigen::Matrix3d::Identity();
   DistortionModel distortion_model = DistortionModel::kNone;
   /// k1 k2 p1 p2 k3 for kPlumbBob; all zero for kNone.
@@ -36,8 +39,8 @@ struct Camera {
   Eigen::Isometry3d body_from_camera = Eigen::Isometry3d::Identity();
 
   /// Throws std::invalid_argument naming the field when the camera is unusable: image size
-  /// not positive; K not of the form above with finite fx, fy > 0 and the principal point
-  /// inside the image; non-finite distortion; non-zero coefficients with model none;
+  /// not positive; K not of the form above (zero skew) with finite fx, fy > 0 and the principal
+  /// point inside the image; non-finite distortion; non-zero coefficients with model none;
   /// body_from_camera not finite or its rotation not orthonormal.
   void validate() const;
 
