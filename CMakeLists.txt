@@ -21,7 +21,7 @@ include(CMakePackageConfigHelpers)
 # The six core dependencies are found from the start so the environment is fixed; each is
 # linked only where it is used.
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
-find_package(OpenCV 4 REQUIRED COMPONENTS core calib3d)
+find_package(OpenCV 4 REQUIRED COMPONENTS core calib3d imgproc imgcodecs)
 find_package(octomap REQUIRED)
 find_package(MPI REQUIRED COMPONENTS C)
 find_package(PCL 1.13 REQUIRED COMPONENTS common io)
@@ -29,6 +29,7 @@ find_package(Ceres 2.1 REQUIRED)
 find_package(yaml-cpp REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(CLI11 2 REQUIRED)
+find_package(TBB REQUIRED)
 
 set(VOXMATCH_WARNINGS -Wall -Wextra -Wpedantic)
 

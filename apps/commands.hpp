@@ -18,5 +18,6 @@ inline constexpr int kExitInternal = 70;  ///< a bug: please report it
 
 void registerInfo(CLI::App& app, Runner& runner);
 void registerImportKitti(CLI::App& app, Runner& runner);
+void registerSimulate(CLI::App& app, Runner& runner);
 
 }  // namespace voxmatch::cli

@@ -35,11 +35,16 @@ nlohmann::json toJson(const EpisodeSummary& s, const io::SessionReport* report) 
     j["dropped_detections"] = report->dropped_detections;
   }
   if (s.ground_truth) {
-    j["ground_truth"] = {
-        {"objects", s.ground_truth->objects},
-        {"detections_per_object_median", s.ground_truth->detections_per_object_median},
-        {"detections_per_object_max", s.ground_truth->detections_per_object_max},
-        {"false_positive_detections", s.ground_truth->false_positive_detections}};
+    const GroundTruthSummary& g = *s.ground_truth;
+    j["ground_truth"] = {{"objects", g.objects},
+                         {"detections_per_object_min", g.detections_per_object_min},
+                         {"detections_per_object_p10", g.detections_per_object_p10},
+                         {"detections_per_object_p25", g.detections_per_object_p25},
+                         {"detections_per_object_median", g.detections_per_object_median},
+                         {"detections_per_object_p75", g.detections_per_object_p75},
+                         {"detections_per_object_p90", g.detections_per_object_p90},
+                         {"detections_per_object_max", g.detections_per_object_max},
+                         {"false_positive_detections", g.false_positive_detections}};
   } else {
     j["ground_truth"] = nullptr;
   }
@@ -105,6 +110,24 @@ int runInfo(const InfoArgs& args) {
       out << row(summaries[i], reports[i].dropped_frames) << '\n';
     }
     if (summaries.size() > 1) out << row(total, dropped_total) << '\n';
+    if (total.ground_truth) {
+      const GroundTruthSummary& g = *total.ground_truth;
+      char line[256];
+      std::snprintf(line, sizeof(line),
+                    "\nviews per object (detections of each detected object): min %zu, p10 %.1f, "
+                    "p25 %.1f, median %.1f, p75 %.1f, p90 %.1f, max %zu\n",
+                    g.detections_per_object_min, g.detections_per_object_p10,
+                    g.detections_per_object_p25, g.detections_per_object_median,
+                    g.detections_per_object_p75, g.detections_per_object_p90,
+                    g.detections_per_object_max);
+      out << line;
+    }
+    if (summaries.size() > 1) {
+      char line[128];
+      std::snprintf(line, sizeof(line), "detections per episode: mean %.1f\n",
+                    static_cast<double>(total.detections) / static_cast<double>(total.episodes));
+      out << line;
+    }
     if (dropped_total > 0) {
       out << "\ndropped " << dropped_total << " frames outside their trajectory, with "
           << dropped_detections_total << " detections\n";

@@ -14,6 +14,7 @@ int main(int argc, char** argv) {
   cli::Runner runner;
   cli::registerInfo(app, runner);
   cli::registerImportKitti(app, runner);
+  cli::registerSimulate(app, runner);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

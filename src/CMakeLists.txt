@@ -12,6 +12,15 @@ add_library(voxmatch
   io/kitti.cpp
   io/session.cpp
   io/text.cpp
+  sim/coverage.cpp
+  sim/detector.cpp
+  sim/home.cpp
+  sim/plot.cpp
+  sim/pose_noise.cpp
+  sim/random.cpp
+  sim/scene.cpp
+  sim/scene_io.cpp
+  sim/simulator.cpp
   io/trajectory_io.cpp
 )
 add_library(voxmatch::voxmatch ALIAS voxmatch)
@@ -22,7 +31,8 @@ target_compile_features(voxmatch PUBLIC cxx_std_20)
 target_compile_options(voxmatch PRIVATE ${VOXMATCH_WARNINGS})
 target_link_libraries(voxmatch
   PUBLIC Eigen3::Eigen
-  PRIVATE opencv_core opencv_calib3d yaml-cpp nlohmann_json::nlohmann_json)
+  PRIVATE opencv_core opencv_calib3d opencv_imgproc opencv_imgcodecs yaml-cpp
+          nlohmann_json::nlohmann_json TBB::tbb)
 set_target_properties(voxmatch PROPERTIES POSITION_INDEPENDENT_CODE ON)
 install(TARGETS voxmatch EXPORT voxmatchTargets
         ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}

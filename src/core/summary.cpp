@@ -7,12 +7,15 @@
 namespace voxmatch {
 namespace {
 
-double median(std::vector<std::size_t> values) {
-  if (values.empty()) return 0.0;
-  std::sort(values.begin(), values.end());
-  const std::size_t n = values.size();
-  if (n % 2 == 1) return static_cast<double>(values[n / 2]);
-  return 0.5 * static_cast<double>(values[n / 2 - 1] + values[n / 2]);
+// Percentile q ∈ [0, 1] of sorted values, interpolating linearly between order statistics
+// (q = 0.5 is the usual median).
+double percentile(const std::vector<std::size_t>& sorted, double q) {
+  if (sorted.empty()) return 0.0;
+  const double position = q * static_cast<double>(sorted.size() - 1);
+  const auto lo = static_cast<std::size_t>(position);
+  const std::size_t hi = std::min(lo + 1, sorted.size() - 1);
+  const double frac = position - static_cast<double>(lo);
+  return (1.0 - frac) * static_cast<double>(sorted[lo]) + frac * static_cast<double>(sorted[hi]);
 }
 
 // Detections per real object of one episode, and the number of false positives.
@@ -29,13 +32,19 @@ void countObjects(const Episode& episode, std::vector<std::size_t>& per_object,
   for (const auto& [id, n] : counts) per_object.push_back(n);
 }
 
-GroundTruthSummary groundTruth(const std::vector<std::size_t>& per_object,
-                               std::size_t false_positives) {
+GroundTruthSummary groundTruth(std::vector<std::size_t> per_object, std::size_t false_positives) {
+  std::sort(per_object.begin(), per_object.end());
   GroundTruthSummary truth;
   truth.objects = per_object.size();
-  truth.detections_per_object_median = median(per_object);
-  truth.detections_per_object_max =
-      per_object.empty() ? 0 : *std::max_element(per_object.begin(), per_object.end());
+  if (!per_object.empty()) {
+    truth.detections_per_object_min = per_object.front();
+    truth.detections_per_object_max = per_object.back();
+  }
+  truth.detections_per_object_p10 = percentile(per_object, 0.10);
+  truth.detections_per_object_p25 = percentile(per_object, 0.25);
+  truth.detections_per_object_median = percentile(per_object, 0.50);
+  truth.detections_per_object_p75 = percentile(per_object, 0.75);
+  truth.detections_per_object_p90 = percentile(per_object, 0.90);
   truth.false_positive_detections = false_positives;
   return truth;
 }

@@ -13,8 +13,15 @@ namespace voxmatch {
 
 /// Ground-truth figures; present only when every detection carries an object_id.
 struct GroundTruthSummary {
-  std::size_t objects = 0;  ///< distinct object ids >= 0
+  std::size_t objects = 0;  ///< distinct object ids >= 0 that were detected at least once
+  /// Views per object: the distribution of detections per detected object (percentiles by
+  /// linear interpolation between order statistics).
+  std::size_t detections_per_object_min = 0;
+  double detections_per_object_p10 = 0.0;
+  double detections_per_object_p25 = 0.0;
   double detections_per_object_median = 0.0;
+  double detections_per_object_p75 = 0.0;
+  double detections_per_object_p90 = 0.0;
   std::size_t detections_per_object_max = 0;
   std::size_t false_positive_detections = 0;  ///< object_id == -1
 };
