@@ -16,6 +16,15 @@ add_executable(voxmatch_tests
   io/session_test.cpp
   io/text_test.cpp
   io/trajectory_io_test.cpp
+  sim/coverage_test.cpp
+  sim/detector_test.cpp
+  sim/home_test.cpp
+  sim/plot_test.cpp
+  sim/pose_noise_test.cpp
+  sim/random_test.cpp
+  sim/scene_io_test.cpp
+  sim/scene_test.cpp
+  sim/simulator_test.cpp
   apps/cli_test.cpp
 )
 target_compile_options(voxmatch_tests PRIVATE ${VOXMATCH_WARNINGS})
@@ -24,7 +33,7 @@ target_compile_definitions(voxmatch_tests PRIVATE
   VOXMATCH_BINARY="$<TARGET_FILE:voxmatch_cli>")
 target_include_directories(voxmatch_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(voxmatch_tests PRIVATE voxmatch::voxmatch GTest::gtest GTest::gmock
-                      GTest::gtest_main opencv_core opencv_calib3d nlohmann_json::nlohmann_json)
+                      GTest::gtest_main opencv_core opencv_calib3d opencv_imgcodecs nlohmann_json::nlohmann_json)
 add_dependencies(voxmatch_tests voxmatch_cli)
 gtest_discover_tests(voxmatch_tests DISCOVERY_TIMEOUT 60)
 

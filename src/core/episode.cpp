@@ -39,7 +39,7 @@ Episode::Episode(std::string id, Camera camera, std::vector<Frame> frames,
   if (with_truth != 0 && with_truth != detections_.size()) {
     throw std::invalid_argument("Episode " + id_ + ": object_id on some detections only");
   }
-  has_ground_truth_ = !detections_.empty() && with_truth == detections_.size();
+  has_ground_truth_ = with_truth == detections_.size();
 }
 
 std::optional<std::size_t> Episode::frameIndex(FrameId id) const {

@@ -180,9 +180,12 @@ std::vector<SimulatedDetection> detectFrame(const Scene& scene, const Camera& ca
   const Eigen::Vector3d forward = world_from_camera.rotation().col(2);
   const Occluders occluders(scene, eye, options.range_m + 0.5);
 
-  // Probability of firing on a visible part at floor distance d.
+  // Probability of firing on a visible part at floor distance d: `base` when the part is
+  // within half the range, at least 60 % visible (with the default threshold) and 3× the
+  // minimum box size, falling linearly to zero at the range, the visibility threshold and
+  // the minimum size.
   const auto probability = [&](const VisiblePart& v, double d, double base) {
-    const double distance = ramp(1.0 - (d / options.range_m) * (d / options.range_m));
+    const double distance = ramp(2.0 * (1.0 - d / options.range_m));
     const double visibility = ramp((v.visible_fraction - options.min_visible_fraction) /
                                    std::max(1.0 - options.min_visible_fraction, 1e-9) * 2.0);
     const double side = std::min(v.box_px.width(), v.box_px.height());
@@ -201,11 +204,20 @@ std::vector<SimulatedDetection> detectFrame(const Scene& scene, const Camera& ca
     j = clipToImage(j, camera);
     return j;
   };
+  // Cheap culling before sampling: within range, and the footprint's circle reaches into the
+  // horizontal field of view (widened by 15 % for distortion and tilt).
+  const Eigen::Vector2d forward_xy = forward.head<2>().normalized();
+  const double half_fov =
+      1.15 * std::atan(std::max(camera.K(0, 2), camera.width_px - camera.K(0, 2)) / camera.K(0, 0));
   const auto inView = [&](const OrientedBox& extent) {
     const double d = extent.distanceXY(eye_xy);
     if (d > options.range_m) return false;
-    const Eigen::Vector3d to(extent.center_xy.x() - eye.x(), extent.center_xy.y() - eye.y(), 0.0);
-    return to.dot(forward) > -extent.radiusXY();
+    const Eigen::Vector2d to = extent.center_xy - eye_xy;
+    const double distance = to.norm();
+    const double radius = extent.radiusXY();
+    if (distance <= radius || forward.head<2>().norm() < 0.5) return true;
+    const double off_axis = std::acos(std::clamp(to.dot(forward_xy) / distance, -1.0, 1.0));
+    return off_axis <= half_fov + std::asin(std::min(1.0, radius / distance));
   };
 
   for (const SceneObject& object : scene.objects) {

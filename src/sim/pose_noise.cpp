@@ -39,9 +39,9 @@ void PoseNoiseOptions::validate() const {
 Trajectory addPoseNoise(const Trajectory& truth, const PoseNoiseOptions& o, Rng& rng) {
   o.validate();
   const double f = o.drift_fraction;
-  const double scale_error = rng.normal(0.0, 0.5 * f);
+  const double scale_error = rng.normal(0.0, 0.7 * f);
   const double gyro_error = rng.normal(0.0, f / 3.0);
-  const double heading_walk = 0.09 * f;
+  const double heading_walk = 0.6 * f;
   const double position_walk = 0.2 * f;
   std::vector<Eigen::Isometry3d> logged;
   logged.reserve(truth.size());

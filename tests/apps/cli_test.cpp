@@ -58,6 +58,48 @@ TEST(Cli, ImportsKittiThenDescribesIt) {
   EXPECT_EQ(j["episodes"][0]["ground_truth"]["false_positive_detections"], 0);
 }
 
+TEST(Cli, SimulatesAHomeAndSaysWhereThePlotIs) {
+  TempDir dir;
+  const auto data = dir / "sim";
+  Result r = run("simulate --preset tiny --out " + data.string(), dir);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_THAT(r.out, ::testing::HasSubstr("simulated 1 home (tiny, seed 1)"));
+  EXPECT_THAT(r.out, ::testing::HasSubstr((data / "home_0001" / "home.png").string()));
+  EXPECT_TRUE(std::filesystem::exists(data / "home_0001" / "home.png"));
+  r = run("info --json " + data.string(), dir);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_GT(j["total"]["detections"].get<int>(), 0);
+  EXPECT_FALSE(j["total"]["ground_truth"].is_null());
+  // Again without --force: refused, and the first output is untouched.
+  r = run("simulate --preset tiny --seed 2 --out " + data.string(), dir);
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_THAT(r.err, ::testing::HasSubstr("already exists"));
+}
+
+TEST(Cli, SimulateRejectsBadOptionsWithoutWritingAnything) {
+  TempDir dir;
+  const std::string out = " --out " + (dir / "o").string();
+  const auto expect = [&](const std::string& args, const std::string& message) {
+    const Result r = run("simulate" + out + " " + args, dir);
+    EXPECT_EQ(r.exit_code, 1) << args;
+    EXPECT_EQ(lines(r.err), 1u) << r.err;
+    EXPECT_THAT(r.err, ::testing::HasSubstr(message)) << args;
+  };
+  expect("--preset huge", "option --preset: must be tiny, demo or paper (huge)");
+  expect("--rooms 9", "option rooms");
+  expect("--rooms two", "option --rooms: expected N or MIN-MAX");
+  expect("--clutter messy", "option --clutter");
+  expect("--perturb-rotation 1,2", "option --perturb-rotation: expects three");
+  expect("--perturb-rotation 0,60,0", "within ±45°");
+  expect("--drift -1", "option drift_fraction");
+  expect("--homes 0", "option homes");
+  expect("--frame-rate 0", "option frame_rate_hz");
+  expect("--threads -3", "option --threads");
+  EXPECT_EQ(run("simulate" + out + " --camera " + (dir / "none.yaml").string(), dir).exit_code, 2);
+  EXPECT_FALSE(std::filesystem::exists(dir / "o"));
+}
+
 TEST(Cli, ImportRefusesToOverwriteWithoutForce) {
   TempDir dir;
   const std::string args =

@@ -75,7 +75,8 @@ class Episode {
     return frame.world_from_body * camera_.body_from_camera;
   }
 
-  /// True when every detection carries an object_id (and there is at least one detection).
+  /// True when every detection carries an object_id (vacuously true without detections: a
+  /// simulated or labelled episode in which nothing was seen still has ground truth).
   [[nodiscard]] bool hasGroundTruth() const { return has_ground_truth_; }
 
  private:

@@ -2,7 +2,8 @@
 // The simulated object detector. A box is the tight image bound of the visible part of an
 // object — sampled surface points that face the camera, are not hidden by walls, furniture
 // or other objects, and lie in front of the camera — clipped at the image border. Whether the
-// detector fires falls with distance, occlusion and truncation, and small size; fired boxes
+// detector fires falls with distance (beyond half the range), occlusion and truncation, and
+// small size; fired boxes
 // get size-proportional jitter, a score and, sometimes, a look-alike label. False positives
 // come at random and, repeatedly, from fixed false-positive sites of the scene.
 
@@ -18,7 +19,7 @@ namespace voxmatch::sim {
 
 struct DetectorOptions {
   double range_m = 1.5;               ///< no detection of objects farther than this
-  double max_probability = 0.2;       ///< chance to fire on a near, fully visible object
+  double max_probability = 0.17;      ///< chance to fire on a near, fully visible object
   double min_visible_fraction = 0.2;  ///< below this share of its camera-facing surface: missed
   double min_box_px = 8.0;            ///< boxes smaller than this (either side) are missed
   double box_jitter = 0.04;           ///< σ of each edge as a fraction of the box's width/height
