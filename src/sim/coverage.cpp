@@ -59,13 +59,16 @@ OccupancyGrid::OccupancyGrid(const Scene& scene, double resolution_m, double inf
   for (const SceneObject& o : scene.objects) {
     for (const OrientedBox& part : o.parts) obstacles.push_back(part);
   }
+  // A cell is free when its centre is farther than inflation + half a cell diagonal from
+  // every obstacle, so that every point of a free cell keeps the full inflation.
+  const double blocked_within = inflation_m + 0.5 * std::sqrt(2.0) * resolution_m;
   for (const OrientedBox& box : obstacles) {
-    const double reach = box.radiusXY() + inflation_m;
+    const double reach = box.radiusXY() + blocked_within;
     const auto [x0, y0] = cellOf(box.center_xy - Eigen::Vector2d(reach, reach));
     const auto [x1, y1] = cellOf(box.center_xy + Eigen::Vector2d(reach, reach));
     for (int iy = std::max(y0, 0); iy <= std::min(y1, ny_ - 1); ++iy) {
       for (int ix = std::max(x0, 0); ix <= std::min(x1, nx_ - 1); ++ix) {
-        if (box.distanceXY(cellCenter(ix, iy)) < inflation_m) {
+        if (box.distanceXY(cellCenter(ix, iy)) < blocked_within) {
           free_[static_cast<std::size_t>(iy) * static_cast<std::size_t>(nx_) +
                 static_cast<std::size_t>(ix)] = 0;
         }
@@ -325,6 +328,11 @@ std::vector<Eigen::Vector2d> planCoverage(const Scene& scene, const CoverageOpti
 
 Trajectory driveWaypoints(const std::vector<Eigen::Vector2d>& waypoints,
                           const CoverageOptions& options, double frame_rate_hz) {
+  options.validate();
+  if (waypoints.empty()) throw std::invalid_argument("driveWaypoints: no waypoints");
+  if (!std::isfinite(frame_rate_hz) || !(frame_rate_hz > 0.0)) {
+    throw std::invalid_argument("driveWaypoints: frame rate must be positive");
+  }
   // Motion segments: (duration, start x, y, yaw, end x, y, yaw).
   struct Segment {
     double duration;
@@ -341,6 +349,7 @@ Trajectory driveWaypoints(const std::vector<Eigen::Vector2d>& waypoints,
     const Eigen::Vector2d a = waypoints[i];
     const Eigen::Vector2d b = waypoints[i + 1];
     const Eigen::Vector2d d = b - a;
+    if (d.norm() < 1e-9) continue;  // a repeated waypoint: no turn, no drive
     const double heading = std::atan2(d.y(), d.x());
     const double turn = wrapAngle(heading - yaw);
     if (std::abs(turn) > 1e-9) {

@@ -51,9 +51,9 @@ struct FloorPlan {
   std::vector<Doorway> doorways;
 };
 
-FloorPlan splitFloorPlan(const HomeOptions& o, Rng& rng) {
-  const int n_rooms = static_cast<int>(rng.integer(o.min_rooms, o.max_rooms));
-  const double mean_area = rng.uniform(o.room_area_min_m2, o.room_area_max_m2);
+// One try at splitting a home of n_rooms × mean_area into n_rooms rooms; may end with fewer
+// when no room can be split into two at least min_room_side_m wide.
+FloorPlan trySplit(const HomeOptions& o, int n_rooms, double mean_area, Rng& rng) {
   const double aspect = rng.uniform(1.0, 1.6);
   double width = std::sqrt(n_rooms * mean_area * aspect);
   double height = n_rooms * mean_area / width;
@@ -119,6 +119,18 @@ FloorPlan splitFloorPlan(const HomeOptions& o, Rng& rng) {
   return plan;
 }
 
+// Draws the number of rooms and splits until a plan has exactly that many, growing the home
+// a little after every ten failed tries.
+FloorPlan splitFloorPlan(const HomeOptions& o, Rng& rng) {
+  const int n_rooms = static_cast<int>(rng.integer(o.min_rooms, o.max_rooms));
+  double mean_area = rng.uniform(o.room_area_min_m2, o.room_area_max_m2);
+  for (int attempt = 1;; ++attempt) {
+    FloorPlan plan = trySplit(o, n_rooms, mean_area, rng);
+    if (static_cast<int>(plan.rooms.size()) == n_rooms) return plan;
+    if (attempt % 10 == 0) mean_area *= 1.1;
+  }
+}
+
 // Cuts each wall where doorways lie on it.
 std::vector<Wall> cutDoorways(const std::vector<Wall>& walls, const std::vector<Doorway>& doors) {
   std::vector<Wall> pieces;
@@ -146,11 +158,44 @@ std::vector<Wall> cutDoorways(const std::vector<Wall>& walls, const std::vector<
   return pieces;
 }
 
+// The ways the robot must keep: from each doorway straight to the middle of both its rooms.
+// Furniture and clutter keep clear of them, so every room stays reachable.
+using Corridor = std::pair<Eigen::Vector2d, Eigen::Vector2d>;
+
+std::vector<Corridor> doorwayCorridors(const Scene& scene) {
+  std::vector<Corridor> corridors;
+  for (const Doorway& d : scene.doorways) {
+    const Eigen::Vector2d normal(-d.along.y(), d.along.x());
+    for (const double side : {-1.0, 1.0}) {
+      const int room = scene.roomAt(d.center + normal * side * 0.2);
+      if (room >= 0) {
+        corridors.emplace_back(d.center,
+                               scene.rooms[static_cast<std::size_t>(room)].bounds.center());
+      }
+    }
+  }
+  return corridors;
+}
+
+// Whether a footprint comes closer than `clearance` to any corridor's centre line.
+bool blocksCorridor(const OrientedBox& box, const std::vector<Corridor>& corridors,
+                    double clearance) {
+  for (const auto& [a, b] : corridors) {
+    const double length = (b - a).norm();
+    const int steps = std::max(1, static_cast<int>(length / 0.05));
+    for (int i = 0; i <= steps; ++i) {
+      if (box.distanceXY(a + (b - a) * (static_cast<double>(i) / steps)) < clearance) return true;
+    }
+  }
+  return false;
+}
+
 // ---------------------------------------------------------------- furniture
 
 class Furnisher {
  public:
-  Furnisher(Scene& scene, const HomeOptions& o, Rng& rng) : scene_(scene), o_(o), rng_(rng) {}
+  Furnisher(Scene& scene, const HomeOptions& o, Rng& rng)
+      : scene_(scene), o_(o), rng_(rng), corridors_(doorwayCorridors(scene)) {}
 
   void furnish() {
     for (const Room& room : scene_.rooms) {
@@ -176,7 +221,7 @@ class Furnisher {
     for (const Furniture& f : scene_.furniture) {
       if (footprintsOverlap(f.extent, extent, 0.25)) return false;  // leaves 0.5 m to pass
     }
-    return true;
+    return !blocksCorridor(extent, corridors_, kCorridorClearance);
   }
 
   void placeAgainstWall(const Room& room, double area) {
@@ -279,9 +324,12 @@ class Furnisher {
     }
   }
 
+  static constexpr double kCorridorClearance = 0.35;
+
   Scene& scene_;
   const HomeOptions& o_;
   Rng& rng_;
+  std::vector<Corridor> corridors_;
 };
 
 // ---------------------------------------------------------------- clutter
@@ -297,16 +345,7 @@ class Clutterer {
     std::array<double, kObjectClassCount> w{};
     for (std::size_t i = 0; i < kObjectClassCount; ++i) w[i] = classSpecs()[i].frequency;
     weights_ = w;
-    for (const Doorway& d : scene.doorways) {
-      const Eigen::Vector2d normal(-d.along.y(), d.along.x());
-      for (const double side : {-1.0, 1.0}) {
-        const int room = scene.roomAt(d.center + normal * side * 0.2);
-        if (room >= 0) {
-          corridors_.emplace_back(d.center,
-                                  scene.rooms[static_cast<std::size_t>(room)].bounds.center());
-        }
-      }
-    }
+    corridors_ = doorwayCorridors(scene);
   }
 
   void scatter() {
@@ -330,7 +369,8 @@ class Clutterer {
       const double side = rng_.uniform(0.2, 0.45);
       const OrientedBox box =
           makeBox(*p, rng_.uniform(0, kPi), side, side * rng_.uniform(0.6, 1.0), 0.0, 0.004);
-      if (!free(box, 0.05, scene_.rooms[static_cast<std::size_t>(scene_.roomAt(*p))])) continue;
+      const int room = scene_.roomAt(*p);
+      if (room < 0 || !free(box, 0.05, scene_.rooms[static_cast<std::size_t>(room)])) continue;
       scene_.false_positive_sites.push_back(
           {static_cast<int>(scene_.false_positive_sites.size()), looks[rng_.integer(0, 4)], box});
     }
@@ -407,16 +447,7 @@ class Clutterer {
       if (footprintsOverlap(site.extent, box, 0.02)) return false;
     }
     // Keep the way from each doorway to the middle of its rooms open for the robot.
-    for (const auto& [a, b] : corridors_) {
-      const double length = (b - a).norm();
-      const int steps = std::max(1, static_cast<int>(length / 0.05));
-      for (int i = 0; i <= steps; ++i) {
-        if (box.distanceXY(a + (b - a) * (static_cast<double>(i) / steps)) < kCorridorHalfWidth) {
-          return false;
-        }
-      }
-    }
-    return true;
+    return !blocksCorridor(box, corridors_, kCorridorHalfWidth);
   }
 
   std::vector<OrientedBox> shape(ObjectClass c, const Eigen::Vector2d& at, double yaw,
@@ -547,7 +578,7 @@ class Clutterer {
   const HomeOptions& o_;
   Level level_;
   Rng& rng_;
-  std::vector<std::pair<Eigen::Vector2d, Eigen::Vector2d>> corridors_;
+  std::vector<Corridor> corridors_;
   int target_ = 0;
   std::array<double, kObjectClassCount> weights_{};
   bool has_dock_ = false;

@@ -234,14 +234,16 @@ TEST(OccupancyGrid, PathToBlockedPointIsNullopt) {
 
 TEST(OccupancyGrid, NearestReachable) {
   const OccupancyGrid grid(roomWithObstacle(), kResolution, kInflation);
-  // Everything within 0.59 m of the cabinet's centre along its axes is blocked.
+  // Everything within 0.59 m (+ half a cell diagonal) of the cabinet's centre along its
+  // axes is blocked.
+  const double blocked = 0.59 + 0.5 * std::sqrt(2.0) * kResolution;
   EXPECT_FALSE(grid.nearestReachable({2, 2}, 0.3));
   const auto near = grid.nearestReachable({2, 2}, 1.0);
   ASSERT_TRUE(near.has_value());
   EXPECT_TRUE(grid.reachable(*near));
   EXPECT_LE((*near - Eigen::Vector2d(2, 2)).norm(), 1.0);
-  EXPECT_GE((*near - Eigen::Vector2d(2, 2)).norm(), 0.59 - kResolution);
-  EXPECT_LE((*near - Eigen::Vector2d(2, 2)).norm(), 0.59 + kResolution);
+  EXPECT_GE((*near - Eigen::Vector2d(2, 2)).norm(), blocked - kResolution);
+  EXPECT_LE((*near - Eigen::Vector2d(2, 2)).norm(), blocked + std::sqrt(2.0) * kResolution);
   // A reachable point is its own nearest, up to the cell centre.
   const auto self = grid.nearestReachable({1.01, 1.01}, 0.5);
   ASSERT_TRUE(self.has_value());
@@ -402,9 +404,8 @@ void checkCoverageOnHome(std::uint64_t seed) {
     ASSERT_TRUE(grid.segmentFree(waypoints[i], waypoints[i + 1])) << "waypoint " << i;
   }
 
-  // The centre stays in free cells, whose centres are `inflation` from every obstacle; a point
-  // of a cell lies within half a cell diagonal of its centre.
-  const double min_clearance = inflation - 0.5 * std::sqrt(2.0) * o.grid_resolution_m - 1e-6;
+  // The centre stays in free cells, every point of which keeps the full inflation.
+  const double min_clearance = inflation - 1e-9;
   const auto blocks = obstacles(s);
   double closest = std::numeric_limits<double>::infinity();
   std::vector<bool> visited(s.rooms.size(), false);
@@ -440,11 +441,9 @@ void checkCoverageOnHome(std::uint64_t seed) {
   EXPECT_GE(t.pathLength(), 0.95 * polylineLength(waypoints));
 }
 
-// Bug: the 0.02 m clearance does not cover the grid's discretisation (half a cell diagonal,
-// 0.035 m at 0.05 m cells), so the path can bring the robot's disc onto an object: in this
-// home it passes 0.163 m from shoe 4 (frame 5981, near (5.85, 5.54)), inside the 0.17 m
-// robot radius. Enable once planCoverage keeps the robot radius everywhere.
-TEST(Coverage, DISABLED_TrajectoryKeepsRobotRadiusFromObstacles) {
+// A cluttered home whose path once came 0.163 m from a shoe (inside the 0.17 m robot radius)
+// when free cells were judged by their centres alone.
+TEST(Coverage, TrajectoryKeepsRobotRadiusFromObstacles) {
   HomeOptions home;
   home.min_rooms = 1;
   home.max_rooms = 3;
@@ -460,7 +459,7 @@ TEST(Coverage, DISABLED_TrajectoryKeepsRobotRadiusFromObstacles) {
       closest = std::min(closest, b.distanceXY(pose.translation().head<2>()));
     }
   }
-  EXPECT_GE(closest, o.robot_radius_m);
+  EXPECT_GE(closest, o.robot_radius_m + o.clearance_m - 1e-9);
 }
 
 TEST(Coverage, TrajectoryOnGeneratedHomesIsSafeSmoothAndVisitsEveryRoom) {

@@ -215,7 +215,7 @@ TEST(Home, RoomCountAtMostMaxRooms) {
 // be split into two rooms of min_room_side_m (2.4 m), so homes can have fewer rooms than
 // min_rooms: with default options and min_rooms = max_rooms = 2, stream (33, 0) gives one
 // room; with 3 rooms, stream (2, 0) gives two. Enable once the room count is honoured.
-TEST(Home, DISABLED_RoomCountAtLeastMinRooms) {
+TEST(Home, RoomCountAtLeastMinRooms) {
   HomeOptions o;
   o.min_rooms = o.max_rooms = 2;
   EXPECT_EQ(home(o, 33).rooms.size(), 2u);

@@ -148,8 +148,9 @@ TEST(Simulator, ThePathNeverEntersFurnitureOrObjects) {
         continue;
       }
       for (const OrientedBox& part : f.parts) {
-        if (part.z_min == 0.0)
+        if (part.z_min == 0.0) {
           ASSERT_GE(part.distanceXY(p), radius) << "leg of " << toString(f.type);
+        }
       }
     }
     for (const SceneObject& o : home.scene.objects) {

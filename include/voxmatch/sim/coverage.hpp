@@ -24,8 +24,9 @@ struct CoverageOptions {
   void validate() const;
 };
 
-/// Free space for the robot's centre: cells farther than robot radius + clearance from every
-/// wall, solid furniture, furniture leg and clutter object, inside the home.
+/// Free space for the robot's centre: cells every point of which is at least `inflation_m`
+/// (robot radius + clearance) from every wall, solid furniture, furniture leg and clutter
+/// object, inside the home.
 class OccupancyGrid {
  public:
   OccupancyGrid(const Scene& scene, double resolution_m, double inflation_m);
@@ -68,9 +69,10 @@ class OccupancyGrid {
 [[nodiscard]] std::vector<Eigen::Vector2d> planCoverage(const Scene& scene,
                                                         const CoverageOptions& options);
 
-/// Drives the waypoints: turn in place to face the next one, then drive straight to it.
-/// Returns world_from_body sampled at t = i / frame_rate_hz (body x forward, z up, on the
-/// floor).
+/// Drives the waypoints: turn in place to face the next one, then drive straight to it
+/// (repeated waypoints are skipped). Returns world_from_body sampled at t = i / frame_rate_hz
+/// (body x forward, z up, on the floor). Throws std::invalid_argument for no waypoints or a
+/// non-positive frame rate, OptionError for invalid options.
 [[nodiscard]] Trajectory driveWaypoints(const std::vector<Eigen::Vector2d>& waypoints,
                                         const CoverageOptions& options, double frame_rate_hz);
 

@@ -19,7 +19,7 @@ namespace voxmatch::sim {
 
 struct DetectorOptions {
   double range_m = 1.5;               ///< no detection of objects farther than this
-  double max_probability = 0.17;      ///< chance to fire on a near, fully visible object
+  double max_probability = 0.19;      ///< chance to fire on a near, fully visible object
   double min_visible_fraction = 0.2;  ///< below this share of its camera-facing surface: missed
   double min_box_px = 8.0;            ///< boxes smaller than this (either side) are missed
   double box_jitter = 0.04;           ///< σ of each edge as a fraction of the box's width/height

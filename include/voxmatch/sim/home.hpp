@@ -40,13 +40,14 @@ struct HomeOptions {
 /// Objects per m² for a level (not kMixed) when HomeOptions::density_per_m2 is unset.
 [[nodiscard]] double defaultDensity(ClutterLevel level);
 
-/// Draws one home. Rooms come from recursive splits of the home rectangle, each split a wall
-/// with one doorway (so every room is reachable); furniture stands against walls (sofas,
+/// Draws one home with a number of rooms drawn uniformly in [min_rooms, max_rooms]. Rooms
+/// come from recursive splits of the home rectangle, each split a wall with one doorway (so
+/// every room is reachable); furniture stands against walls (sofas,
 /// beds, cabinets) or in the open (tables with chairs), clear of doorways; objects rest on
 /// free floor, including under tables and chairs, never overlapping furniture legs, solid
-/// furniture, walls, doorways or each other, mostly along walls and beside furniture, and
-/// never on the straight way from a doorway to the middle of its rooms (so the robot can get
-/// everywhere). Object ids are 0, 1, 2, … in placement order.
+/// furniture, walls, doorways or each other, mostly along walls and beside furniture.
+/// Neither furniture (0.35 m) nor clutter (0.3 m) comes near the straight way from a doorway
+/// to the middle of each of its rooms, so the robot can reach every room. Object ids are 0, 1, 2, … in placement order.
 [[nodiscard]] Scene generateHome(const HomeOptions& options, Rng& rng);
 
 }  // namespace voxmatch::sim

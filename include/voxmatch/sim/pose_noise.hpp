@@ -9,9 +9,11 @@
 namespace voxmatch::sim {
 
 struct PoseNoiseOptions {
-  /// Size of the drift, as a fraction of distance travelled (0.015: ~1.5 %). Sets, per
-  /// episode, an odometry scale error σ = 0.5·f and a gyro scale error σ = f/3, and per metre
-  /// a heading random walk σ = 0.09·f rad/√m and a position random walk σ = 0.2·f m/√m.
+  /// Size of the drift, as a fraction of distance travelled (0.015: ~1.5 %): on a straight
+  /// drive the position error grows at about this rate. Sets, per episode, an odometry scale
+  /// error σ = 0.7·f and a gyro scale error σ = f/3, and per metre a heading random walk
+  /// σ = 0.6·f rad/√m and a position random walk σ = 0.2·f m/√m. Over a coverage run, whose
+  /// back-and-forth lanes cancel part of the scale error, less remains (docs/simulator.md).
   double drift_fraction = 0.015;
   double jitter_position_m = 0.003;  ///< per-frame σ in x and y (a third of it in z)
   double jitter_yaw_deg = 0.3;       ///< per-frame σ of yaw
