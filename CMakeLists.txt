@@ -30,6 +30,7 @@ find_package(yaml-cpp REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(CLI11 2 REQUIRED)
 find_package(TBB REQUIRED)
+find_package(Boost 1.74 REQUIRED)
 
 set(VOXMATCH_WARNINGS -Wall -Wextra -Wpedantic)
 

@@ -19,5 +19,7 @@ inline constexpr int kExitInternal = 70;  ///< a bug: please report it
 void registerInfo(CLI::App& app, Runner& runner);
 void registerImportKitti(CLI::App& app, Runner& runner);
 void registerSimulate(CLI::App& app, Runner& runner);
+void registerMine(CLI::App& app, Runner& runner);
+void registerEvaluate(CLI::App& app, Runner& runner);
 
 }  // namespace voxmatch::cli

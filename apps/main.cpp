@@ -15,6 +15,8 @@ int main(int argc, char** argv) {
   cli::registerInfo(app, runner);
   cli::registerImportKitti(app, runner);
   cli::registerSimulate(app, runner);
+  cli::registerMine(app, runner);
+  cli::registerEvaluate(app, runner);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -9,9 +9,15 @@ add_library(voxmatch
   io/camera_yaml.cpp
   io/coco_json.cpp
   io/csv.cpp
+  eval/metrics.cpp
   io/kitti.cpp
+  io/objects_csv.cpp
   io/session.cpp
   io/text.cpp
+  mining/miner.cpp
+  mining/pair_io.cpp
+  mining/pair_set.cpp
+  mining/polygon_miner.cpp
   sim/coverage.cpp
   sim/detector.cpp
   sim/home.cpp
@@ -28,9 +34,12 @@ target_include_directories(voxmatch PUBLIC
   $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_compile_features(voxmatch PUBLIC cxx_std_20)
+# Boost.Geometry without its legacy rescaling policy (the default of later Boost releases;
+# 1.74's rescaling also trips -Wmaybe-uninitialized).
+target_compile_definitions(voxmatch PUBLIC BOOST_GEOMETRY_NO_ROBUSTNESS)
 target_compile_options(voxmatch PRIVATE ${VOXMATCH_WARNINGS})
 target_link_libraries(voxmatch
-  PUBLIC Eigen3::Eigen
+  PUBLIC Eigen3::Eigen Boost::headers
   PRIVATE opencv_core opencv_calib3d opencv_imgproc opencv_imgcodecs yaml-cpp
           nlohmann_json::nlohmann_json TBB::tbb)
 set_target_properties(voxmatch PROPERTIES POSITION_INDEPENDENT_CODE ON)

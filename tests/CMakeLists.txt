@@ -16,6 +16,12 @@ add_executable(voxmatch_tests
   io/session_test.cpp
   io/text_test.cpp
   io/trajectory_io_test.cpp
+  eval/metrics_test.cpp
+  io/objects_csv_test.cpp
+  mining/miner_test.cpp
+  mining/pair_io_test.cpp
+  mining/pair_set_test.cpp
+  mining/polygon_miner_test.cpp
   sim/coverage_test.cpp
   sim/detector_test.cpp
   sim/home_test.cpp

@@ -100,6 +100,94 @@ TEST(Cli, SimulateRejectsBadOptionsWithoutWritingAnything) {
   EXPECT_FALSE(std::filesystem::exists(dir / "o"));
 }
 
+TEST(Cli, MinesAndEvaluatesASimulatedHome) {
+  TempDir dir;
+  const auto data = dir / "sim";
+  ASSERT_EQ(run("simulate --preset tiny --out " + data.string(), dir).exit_code, 0);
+  Result r =
+      run("mine " + data.string() + " --method polygon --out " + (dir / "mined").string(), dir);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_THAT(r.out,
+              ::testing::HasSubstr("mined 1 episode with polygon matching (max depth 0.7 m)"));
+  for (const char* f : {"pairs.csv", "positives.jsonl", "groups.csv"}) {
+    EXPECT_TRUE(std::filesystem::exists(dir / "mined" / f)) << f;
+  }
+  const auto pairs = (dir / "mined" / "pairs.csv").string();
+  r = run("evaluate " + data.string() + " --pairs " + pairs, dir);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_THAT(r.out, ::testing::HasSubstr("pair precision"));
+  EXPECT_THAT(r.out, ::testing::HasSubstr("B-cubed"));
+  r = run("evaluate --json " + data.string() + " --pairs " + pairs, dir);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["method"], "polygon");
+  EXPECT_GE(j["precision"].get<double>(), 0.0);
+  EXPECT_LE(j["precision"].get<double>(), 1.0);
+  EXPECT_TRUE(j.contains("reachable_recall"));
+  EXPECT_FALSE(j["pr_curve"].empty());
+  r = run("evaluate --csv " + data.string() + " --pairs " + pairs, dir);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(r.out.rfind("metric,value\nepisodes,1\n", 0), 0u);
+  // The same settings from a YAML config give the same pairs.
+  test::writeText(dir / "mine.yaml",
+                  "method: polygon\npolygon:\n  max_depth_m: 0.7\n  min_iou: 0\n");
+  ASSERT_EQ(run("mine " + data.string() + " --config " + (dir / "mine.yaml").string() + " --out " +
+                    (dir / "mined2").string(),
+                dir)
+                .exit_code,
+            0);
+  EXPECT_EQ(test::readText(dir / "mined2" / "pairs.csv"),
+            test::readText(dir / "mined" / "pairs.csv"));
+}
+
+TEST(Cli, MineAndEvaluateRejectBadInput) {
+  TempDir dir;
+  const auto data = dir / "sim";
+  ASSERT_EQ(run("simulate --preset tiny --out " + data.string(), dir).exit_code, 0);
+  const auto expect = [&](const std::string& args, const std::string& message) {
+    const Result r = run(args, dir);
+    EXPECT_EQ(r.exit_code, 1) << args;
+    EXPECT_EQ(lines(r.err), 1u) << r.err;
+    EXPECT_THAT(r.err, ::testing::HasSubstr(message)) << args;
+    EXPECT_EQ(r.out, "");
+  };
+  const std::string out = " --out " + (dir / "m").string();
+  expect("mine " + data.string() + out + " --method voxel",
+         "option --method: must be polygon (voxel)");
+  expect("mine " + data.string() + out + " --max-depth -1", "option max_depth_m");
+  expect("mine " + data.string() + out + " --min-iou 2", "option min_iou");
+  test::writeText(dir / "bad.yaml", "polygon:\n  max_depth: 0.7\n");
+  expect("mine " + data.string() + out + " --config " + (dir / "bad.yaml").string(),
+         "bad.yaml:2: unknown option (max_depth_m, min_iou, min_frame_gap, floor_z_m) (max_depth)");
+  EXPECT_FALSE(std::filesystem::exists(dir / "m"));
+  test::writeText(dir / "pairs.csv",
+                  "episode,anchor,positive,anchor_frame,positive_frame,score,method\n"
+                  "home_0001,0,99999,22,1,0.5,polygon\n");
+  expect("evaluate " + data.string() + " --pairs " + (dir / "pairs.csv").string(),
+         "pairs.csv:2: positive: unknown detection in episode home_0001 (99999)");
+  expect("evaluate " + data.string() + " --pairs " + (dir / "pairs.csv").string() + " --json --csv",
+         "choose one output format");
+  expect("evaluate " + data.string() + " --pairs " + (dir / "none.csv").string(),
+         "none.csv: file not found");
+  // KITTI has ground truth but no objects.csv: evaluation works, without reachability.
+  ASSERT_EQ(
+      run("import-kitti " + test::kittiExample().string() + " --out " + (dir / "k").string(), dir)
+          .exit_code,
+      0);
+  ASSERT_EQ(run("mine " + (dir / "k").string() + " --max-depth 30 --floor-z -0.93 --out " +
+                    (dir / "km").string(),
+                dir)
+                .exit_code,
+            0);
+  const Result k = run(
+      "evaluate --json " + (dir / "k").string() + " --pairs " + (dir / "km" / "pairs.csv").string(),
+      dir);
+  ASSERT_EQ(k.exit_code, 0) << k.err;
+  const auto j = nlohmann::json::parse(k.out);
+  EXPECT_FALSE(j.contains("reachable_recall"));
+  EXPECT_GT(j["pairs"].get<double>(), 0.0);
+}
+
 TEST(Cli, ImportRefusesToOverwriteWithoutForce) {
   TempDir dir;
   const std::string args =

@@ -1,0 +1,75 @@
+#pragma once
+// The 2D baseline of Pantazis & Salvaris, "Matching Multiple Perspectives for Efficient
+// Representation Learning": every detection box is projected onto the floor by inverse
+// perspective mapping (x_f = (P M)⁻¹ x_i, P = K [R|t], M the floor plane in the world), and
+// boxes of different frames of one episode whose floor polygons overlap are positive pairs.
+//
+// The floor polygon of a box is the set of floor points (z = floor_z_m, world frame) that
+// project inside the undistorted box and lie within `max_depth_m` of the camera, measured
+// horizontally (from the point below the camera). It is the intersection of the box's
+// viewing cone (four half-planes on the floor, one per box edge, which also removes
+// everything above the horizon) with a 64-gon inscribed in the max-depth circle; a box
+// whose bottom edge already lies beyond the maximum depth has none. See docs/method.md.
+
+#include <boost/geometry.hpp>
+#include <optional>
+
+#include "voxmatch/mining/miner.hpp"
+
+namespace voxmatch::mining {
+
+namespace bg = boost::geometry;
+using FloorPoint = bg::model::d2::point_xy<double>;
+/// Counter-clockwise, closed polygon in the world floor plane (x, y metres).
+using FloorPolygon = bg::model::polygon<FloorPoint, false, true>;
+
+struct PolygonMinerOptions {
+  double max_depth_m = 0.7;  ///< the paper's best value; its study varies 0.5–1.0 m
+  double min_iou = 0.0;      ///< 0: any overlap of positive area, as in the paper
+  /// Pairs need frames at least this many frames apart in the episode's frame order
+  /// (0 and 1 both mean: any two different frames).
+  int min_frame_gap = 0;
+  double floor_z_m = 0.0;    ///< height of the floor in the world frame
+  int circle_segments = 64;  ///< vertices of the max-depth circle
+
+  /// Throws OptionError naming the field: max_depth_m outside (0, 100], min_iou outside
+  /// [0, 1], a negative min_frame_gap, a non-finite floor_z_m, circle_segments outside 8–1024.
+  void validate() const;
+};
+
+/// The floor polygon of a box seen by `camera` at `world_from_camera`, or std::nullopt when
+/// it is empty. Pure geometry, exact up to rounding for boxes inside the depth circle.
+[[nodiscard]] std::optional<FloorPolygon> floorPolygon(const Camera& camera,
+                                                       const Eigen::Isometry3d& world_from_camera,
+                                                       const Box& box_px,
+                                                       const PolygonMinerOptions& options);
+
+/// Candidate pairs (i < j) of polygons whose bounding boxes intersect, from a Boost.Geometry
+/// R-tree: never all pairs. `frame_of[i]` is polygon i's frame index; pairs within one frame
+/// or closer than min_frame_gap are left out.
+[[nodiscard]] std::vector<std::pair<std::size_t, std::size_t>> candidatePairs(
+    const std::vector<FloorPolygon>& polygons, const std::vector<std::size_t>& frame_of,
+    int min_frame_gap);
+
+/// Area of the intersection and IoU of two polygons (Boost.Geometry).
+struct Overlap {
+  double intersection_m2 = 0.0;
+  double iou = 0.0;
+};
+[[nodiscard]] Overlap overlap(const FloorPolygon& a, const FloorPolygon& b);
+
+class PolygonMiner : public Miner {
+ public:
+  /// Validates the options.
+  explicit PolygonMiner(PolygonMinerOptions options);
+  [[nodiscard]] std::string name() const override { return "polygon"; }
+  [[nodiscard]] std::string extraColumn() const override { return "overlap_area"; }
+  /// Pairs whose floor polygons overlap with positive area and IoU ≥ min_iou; score = IoU,
+  /// extra = intersection area (m²).
+  [[nodiscard]] std::vector<Pair> mineEpisode(const Episode& episode) const override;
+
+ private:
+  PolygonMinerOptions options_;
+};
+
+}  // namespace voxmatch::mining

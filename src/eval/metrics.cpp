@@ -1,0 +1,252 @@
+#include "voxmatch/eval/metrics.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+#include <stdexcept>
+#include <unordered_map>
+
+#include "voxmatch/core/error.hpp"
+#include "voxmatch/io/text.hpp"
+
+namespace voxmatch::eval {
+namespace {
+
+double choose2(std::size_t n) {
+  return 0.5 * static_cast<double>(n) * (static_cast<double>(n) - 1.0);
+}
+
+double ratio(double a, double b) { return b > 0.0 ? a / b : 0.0; }
+
+double median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  const std::size_t n = v.size();
+  return n % 2 == 1 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+// Cross-frame pairs among detections, given each one's key (object, or < 0 for none) and
+// frame: C(n, 2) per object minus the pairs within a frame.
+double crossFramePairs(const std::vector<std::int64_t>& key, const std::vector<std::size_t>& frame,
+                       const std::vector<bool>& include) {
+  std::map<std::int64_t, std::map<std::size_t, std::size_t>> counts;
+  for (std::size_t k = 0; k < key.size(); ++k) {
+    if (key[k] >= 0 && include[k]) ++counts[key[k]][frame[k]];
+  }
+  double total = 0.0;
+  for (const auto& [object, per_frame] : counts) {
+    std::size_t n = 0;
+    for (const auto& [f, c] : per_frame) {
+      n += c;
+      total -= choose2(c);
+    }
+    total += choose2(n);
+  }
+  return total;
+}
+
+}  // namespace
+
+void EvaluationOptions::validate() const {
+  if (!std::isfinite(max_depth_m) || !(max_depth_m > 0.0) || max_depth_m > 100.0) {
+    throw OptionError("max_depth_m", "must be in (0, 100]", io::formatDouble(max_depth_m));
+  }
+  if (curve_points < 2 || curve_points > 10000) {
+    throw OptionError("curve_points", "must be in [2, 10000]", std::to_string(curve_points));
+  }
+}
+
+Evaluation evaluate(std::span<const Episode> episodes, const mining::PairSet& pairs,
+                    std::span<const std::map<ObjectId, io::ObjectTruth>> objects,
+                    const EvaluationOptions& options) {
+  options.validate();
+  Evaluation ev;
+  ev.method = pairs.method;
+  ev.episodes = episodes.size();
+  const bool have_objects =
+      objects.size() == episodes.size() &&
+      std::all_of(objects.begin(), objects.end(), [](const auto& m) { return !m.empty(); });
+  std::map<std::string, ClassMetrics> classes;
+  std::vector<std::pair<double, bool>> ranked;
+  std::vector<double> angles;
+  std::vector<double> gaps;
+  double reachable_truth = 0.0;
+  std::size_t reachable_right = 0;
+  double truth_pairs = 0.0;
+  std::size_t pure = 0;
+  double anchor_precision_sum = 0.0;
+  std::size_t anchors = 0, covered_right = 0;
+  double bcubed_p = 0.0, bcubed_r = 0.0;
+  double fm_tp = 0.0, fm_p = 0.0, fm_q = 0.0;
+
+  for (std::size_t e = 0; e < episodes.size(); ++e) {
+    const Episode& episode = episodes[e];
+    if (!episode.hasGroundTruth()) {
+      throw std::invalid_argument("episode " + episode.id() + " has no ground truth (object_id)");
+    }
+    const auto& dets = episode.detections();
+    const std::size_t n = dets.size();
+    ev.detections += n;
+    std::unordered_map<DetectionId, std::size_t> index;
+    std::vector<std::int64_t> object(n);
+    std::vector<std::size_t> frame(n);
+    std::vector<Eigen::Vector3d> eye(n);
+    for (std::size_t k = 0; k < n; ++k) {
+      index.emplace(dets[k].id, k);
+      object[k] = dets[k].object_id->value();
+      frame[k] = *episode.frameIndex(dets[k].frame_id);
+      eye[k] = episode.worldFromCamera(episode.frames()[frame[k]]).translation();
+    }
+    const std::vector<bool> all(n, true);
+    truth_pairs += crossFramePairs(object, frame, all);
+    std::vector<bool> reachable(n, false);
+    if (have_objects) {
+      for (std::size_t k = 0; k < n; ++k) {
+        const auto it = objects[e].find(ObjectId(object[k]));
+        reachable[k] = object[k] >= 0 && it != objects[e].end() &&
+                       (it->second.center - eye[k]).head<2>().norm() <= options.max_depth_m;
+      }
+      reachable_truth += crossFramePairs(object, frame, reachable);
+    }
+    // True positives per detection, for per-class recall: same object, other frames.
+    std::map<std::int64_t, std::size_t> per_object;
+    std::map<std::pair<std::int64_t, std::size_t>, std::size_t> per_object_frame;
+    for (std::size_t k = 0; k < n; ++k) {
+      if (object[k] < 0) continue;
+      ++per_object[object[k]];
+      ++per_object_frame[{object[k], frame[k]}];
+    }
+    for (std::size_t k = 0; k < n; ++k) {
+      ClassMetrics& c = classes[dets[k].label];
+      c.label = dets[k].label;
+      if (object[k] >= 0)
+        c.truth += per_object[object[k]] - per_object_frame[{object[k], frame[k]}];
+    }
+    // Predictions.
+    std::vector<std::size_t> count(n, 0), right_count(n, 0);
+    const auto episode_pairs = mining::pairsOfEpisode(pairs, e);
+    for (const mining::Pair& p : episode_pairs) {
+      const auto ia = index.find(p.anchor);
+      const auto ib = index.find(p.positive);
+      if (ia == index.end() || ib == index.end()) {
+        throw std::invalid_argument("pair names a detection not in episode " + episode.id());
+      }
+      const std::size_t a = ia->second;
+      const std::size_t b = ib->second;
+      const bool right = object[a] >= 0 && object[a] == object[b];
+      ++ev.pairs;
+      ranked.emplace_back(p.score, right);
+      ++count[a];
+      ++count[b];
+      if (dets[a].label == dets[b].label) ++pure;
+      for (const std::size_t k : {a, b}) {
+        ClassMetrics& c = classes[dets[k].label];
+        ++c.predicted;
+        if (right) ++c.right;
+      }
+      if (!right) continue;
+      ++ev.right_pairs;
+      ++right_count[a];
+      ++right_count[b];
+      if (reachable[a] && reachable[b]) ++reachable_right;
+      gaps.push_back(
+          static_cast<double>(frame[a] > frame[b] ? frame[a] - frame[b] : frame[b] - frame[a]));
+      if (have_objects) {
+        const auto it = objects[e].find(ObjectId(object[a]));
+        if (it != objects[e].end()) {
+          const Eigen::Vector3d da = (it->second.center - eye[a]).normalized();
+          const Eigen::Vector3d db = (it->second.center - eye[b]).normalized();
+          angles.push_back(std::acos(std::clamp(da.dot(db), -1.0, 1.0)) * 180.0 / std::numbers::pi);
+        }
+      }
+    }
+    for (std::size_t k = 0; k < n; ++k) {
+      if (count[k] == 0) continue;
+      ++anchors;
+      anchor_precision_sum += static_cast<double>(right_count[k]) / static_cast<double>(count[k]);
+      if (right_count[k] > 0) ++covered_right;
+    }
+    // Groups against objects (false positives, and unlabelled, each alone).
+    const auto group = mining::groupDetections(episode, episode_pairs);
+    std::map<std::size_t, std::size_t> group_size;
+    std::map<std::int64_t, std::size_t> truth_size;
+    std::map<std::pair<std::size_t, std::int64_t>, std::size_t> both;
+    std::vector<std::int64_t> truth_key(n);
+    for (std::size_t k = 0; k < n; ++k) {
+      truth_key[k] = object[k] >= 0 ? object[k] : -static_cast<std::int64_t>(k) - 1;
+      ++group_size[group[k]];
+      ++truth_size[truth_key[k]];
+      ++both[{group[k], truth_key[k]}];
+    }
+    for (std::size_t k = 0; k < n; ++k) {
+      const double shared = static_cast<double>(both[{group[k], truth_key[k]}]);
+      bcubed_p += shared / static_cast<double>(group_size[group[k]]);
+      bcubed_r += shared / static_cast<double>(truth_size[truth_key[k]]);
+    }
+    for (const auto& [key, c] : both) fm_tp += choose2(c);
+    for (const auto& [key, c] : group_size) fm_p += choose2(c);
+    for (const auto& [key, c] : truth_size) fm_q += choose2(c);
+  }
+
+  ev.truth_pairs = static_cast<std::size_t>(truth_pairs);
+  ev.precision = ratio(static_cast<double>(ev.right_pairs), static_cast<double>(ev.pairs));
+  ev.recall = ratio(static_cast<double>(ev.right_pairs), truth_pairs);
+  ev.f1 = ratio(2.0 * ev.precision * ev.recall, ev.precision + ev.recall);
+  if (have_objects) {
+    ev.reachable_truth_pairs = static_cast<std::size_t>(reachable_truth);
+    ev.reachable_recall = ratio(static_cast<double>(reachable_right), reachable_truth);
+  }
+  ev.anchor_precision = ratio(anchor_precision_sum, static_cast<double>(anchors));
+  ev.coverage = ratio(static_cast<double>(anchors), static_cast<double>(ev.detections));
+  ev.right_coverage = ratio(static_cast<double>(covered_right), static_cast<double>(ev.detections));
+  ev.class_purity = ratio(static_cast<double>(pure), static_cast<double>(ev.pairs));
+  double precision_sum = 0.0, recall_sum = 0.0;
+  std::size_t with_predictions = 0, with_truth = 0;
+  for (auto& [label, c] : classes) {
+    c.precision = ratio(static_cast<double>(c.right), static_cast<double>(c.predicted));
+    c.recall = ratio(static_cast<double>(c.right), static_cast<double>(c.truth));
+    if (c.predicted > 0) {
+      precision_sum += c.precision;
+      ++with_predictions;
+    }
+    if (c.truth > 0) {
+      recall_sum += c.recall;
+      ++with_truth;
+    }
+    ev.per_class.push_back(c);
+  }
+  ev.macro_precision = ratio(precision_sum, static_cast<double>(with_predictions));
+  ev.macro_recall = ratio(recall_sum, static_cast<double>(with_truth));
+  ev.bcubed_precision = ratio(bcubed_p, static_cast<double>(ev.detections));
+  ev.bcubed_recall = ratio(bcubed_r, static_cast<double>(ev.detections));
+  ev.bcubed_f1 =
+      ratio(2.0 * ev.bcubed_precision * ev.bcubed_recall, ev.bcubed_precision + ev.bcubed_recall);
+  ev.fowlkes_mallows = ratio(fm_tp, std::sqrt(fm_p * fm_q));
+
+  // Precision–recall over the score: one point per distinct threshold.
+  std::stable_sort(ranked.begin(), ranked.end(),
+                   [](const auto& a, const auto& b) { return a.first > b.first; });
+  std::vector<CurvePoint> curve;
+  std::size_t right = 0;
+  double previous_recall = 0.0;
+  for (std::size_t i = 0; i < ranked.size(); ++i) {
+    if (ranked[i].second) ++right;
+    if (i + 1 < ranked.size() && ranked[i + 1].first == ranked[i].first) continue;
+    CurvePoint point{ranked[i].first, static_cast<double>(right) / static_cast<double>(i + 1),
+                     ratio(static_cast<double>(right), truth_pairs)};
+    ev.average_precision += (point.recall - previous_recall) * point.precision;
+    previous_recall = point.recall;
+    curve.push_back(point);
+  }
+  const auto keep = static_cast<std::size_t>(options.curve_points);
+  if (curve.size() <= keep) {
+    ev.pr_curve = curve;
+  } else {
+    for (std::size_t k = 0; k < keep; ++k)
+      ev.pr_curve.push_back(curve[k * (curve.size() - 1) / (keep - 1)]);
+  }
+  if (!gaps.empty()) ev.median_frame_gap = median(gaps);
+  if (!angles.empty()) ev.median_view_angle_deg = median(angles);
+  return ev;
+}
+
+}  // namespace voxmatch::eval

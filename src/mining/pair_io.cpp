@@ -1,0 +1,178 @@
+#include "voxmatch/mining/pair_io.hpp"
+
+#include <algorithm>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <unordered_map>
+
+#include "voxmatch/core/error.hpp"
+#include "voxmatch/io/atomic_file.hpp"
+#include "voxmatch/io/csv.hpp"
+#include "voxmatch/io/text.hpp"
+
+namespace voxmatch::mining {
+namespace {
+
+using io::formatDouble;
+using nlohmann::json;
+
+json boxJson(const Box& b) { return json::array({b.x_min, b.y_min, b.x_max, b.y_max}); }
+
+json imageJson(const Frame& f) { return f.image ? json(f.image->generic_string()) : json(nullptr); }
+
+}  // namespace
+
+std::string formatPairsCsv(const PairSet& set) {
+  std::ostringstream out;
+  out << "episode,anchor,positive,anchor_frame,positive_frame,score,method";
+  if (!set.extra_column.empty()) out << ',' << set.extra_column;
+  out << '\n';
+  for (const Pair& p : set.pairs) {
+    out << io::csvField(set.episodes[p.episode]) << ',' << p.anchor.value() << ','
+        << p.positive.value() << ',' << p.anchor_frame.value() << ',' << p.positive_frame.value()
+        << ',' << formatDouble(p.score) << ',' << set.method;
+    if (!set.extra_column.empty()) out << ',' << formatDouble(p.extra);
+    out << '\n';
+  }
+  return out.str();
+}
+
+std::string formatGroupsCsv(std::span<const Episode> episodes, const PairSet& set) {
+  std::ostringstream out;
+  out << "episode,detection,group\n";
+  for (std::size_t e = 0; e < episodes.size(); ++e) {
+    const auto groups = groupDetections(episodes[e], pairsOfEpisode(set, e));
+    const auto& detections = episodes[e].detections();
+    for (std::size_t i = 0; i < detections.size(); ++i) {
+      out << io::csvField(episodes[e].id()) << ',' << detections[i].id.value() << ',' << groups[i]
+          << '\n';
+    }
+  }
+  return out.str();
+}
+
+std::string formatPositivesJsonl(std::span<const Episode> episodes, const PairSet& set) {
+  std::ostringstream out;
+  for (std::size_t e = 0; e < episodes.size(); ++e) {
+    const Episode& episode = episodes[e];
+    std::unordered_map<DetectionId, const Detection*> by_id;
+    for (const Detection& d : episode.detections()) by_id.emplace(d.id, &d);
+    std::unordered_map<DetectionId, std::vector<std::pair<double, DetectionId>>> positives;
+    for (const Pair& p : pairsOfEpisode(set, e)) {
+      positives[p.anchor].emplace_back(p.score, p.positive);
+      positives[p.positive].emplace_back(p.score, p.anchor);
+    }
+    for (const Detection& d : episode.detections()) {
+      json line = {{"episode", episode.id()},     {"detection", d.id.value()},
+                   {"frame", d.frame_id.value()}, {"image", imageJson(episode.frame(d.frame_id))},
+                   {"box", boxJson(d.box_px)},    {"label", d.label},
+                   {"positives", json::array()}};
+      auto it = positives.find(d.id);
+      if (it != positives.end()) {
+        auto& list = it->second;
+        std::sort(list.begin(), list.end(), [](const auto& a, const auto& b) {
+          return a.first != b.first ? a.first > b.first : a.second < b.second;
+        });
+        for (const auto& [score, id] : list) {
+          const Detection& other = *by_id.at(id);
+          line["positives"].push_back({{"detection", id.value()},
+                                       {"frame", other.frame_id.value()},
+                                       {"image", imageJson(episode.frame(other.frame_id))},
+                                       {"box", boxJson(other.box_px)},
+                                       {"score", score}});
+        }
+      }
+      out << line.dump() << '\n';
+    }
+  }
+  return out.str();
+}
+
+void writeMiningOutputs(const std::filesystem::path& folder, std::span<const Episode> episodes,
+                        const PairSet& set, bool replace_existing) {
+  io::StagedFolder staged(folder, replace_existing);
+  io::writeFileAtomically(staged.path() / "pairs.csv", formatPairsCsv(set));
+  io::writeFileAtomically(staged.path() / "positives.jsonl", formatPositivesJsonl(episodes, set));
+  io::writeFileAtomically(staged.path() / "groups.csv", formatGroupsCsv(episodes, set));
+  staged.commit();
+}
+
+PairSet readPairsCsv(const std::filesystem::path& file, std::span<const Episode> episodes) {
+  const io::CsvTable table = io::CsvTable::read(file);
+  const std::size_t c_episode = table.column("episode");
+  const std::size_t c_anchor = table.column("anchor");
+  const std::size_t c_positive = table.column("positive");
+  const std::size_t c_anchor_frame = table.column("anchor_frame");
+  const std::size_t c_positive_frame = table.column("positive_frame");
+  const std::size_t c_score = table.column("score");
+  const std::size_t c_method = table.column("method");
+  PairSet set;
+  for (const Episode& e : episodes) set.episodes.push_back(e.id());
+  std::map<std::string, std::size_t> episode_index;
+  for (std::size_t i = 0; i < episodes.size(); ++i) episode_index.emplace(episodes[i].id(), i);
+  // The method's own column, when there is one after the standard seven.
+  std::optional<std::size_t> c_extra;
+  for (std::size_t i = 0; i < table.header().size(); ++i) {
+    if (i != c_episode && i != c_anchor && i != c_positive && i != c_anchor_frame &&
+        i != c_positive_frame && i != c_score && i != c_method) {
+      c_extra = i;
+      set.extra_column = table.header()[i];
+      break;
+    }
+  }
+  std::vector<std::unordered_map<DetectionId, const Detection*>> detection_of(episodes.size());
+  for (std::size_t i = 0; i < episodes.size(); ++i) {
+    for (const Detection& d : episodes[i].detections()) detection_of[i].emplace(d.id, &d);
+  }
+  std::map<std::tuple<std::size_t, std::int64_t, std::int64_t>, std::size_t> seen;
+  for (const auto& row : table.rows()) {
+    const auto fail = [&](const std::string& message, const std::string& value) {
+      throw DataError(file, row.line, message, value);
+    };
+    const auto e = episode_index.find(row.fields[c_episode]);
+    if (e == episode_index.end())
+      fail("unknown episode (not in the dataset)", row.fields[c_episode]);
+    const Episode& episode = episodes[e->second];
+    Pair p;
+    p.episode = e->second;
+    p.anchor = DetectionId(io::parseInt(row.fields[c_anchor], file, row.line, "anchor"));
+    p.positive = DetectionId(io::parseInt(row.fields[c_positive], file, row.line, "positive"));
+    p.anchor_frame =
+        FrameId(io::parseInt(row.fields[c_anchor_frame], file, row.line, "anchor_frame"));
+    p.positive_frame =
+        FrameId(io::parseInt(row.fields[c_positive_frame], file, row.line, "positive_frame"));
+    p.score = io::parseDouble(row.fields[c_score], file, row.line, "score");
+    if (c_extra) p.extra = io::parseDouble(row.fields[*c_extra], file, row.line, set.extra_column);
+    if (!(p.score >= 0.0 && p.score <= 1.0)) fail("score outside [0, 1]", row.fields[c_score]);
+    if (set.method.empty()) set.method = row.fields[c_method];
+    if (row.fields[c_method] != set.method)
+      fail("mixed methods in one file (first was " + set.method + ")", row.fields[c_method]);
+    for (const auto& [id, frame, name] : {std::tuple{p.anchor, p.anchor_frame, "anchor"},
+                                          std::tuple{p.positive, p.positive_frame, "positive"}}) {
+      const auto it = detection_of[p.episode].find(id);
+      if (it == detection_of[p.episode].end()) {
+        fail(std::string(name) + ": unknown detection in episode " + episode.id(),
+             std::to_string(id.value()));
+      }
+      if (it->second->frame_id != frame) {
+        fail(std::string(name) + "_frame: not the detection's frame (" +
+                 std::to_string(it->second->frame_id.value()) + ")",
+             std::to_string(frame.value()));
+      }
+    }
+    if (p.anchor_frame == p.positive_frame)
+      fail("pair within one frame", std::to_string(p.anchor_frame.value()));
+    const auto key = std::make_tuple(p.episode, std::min(p.anchor, p.positive).value(),
+                                     std::max(p.anchor, p.positive).value());
+    if (!seen.emplace(key, row.line).second) {
+      fail("duplicate pair (first on line " + std::to_string(seen[key]) + ")",
+           std::to_string(p.anchor.value()) + "-" + std::to_string(p.positive.value()));
+    }
+    set.pairs.push_back(p);
+  }
+  set.normalize();
+  return set;
+}
+
+}  // namespace voxmatch::mining

@@ -1,0 +1,165 @@
+#include "voxmatch/mining/polygon_miner.hpp"
+
+#include <algorithm>
+#include <boost/geometry/index/rtree.hpp>
+#include <cmath>
+#include <numbers>
+
+#include "voxmatch/core/error.hpp"
+#include "voxmatch/io/text.hpp"
+
+namespace voxmatch::mining {
+namespace {
+
+namespace bgi = boost::geometry::index;
+using FloorBox = bg::model::box<FloorPoint>;
+
+// a·x + b·y + c ≥ 0 on the floor.
+struct HalfPlane {
+  double a, b, c;
+  [[nodiscard]] double value(const Eigen::Vector2d& p) const { return a * p.x() + b * p.y() + c; }
+};
+
+// Sutherland–Hodgman: the part of a convex polygon (ccw) on the non-negative side.
+std::vector<Eigen::Vector2d> clip(const std::vector<Eigen::Vector2d>& polygon, const HalfPlane& h) {
+  std::vector<Eigen::Vector2d> out;
+  const std::size_t n = polygon.size();
+  for (std::size_t i = 0; i < n; ++i) {
+    const Eigen::Vector2d& p = polygon[i];
+    const Eigen::Vector2d& q = polygon[(i + 1) % n];
+    const double vp = h.value(p);
+    const double vq = h.value(q);
+    if (vp >= 0.0) out.push_back(p);
+    if ((vp >= 0.0) != (vq >= 0.0)) out.push_back(p + (q - p) * (vp / (vp - vq)));
+  }
+  return out;
+}
+
+}  // namespace
+
+void PolygonMinerOptions::validate() const {
+  if (!std::isfinite(max_depth_m) || !(max_depth_m > 0.0) || max_depth_m > 100.0) {
+    throw OptionError("max_depth_m", "must be in (0, 100]", io::formatDouble(max_depth_m));
+  }
+  if (!std::isfinite(min_iou) || min_iou < 0.0 || min_iou > 1.0) {
+    throw OptionError("min_iou", "must be in [0, 1]", io::formatDouble(min_iou));
+  }
+  if (min_frame_gap < 0) {
+    throw OptionError("min_frame_gap", "must be >= 0", std::to_string(min_frame_gap));
+  }
+  if (!std::isfinite(floor_z_m))
+    throw OptionError("floor_z_m", "must be finite", io::formatDouble(floor_z_m));
+  if (circle_segments < 8 || circle_segments > 1024) {
+    throw OptionError("circle_segments", "must be in [8, 1024]", std::to_string(circle_segments));
+  }
+}
+
+std::optional<FloorPolygon> floorPolygon(const Camera& camera,
+                                         const Eigen::Isometry3d& world_from_camera,
+                                         const Box& box_px, const PolygonMinerOptions& options) {
+  const Eigen::Vector3d eye = world_from_camera.translation();
+  if (eye.z() - options.floor_z_m < 1e-9) return std::nullopt;  // not above the floor
+  const std::vector<Eigen::Vector2d> corners_px =
+      camera.undistort(std::vector<Eigen::Vector2d>{{box_px.x_min, box_px.y_min},
+                                                    {box_px.x_max, box_px.y_min},
+                                                    {box_px.x_max, box_px.y_max},
+                                                    {box_px.x_min, box_px.y_max}});
+  const Eigen::Matrix3d k_inverse = camera.K.inverse();
+  std::array<Eigen::Vector3d, 4> rays;  // world directions through the corners
+  Eigen::Vector3d centre = Eigen::Vector3d::Zero();
+  for (std::size_t i = 0; i < 4; ++i) {
+    rays[i] = world_from_camera.linear() * (k_inverse * corners_px[i].homogeneous());
+    centre += rays[i];
+  }
+  // Start from the max-depth circle around the point below the camera …
+  std::vector<Eigen::Vector2d> polygon;
+  const int n = options.circle_segments;
+  for (int i = 0; i < n; ++i) {
+    const double angle = 2.0 * std::numbers::pi * i / n;
+    polygon.emplace_back(eye.x() + options.max_depth_m * std::cos(angle),
+                         eye.y() + options.max_depth_m * std::sin(angle));
+  }
+  // … and keep the floor points inside each of the box's four edge planes through the eye.
+  for (std::size_t i = 0; i < 4 && polygon.size() >= 3; ++i) {
+    Eigen::Vector3d normal = rays[i].cross(rays[(i + 1) % 4]);
+    if (normal.dot(centre) < 0.0) normal = -normal;
+    const HalfPlane h{normal.x(), normal.y(), normal.z() * options.floor_z_m - normal.dot(eye)};
+    polygon = clip(polygon, h);
+  }
+  if (polygon.size() < 3) return std::nullopt;
+  FloorPolygon out;
+  for (const auto& p : polygon) bg::append(out.outer(), FloorPoint(p.x(), p.y()));
+  bg::append(out.outer(), FloorPoint(polygon.front().x(), polygon.front().y()));
+  if (!(bg::area(out) > 1e-12)) return std::nullopt;
+  return out;
+}
+
+std::vector<std::pair<std::size_t, std::size_t>> candidatePairs(
+    const std::vector<FloorPolygon>& polygons, const std::vector<std::size_t>& frame_of,
+    int min_frame_gap) {
+  using Value = std::pair<FloorBox, std::size_t>;
+  std::vector<Value> values;
+  values.reserve(polygons.size());
+  for (std::size_t i = 0; i < polygons.size(); ++i)
+    values.emplace_back(bg::return_envelope<FloorBox>(polygons[i]), i);
+  const bgi::rtree<Value, bgi::quadratic<16>> tree(values.begin(), values.end());
+  const std::size_t gap = static_cast<std::size_t>(std::max(1, min_frame_gap));
+  std::vector<std::pair<std::size_t, std::size_t>> out;
+  std::vector<Value> hits;
+  for (std::size_t i = 0; i < polygons.size(); ++i) {
+    hits.clear();
+    tree.query(bgi::intersects(values[i].first), std::back_inserter(hits));
+    for (const Value& hit : hits) {
+      const std::size_t j = hit.second;
+      if (j <= i) continue;
+      const std::size_t df =
+          frame_of[i] > frame_of[j] ? frame_of[i] - frame_of[j] : frame_of[j] - frame_of[i];
+      if (df >= gap) out.emplace_back(i, j);
+    }
+  }
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
+Overlap overlap(const FloorPolygon& a, const FloorPolygon& b) {
+  bg::model::multi_polygon<FloorPolygon> intersection;
+  bg::intersection(a, b, intersection);
+  Overlap o;
+  o.intersection_m2 = bg::area(intersection);
+  const double union_area = bg::area(a) + bg::area(b) - o.intersection_m2;
+  o.iou = union_area > 0.0 ? o.intersection_m2 / union_area : 0.0;
+  return o;
+}
+
+PolygonMiner::PolygonMiner(PolygonMinerOptions options) : options_(options) { options_.validate(); }
+
+std::vector<Pair> PolygonMiner::mineEpisode(const Episode& episode) const {
+  std::vector<FloorPolygon> polygons;
+  std::vector<std::size_t> frame_of;
+  std::vector<const Detection*> owner;
+  for (const Detection& d : episode.detections()) {
+    const std::size_t frame = *episode.frameIndex(d.frame_id);
+    auto polygon = floorPolygon(episode.camera(), episode.worldFromCamera(episode.frames()[frame]),
+                                d.box_px, options_);
+    if (!polygon) continue;
+    polygons.push_back(std::move(*polygon));
+    frame_of.push_back(frame);
+    owner.push_back(&d);
+  }
+  std::vector<Pair> pairs;
+  for (const auto& [i, j] : candidatePairs(polygons, frame_of, options_.min_frame_gap)) {
+    const Overlap o = overlap(polygons[i], polygons[j]);
+    if (!(o.intersection_m2 > 0.0) || o.iou < options_.min_iou) continue;
+    Pair p;
+    p.anchor = owner[i]->id;
+    p.positive = owner[j]->id;
+    p.anchor_frame = owner[i]->frame_id;
+    p.positive_frame = owner[j]->frame_id;
+    p.score = o.iou;
+    p.extra = o.intersection_m2;
+    pairs.push_back(p);
+  }
+  return pairs;
+}
+
+}  // namespace voxmatch::mining

@@ -1,0 +1,137 @@
+#include "voxmatch/mining/pair_io.hpp"
+
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "test_util.hpp"
+#include "voxmatch/io/csv.hpp"
+
+namespace voxmatch::mining {
+namespace {
+
+using test::TempDir;
+
+// Episode "ep": frames 0, 1, 2; detections 10 (frame 0), 11 (1), 12 (2), 13 (2).
+Episode episode() {
+  Camera c;
+  c.width_px = 100;
+  c.height_px = 100;
+  c.K << 50, 0, 50, 0, 50, 50, 0, 0, 1;
+  std::vector<Frame> frames(3);
+  for (int i = 0; i < 3; ++i) {
+    frames[static_cast<std::size_t>(i)].id = FrameId(i);
+    frames[static_cast<std::size_t>(i)].timestamp_s = i;
+    frames[static_cast<std::size_t>(i)].image = "images/" + std::to_string(i) + ".png";
+  }
+  std::vector<Detection> dets;
+  const std::int64_t frame_of[4] = {0, 1, 2, 2};
+  for (int i = 0; i < 4; ++i) {
+    Detection d;
+    d.id = DetectionId(10 + i);
+    d.frame_id = FrameId(frame_of[i]);
+    d.box_px = {1.0 + i, 2, 3.5 + i, 4};
+    d.label = i == 3 ? "shoe" : "sock";
+    d.object_id = ObjectId(i == 3 ? 2 : 1);
+    dets.push_back(d);
+  }
+  return Episode("ep", c, frames, dets);
+}
+
+PairSet pairs() {
+  PairSet s;
+  s.method = "polygon";
+  s.extra_column = "overlap_area";
+  s.episodes = {"ep"};
+  Pair a;
+  a.anchor = DetectionId(10);
+  a.positive = DetectionId(11);
+  a.anchor_frame = FrameId(0);
+  a.positive_frame = FrameId(1);
+  a.score = 0.25;
+  a.extra = 0.0125;
+  Pair b = a;
+  b.anchor = DetectionId(11);
+  b.positive = DetectionId(12);
+  b.anchor_frame = FrameId(1);
+  b.positive_frame = FrameId(2);
+  b.score = 0.5;
+  s.pairs = {a, b};
+  s.normalize();
+  return s;
+}
+
+TEST(PairsCsv, WriteThenReadIsTheSamePairSet) {
+  TempDir dir;
+  const std::vector<Episode> episodes = {episode()};
+  test::writeText(dir / "pairs.csv", formatPairsCsv(pairs()));
+  EXPECT_EQ(test::readText(dir / "pairs.csv"),
+            "episode,anchor,positive,anchor_frame,positive_frame,score,method,overlap_area\n"
+            "ep,10,11,0,1,0.25,polygon,0.0125\n"
+            "ep,11,12,1,2,0.5,polygon,0.0125\n");
+  const PairSet back = readPairsCsv(dir / "pairs.csv", episodes);
+  EXPECT_EQ(back.pairs, pairs().pairs);
+  EXPECT_EQ(back.method, "polygon");
+  EXPECT_EQ(back.extra_column, "overlap_area");
+}
+
+TEST(PairsCsv, RejectsBadFiles) {
+  TempDir dir;
+  const std::vector<Episode> episodes = {episode()};
+  const std::string header = "episode,anchor,positive,anchor_frame,positive_frame,score,method\n";
+  const auto expect = [&](const std::string& rows, const std::string& where,
+                          const std::string& what) {
+    test::writeText(dir / "pairs.csv", header + rows);
+    EXPECT_DATA_ERROR((void)readPairsCsv(dir / "pairs.csv", episodes), "pairs.csv" + where, what);
+  };
+  expect("other,10,11,0,1,0.5,polygon\n", ":2", "unknown episode (not in the dataset) (other)");
+  expect("ep,10,99,0,1,0.5,polygon\n", ":2", "positive: unknown detection in episode ep (99)");
+  expect("ep,10,11,0,2,0.5,polygon\n", ":2", "positive_frame: not the detection's frame (1) (2)");
+  expect("ep,12,13,2,2,0.5,polygon\n", ":2", "pair within one frame (2)");
+  expect("ep,10,11,0,1,1.5,polygon\n", ":2", "score outside [0, 1] (1.5)");
+  expect("ep,10,11,0,1,x,polygon\n", ":2", "score: malformed number (x)");
+  expect("ep,10,11,0,1,0.5,polygon\nep,11,10,1,0,0.5,polygon\n", ":3",
+         "duplicate pair (first on line 2)");
+  expect("ep,10,11,0,1,0.5,polygon\nep,11,12,1,2,0.5,voxel\n", ":3", "mixed methods");
+  test::writeText(dir / "pairs.csv", "episode,anchor,positive\n");
+  EXPECT_DATA_ERROR((void)readPairsCsv(dir / "pairs.csv", episodes), "pairs.csv:1",
+                    "missing column (anchor_frame)");
+}
+
+TEST(GroupsCsv, EveryDetectionWithItsGroup) {
+  const std::vector<Episode> episodes = {episode()};
+  EXPECT_EQ(formatGroupsCsv(episodes, pairs()),
+            "episode,detection,group\nep,10,0\nep,11,0\nep,12,0\nep,13,1\n");
+}
+
+TEST(PositivesJsonl, OneLinePerDetectionWithBothDirections) {
+  const std::vector<Episode> episodes = {episode()};
+  std::istringstream in(formatPositivesJsonl(episodes, pairs()));
+  std::vector<nlohmann::json> lines;
+  for (std::string line; std::getline(in, line);) lines.push_back(nlohmann::json::parse(line));
+  ASSERT_EQ(lines.size(), 4u);
+  EXPECT_EQ(lines[0]["detection"], 10);
+  EXPECT_EQ(lines[0]["image"], "images/0.png");
+  EXPECT_EQ(lines[0]["box"], nlohmann::json::array({1.0, 2.0, 3.5, 4.0}));
+  ASSERT_EQ(lines[1]["positives"].size(), 2u);  // 11 pairs with 12 (0.5) and 10 (0.25)
+  EXPECT_EQ(lines[1]["positives"][0]["detection"], 12);
+  EXPECT_EQ(lines[1]["positives"][0]["image"], "images/2.png");
+  EXPECT_EQ(lines[1]["positives"][1]["detection"], 10);
+  EXPECT_EQ(lines[1]["positives"][1]["score"], 0.25);
+  EXPECT_TRUE(lines[3]["positives"].empty());
+  EXPECT_EQ(lines[3]["label"], "shoe");
+}
+
+TEST(MiningOutputs, WrittenTogetherOrNotAtAll) {
+  TempDir dir;
+  const std::vector<Episode> episodes = {episode()};
+  writeMiningOutputs(dir / "out", episodes, pairs(), false);
+  for (const char* f : {"pairs.csv", "positives.jsonl", "groups.csv"}) {
+    EXPECT_TRUE(std::filesystem::exists(dir / "out" / f)) << f;
+  }
+  EXPECT_DATA_ERROR(writeMiningOutputs(dir / "out", episodes, pairs(), false), "out",
+                    "already exists");
+  EXPECT_NO_THROW(writeMiningOutputs(dir / "out", episodes, pairs(), true));
+}
+
+}  // namespace
+}  // namespace voxmatch::mining
