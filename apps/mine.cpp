@@ -15,6 +15,7 @@
 #include "voxmatch/io/text.hpp"
 #include "voxmatch/mining/pair_io.hpp"
 #include "voxmatch/mining/polygon_miner.hpp"
+#include "voxmatch/mining/voxel_miner.hpp"
 
 namespace voxmatch::cli {
 namespace {
@@ -28,14 +29,25 @@ struct MineArgs {
   std::optional<double> min_iou;
   std::optional<int> min_frame_gap;
   std::optional<double> floor_z;
+  std::optional<double> voxel_size;
+  std::optional<double> near;
+  std::optional<double> max_object_height;
+  std::optional<double> prob_hit;
+  std::optional<double> prob_miss;
+  std::optional<double> occupancy_threshold;
+  std::optional<int> min_shared;
+  std::optional<double> min_score;
+  bool no_slab = false;
+  bool no_carve = false;
   int threads = 0;
   bool force = false;
   io::ReadOptions read;
 };
 
-// Reads polygon options from a YAML config: keys at the top level or under `polygon:`.
+// Reads options from a YAML config: `method:`, shared keys at the top level, and each
+// method's keys at the top level or under `polygon:` / `voxel:`.
 void readConfig(const std::filesystem::path& file, std::string& method,
-                mining::PolygonMinerOptions& o) {
+                mining::PolygonMinerOptions& p, mining::VoxelMinerOptions& v) {
   YAML::Node root;
   try {
     root = YAML::Load(io::readFile(file));
@@ -48,44 +60,100 @@ void readConfig(const std::filesystem::path& file, std::string& method,
       const std::string key = item.first.as<std::string>();
       const YAML::Node& value = item.second;
       const auto line = static_cast<std::size_t>(value.Mark().line + 1);
-      if (key == "polygon" || key == "method") continue;
+      if (key == "polygon" || key == "voxel" || key == "method") continue;
       if (!value.IsScalar()) throw DataError(file, line, key + ": expected a value");
+      const auto number = [&] { return io::parseDouble(value.Scalar(), file, line, key); };
+      const auto integer = [&] {
+        return static_cast<int>(io::parseInt(value.Scalar(), file, line, key));
+      };
+      const auto boolean = [&] {
+        if (value.Scalar() == "true") return true;
+        if (value.Scalar() == "false") return false;
+        throw DataError(file, line, key + ": expected true or false", value.Scalar());
+      };
       if (key == "max_depth_m") {
-        o.max_depth_m = io::parseDouble(value.Scalar(), file, line, key);
-      } else if (key == "min_iou") {
-        o.min_iou = io::parseDouble(value.Scalar(), file, line, key);
+        p.max_depth_m = v.max_depth_m = number();
       } else if (key == "min_frame_gap") {
-        o.min_frame_gap = static_cast<int>(io::parseInt(value.Scalar(), file, line, key));
+        p.min_frame_gap = v.min_frame_gap = integer();
       } else if (key == "floor_z_m") {
-        o.floor_z_m = io::parseDouble(value.Scalar(), file, line, key);
+        p.floor_z_m = v.floor_z_m = number();
+      } else if (key == "min_iou") {
+        p.min_iou = number();
+      } else if (key == "voxel_size_m") {
+        v.voxel_size_m = number();
+      } else if (key == "near_m") {
+        v.near_m = number();
+      } else if (key == "max_object_height_m") {
+        v.max_object_height_m = number();
+      } else if (key == "floor_slab") {
+        v.floor_slab = boolean();
+      } else if (key == "carve") {
+        v.carve = boolean();
+      } else if (key == "prob_hit") {
+        v.prob_hit = number();
+      } else if (key == "prob_miss") {
+        v.prob_miss = number();
+      } else if (key == "occupancy_threshold") {
+        v.occupancy_threshold = number();
+      } else if (key == "min_shared") {
+        v.min_shared = integer();
+      } else if (key == "min_score") {
+        v.min_score = number();
       } else {
-        throw DataError(file, line,
-                        "unknown option (max_depth_m, min_iou, min_frame_gap, floor_z_m)", key);
+        throw DataError(
+            file, line,
+            "unknown option (max_depth_m, min_frame_gap, floor_z_m, min_iou, voxel_size_m, "
+            "near_m, max_object_height_m, floor_slab, carve, prob_hit, prob_miss, "
+            "occupancy_threshold, min_shared, min_score)",
+            key);
       }
     }
   };
   if (root["method"]) method = root["method"].as<std::string>();
   apply(root);
-  if (root["polygon"]) {
-    if (!root["polygon"].IsMap())
-      throw DataError(file, static_cast<std::size_t>(root["polygon"].Mark().line + 1),
-                      "polygon: expected a map");
-    apply(root["polygon"]);
+  for (const char* section : {"polygon", "voxel"}) {
+    if (!root[section]) continue;
+    if (!root[section].IsMap()) {
+      throw DataError(file, static_cast<std::size_t>(root[section].Mark().line + 1),
+                      std::string(section) + ": expected a map");
+    }
+    apply(root[section]);
   }
 }
 
 int runMine(const MineArgs& args) {
   std::string method = args.method;
-  mining::PolygonMinerOptions options;
-  if (args.config) readConfig(*args.config, method, options);
-  if (method != "polygon") throw OptionError("--method", "must be polygon", method);
-  if (args.max_depth) options.max_depth_m = *args.max_depth;
-  if (args.min_iou) options.min_iou = *args.min_iou;
-  if (args.min_frame_gap) options.min_frame_gap = *args.min_frame_gap;
-  if (args.floor_z) options.floor_z_m = *args.floor_z;
-  if (args.threads < 0)
+  mining::PolygonMinerOptions polygon;
+  mining::VoxelMinerOptions voxel;
+  if (args.config) readConfig(*args.config, method, polygon, voxel);
+  if (method != "polygon" && method != "voxel") {
+    throw OptionError("--method", "must be polygon or voxel", method);
+  }
+  if (args.max_depth) polygon.max_depth_m = voxel.max_depth_m = *args.max_depth;
+  if (args.min_frame_gap) polygon.min_frame_gap = voxel.min_frame_gap = *args.min_frame_gap;
+  if (args.floor_z) polygon.floor_z_m = voxel.floor_z_m = *args.floor_z;
+  if (args.min_iou) polygon.min_iou = *args.min_iou;
+  if (args.voxel_size) voxel.voxel_size_m = *args.voxel_size;
+  if (args.near) voxel.near_m = *args.near;
+  if (args.max_object_height) voxel.max_object_height_m = *args.max_object_height;
+  if (args.prob_hit) voxel.prob_hit = *args.prob_hit;
+  if (args.prob_miss) voxel.prob_miss = *args.prob_miss;
+  if (args.occupancy_threshold) voxel.occupancy_threshold = *args.occupancy_threshold;
+  if (args.min_shared) voxel.min_shared = *args.min_shared;
+  if (args.min_score) voxel.min_score = *args.min_score;
+  if (args.no_slab) voxel.floor_slab = false;
+  if (args.no_carve) voxel.carve = false;
+  if (args.threads < 0) {
     throw OptionError("--threads", "must be >= 0 (0: every core)", std::to_string(args.threads));
-  const mining::PolygonMiner miner(options);
+  }
+  std::unique_ptr<mining::Miner> chosen;
+  if (method == "polygon") {
+    chosen = std::make_unique<mining::PolygonMiner>(polygon);
+  } else {
+    chosen = std::make_unique<mining::VoxelMiner>(voxel);
+  }
+  const mining::Miner& miner = *chosen;
+  const double max_depth = method == "polygon" ? polygon.max_depth_m : voxel.max_depth_m;
   if (std::filesystem::exists(args.out) && !args.force) {
     throw DataError(args.out, 0, "output already exists (pass --force to replace it)");
   }
@@ -128,9 +196,8 @@ int runMine(const MineArgs& args) {
   out.setf(std::ios::fixed);
   out.precision(1);
   out << "mined " << episodes.size() << " episode" << (episodes.size() == 1 ? "" : "s") << " with "
-      << method << " matching (max depth " << options.max_depth_m << " m): " << detections
-      << " detections, " << pairs.pairs.size() << " pairs, " << with_positive
-      << " detections with >= 1 positive ("
+      << method << " matching (max depth " << max_depth << " m): " << detections << " detections, "
+      << pairs.pairs.size() << " pairs, " << with_positive << " detections with >= 1 positive ("
       << (detections > 0
               ? 100.0 * static_cast<double>(with_positive) / static_cast<double>(detections)
               : 0.0)
@@ -159,6 +226,20 @@ void registerMine(CLI::App& app, Runner& runner) {
   sub->add_option("--min-frame-gap", args->min_frame_gap,
                   "pairs need frames at least this far apart (default 0)");
   sub->add_option("--floor-z", args->floor_z, "floor height in the world frame, m (default 0)");
+  sub->add_option("--voxel-size", args->voxel_size, "voxel: voxel edge, m (default 0.02)");
+  sub->add_option("--near", args->near, "voxel: nearest depth, m (default 0.05)");
+  sub->add_option("--max-object-height", args->max_object_height,
+                  "voxel: floor slab height, m (default 0.3)");
+  sub->add_flag("--no-slab", args->no_slab, "voxel: do not bound frusta by the floor slab");
+  sub->add_flag("--no-carve", args->no_carve, "voxel: no space carving (hits only)");
+  sub->add_option("--prob-hit", args->prob_hit, "voxel: OctoMap hit probability (default 0.7)");
+  sub->add_option("--prob-miss", args->prob_miss, "voxel: OctoMap miss probability (default 0.4)");
+  sub->add_option("--occupancy-threshold", args->occupancy_threshold,
+                  "voxel: occupied above (default 0.5)");
+  sub->add_option("--min-shared", args->min_shared,
+                  "voxel: shared voxels a pair needs (default 1)");
+  sub->add_option("--min-score", args->min_score,
+                  "voxel: minimum shared / min(voxels) (default 0)");
   sub->add_option("--threads", args->threads, "worker threads (0: every core)")
       ->capture_default_str();
   sub->add_flag("--drop-frames-outside-trajectory", args->read.drop_frames_outside_trajectory,

@@ -14,10 +14,12 @@ add_library(voxmatch
   io/objects_csv.cpp
   io/session.cpp
   io/text.cpp
+  mining/frustum.cpp
   mining/miner.cpp
   mining/pair_io.cpp
   mining/pair_set.cpp
   mining/polygon_miner.cpp
+  mining/voxel_miner.cpp
   sim/coverage.cpp
   sim/detector.cpp
   sim/home.cpp
@@ -35,13 +37,15 @@ target_include_directories(voxmatch PUBLIC
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_compile_features(voxmatch PUBLIC cxx_std_20)
 # Boost.Geometry without its legacy rescaling policy (the default of later Boost releases;
-# 1.74's rescaling also trips -Wmaybe-uninitialized).
-target_compile_definitions(voxmatch PUBLIC BOOST_GEOMETRY_NO_ROBUSTNESS)
+# 1.74's rescaling also trips -Wmaybe-uninitialized), and quiet about the deprecated
+# Boost headers that Boost.Geometry 1.74 itself includes.
+target_compile_definitions(voxmatch PUBLIC BOOST_GEOMETRY_NO_ROBUSTNESS
+                           BOOST_ALLOW_DEPRECATED_HEADERS)
 target_compile_options(voxmatch PRIVATE ${VOXMATCH_WARNINGS})
 target_link_libraries(voxmatch
   PUBLIC Eigen3::Eigen Boost::headers
   PRIVATE opencv_core opencv_calib3d opencv_imgproc opencv_imgcodecs yaml-cpp
-          nlohmann_json::nlohmann_json TBB::tbb)
+          nlohmann_json::nlohmann_json TBB::tbb octomap octomath)
 set_target_properties(voxmatch PROPERTIES POSITION_INDEPENDENT_CODE ON)
 install(TARGETS voxmatch EXPORT voxmatchTargets
         ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}

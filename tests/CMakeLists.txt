@@ -18,10 +18,12 @@ add_executable(voxmatch_tests
   io/trajectory_io_test.cpp
   eval/metrics_test.cpp
   io/objects_csv_test.cpp
+  mining/frustum_test.cpp
   mining/miner_test.cpp
   mining/pair_io_test.cpp
   mining/pair_set_test.cpp
   mining/polygon_miner_test.cpp
+  mining/voxel_miner_test.cpp
   sim/coverage_test.cpp
   sim/detector_test.cpp
   sim/home_test.cpp
@@ -39,7 +41,7 @@ target_compile_definitions(voxmatch_tests PRIVATE
   VOXMATCH_BINARY="$<TARGET_FILE:voxmatch_cli>")
 target_include_directories(voxmatch_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(voxmatch_tests PRIVATE voxmatch::voxmatch GTest::gtest GTest::gmock
-                      GTest::gtest_main opencv_core opencv_calib3d opencv_imgcodecs nlohmann_json::nlohmann_json)
+                      GTest::gtest_main opencv_core opencv_calib3d opencv_imgcodecs nlohmann_json::nlohmann_json octomap octomath)
 add_dependencies(voxmatch_tests voxmatch_cli)
 gtest_discover_tests(voxmatch_tests DISCOVERY_TIMEOUT 60)
 

@@ -128,6 +128,18 @@ TEST(Cli, MinesAndEvaluatesASimulatedHome) {
   r = run("evaluate --csv " + data.string() + " --pairs " + pairs, dir);
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_EQ(r.out.rfind("metric,value\nepisodes,1\n", 0), 0u);
+  // The voxel miner writes the same three files, with shared_voxels.
+  r = run("mine " + data.string() + " --method voxel --out " + (dir / "voxel").string(), dir);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_THAT(r.out, ::testing::HasSubstr("with voxel matching"));
+  EXPECT_THAT(
+      test::readText(dir / "voxel" / "pairs.csv"),
+      ::testing::StartsWith(
+          "episode,anchor,positive,anchor_frame,positive_frame,score,method,shared_voxels\n"));
+  EXPECT_EQ(
+      run("evaluate " + data.string() + " --pairs " + (dir / "voxel" / "pairs.csv").string(), dir)
+          .exit_code,
+      0);
   // The same settings from a YAML config give the same pairs.
   test::writeText(dir / "mine.yaml",
                   "method: polygon\npolygon:\n  max_depth_m: 0.7\n  min_iou: 0\n");
@@ -152,13 +164,16 @@ TEST(Cli, MineAndEvaluateRejectBadInput) {
     EXPECT_EQ(r.out, "");
   };
   const std::string out = " --out " + (dir / "m").string();
-  expect("mine " + data.string() + out + " --method voxel",
-         "option --method: must be polygon (voxel)");
+  expect("mine " + data.string() + out + " --method octree",
+         "option --method: must be polygon or voxel (octree)");
+  expect("mine " + data.string() + out + " --method voxel --voxel-size 0", "option voxel_size_m");
+  expect("mine " + data.string() + out + " --method voxel --near 0.9", "option near_m");
+  expect("mine " + data.string() + out + " --method voxel --prob-hit 1.2", "option prob_hit");
   expect("mine " + data.string() + out + " --max-depth -1", "option max_depth_m");
   expect("mine " + data.string() + out + " --min-iou 2", "option min_iou");
   test::writeText(dir / "bad.yaml", "polygon:\n  max_depth: 0.7\n");
   expect("mine " + data.string() + out + " --config " + (dir / "bad.yaml").string(),
-         "bad.yaml:2: unknown option (max_depth_m, min_iou, min_frame_gap, floor_z_m) (max_depth)");
+         "bad.yaml:2: unknown option (");
   EXPECT_FALSE(std::filesystem::exists(dir / "m"));
   test::writeText(dir / "pairs.csv",
                   "episode,anchor,positive,anchor_frame,positive_frame,score,method\n"

@@ -4,6 +4,7 @@
 
 #include "voxmatch/mining/pair_io.hpp"
 #include "voxmatch/mining/polygon_miner.hpp"
+#include "voxmatch/mining/voxel_miner.hpp"
 #include "voxmatch/sim/simulator.hpp"
 
 namespace voxmatch::mining {
@@ -32,6 +33,15 @@ TEST(MineDataset, SamePairsWhateverTheThreadCount) {
     const auto& b = one.pairs[i];
     EXPECT_LT(std::tie(a.episode, a.anchor, a.positive), std::tie(b.episode, b.anchor, b.positive));
   }
+}
+
+TEST(MineDataset, VoxelPairsAreTheSameWhateverTheThreadCount) {
+  const auto episodes = tinyHomes(2);
+  const VoxelMiner miner({});
+  const PairSet one = mineDataset(miner, episodes, 1);
+  EXPECT_GT(one.pairs.size(), 0u);
+  EXPECT_EQ(one.pairs, mineDataset(miner, episodes, 2).pairs);
+  EXPECT_EQ(one.extra_column, "shared_voxels");
 }
 
 TEST(MineDataset, ReportsProgressForEveryEpisode) {

@@ -1,0 +1,109 @@
+#pragma once
+// Viewing frusta of detection boxes and the voxels whose centres lie inside them.
+//
+// Voxels are the cells of a regular grid of edge `voxel_size_m` aligned with the world axes,
+// indexed by integers (i, j, k) with centres ((i + ½) s, (j + ½) s, (k + ½) s) — the same
+// cells as an octomap::OcTree of that resolution (OcTreeKey = index + 2¹⁵).
+//
+// A detection's frustum is the set of points that project inside its (undistorted) box:
+// four half-spaces through the camera centre, one per box edge. It is bounded like polygon
+// matching is, by horizontal distance from the camera (near_m ≤ d ≤ max_depth_m), and, for
+// floor robots, by the floor slab z ∈ [floor_z_m, floor_z_m + slab_height_m].
+
+#include <Eigen/Geometry>
+#include <array>
+#include <cstdint>
+#include <optional>
+#include <vector>
+
+#include "voxmatch/core/camera.hpp"
+#include "voxmatch/core/episode.hpp"
+
+namespace voxmatch::mining {
+
+using VoxelIndex = Eigen::Vector3i;
+
+struct FrustumBounds {
+  double voxel_size_m = 0.02;
+  double near_m = 0.05;
+  double max_depth_m = 0.7;
+  bool floor_slab = true;
+  double floor_z_m = 0.0;
+  double slab_height_m = 0.3;
+};
+
+struct Frustum {
+  Eigen::Vector3d eye = Eigen::Vector3d::Zero();
+  /// Inward normals of the four edge planes through the eye: p is inside when
+  /// normal · (p − eye) ≥ 0 for all four.
+  std::array<Eigen::Vector3d, 4> normals{};
+};
+
+/// The frustum of a box seen by `camera` at `world_from_camera` (box corners undistorted).
+[[nodiscard]] Frustum makeFrustum(const Camera& camera, const Eigen::Isometry3d& world_from_camera,
+                                  const Box& box_px);
+
+/// Whether a point lies inside the frustum and the bounds — the brute-force predicate.
+[[nodiscard]] bool insideBounded(const Frustum& frustum, const FrustumBounds& bounds,
+                                 const Eigen::Vector3d& p);
+
+/// Centre of a voxel.
+[[nodiscard]] inline Eigen::Vector3d voxelCenter(const VoxelIndex& v, double voxel_size_m) {
+  return (v.cast<double>().array() + 0.5).matrix() * voxel_size_m;
+}
+
+/// Calls f(i, j, k) once for every voxel whose centre lies inside the bounded frustum,
+/// column by column: for each (i, j) column within max_depth_m of the eye the admissible z
+/// interval is solved from the four planes (each linear in z) and the slab, so no voxel
+/// outside is visited. Cost O(columns in the depth square + voxels inside).
+template <typename F>
+void forEachVoxelInFrustum(const Frustum& frustum, const FrustumBounds& b, F&& f);
+
+/// The same voxels as a list (for tests and tools).
+[[nodiscard]] std::vector<VoxelIndex> voxelsInFrustum(const Frustum& frustum,
+                                                      const FrustumBounds& b);
+
+// --- implementation -------------------------------------------------------------------------
+
+template <typename F>
+void forEachVoxelInFrustum(const Frustum& frustum, const FrustumBounds& b, F&& f) {
+  const double s = b.voxel_size_m;
+  const Eigen::Vector3d& e = frustum.eye;
+  const int i0 = static_cast<int>(std::floor((e.x() - b.max_depth_m) / s - 0.5)) - 1;
+  const int i1 = static_cast<int>(std::ceil((e.x() + b.max_depth_m) / s - 0.5)) + 1;
+  const int j0 = static_cast<int>(std::floor((e.y() - b.max_depth_m) / s - 0.5)) - 1;
+  const int j1 = static_cast<int>(std::ceil((e.y() + b.max_depth_m) / s - 0.5)) + 1;
+  // Without the slab the z range is bounded only by the planes; keep it finite anyway.
+  const double z_floor = b.floor_slab ? b.floor_z_m : e.z() - 1e3;
+  const double z_ceiling = b.floor_slab ? b.floor_z_m + b.slab_height_m : e.z() + 1e3;
+  const double near2 = b.near_m * b.near_m;
+  const double far2 = b.max_depth_m * b.max_depth_m;
+  for (int i = i0; i <= i1; ++i) {
+    const double dx = (i + 0.5) * s - e.x();
+    for (int j = j0; j <= j1; ++j) {
+      const double dy = (j + 0.5) * s - e.y();
+      const double d2 = dx * dx + dy * dy;
+      if (d2 < near2 || d2 > far2) continue;
+      double lo = z_floor;
+      double hi = z_ceiling;
+      bool empty = false;
+      for (const Eigen::Vector3d& n : frustum.normals) {
+        // n · (p − e) ≥ 0  ⇔  n_z (z − e_z) ≥ −(n_x dx + n_y dy)
+        const double c = -(n.x() * dx + n.y() * dy);
+        if (n.z() > 0.0) {
+          lo = std::max(lo, e.z() + c / n.z());
+        } else if (n.z() < 0.0) {
+          hi = std::min(hi, e.z() + c / n.z());
+        } else if (c > 0.0) {
+          empty = true;
+        }
+      }
+      if (empty || lo > hi) continue;
+      const int k0 = static_cast<int>(std::ceil(lo / s - 0.5));
+      const int k1 = static_cast<int>(std::floor(hi / s - 0.5));
+      for (int k = k0; k <= k1; ++k) f(i, j, k);
+    }
+  }
+}
+
+}  // namespace voxmatch::mining

@@ -1,0 +1,93 @@
+#pragma once
+// voxmatch's own method: volumetric association by frustum carving into an OctoMap.
+//
+// 1. Every detection's frustum, bounded by near_m … max_depth_m (horizontal distance, as in
+//    polygon matching) and by default the floor slab, is enumerated voxel by voxel
+//    (frustum.hpp) into flat (voxel, detection) incidence arrays: each is a hit.
+// 2. Space carving: every frame observes each voxel that two or more frames attributed
+//    (only those can link detections) and that lies inside its field of view within the
+//    depth bounds; when the voxel projects into none of that frame's boxes it gets a miss.
+//    Empty space is never swept.
+// 3. Hits and misses are fused once per voxel into an octomap::OcTree with OctoMap's
+//    log-odds model (prob_hit, prob_miss, clamping); voxels that end at or below the
+//    occupancy threshold are carved and their attributions dropped.
+// 4. Shared voxels between detections of different frames are the entries of AᵀA for the
+//    surviving voxel × detection incidence matrix A (counted exactly, per voxel); a pair's
+//    score is shared / min(voxels of either detection), with voxels of a detection the
+//    surviving entries of its column.
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "voxmatch/mining/frustum.hpp"
+#include "voxmatch/mining/miner.hpp"
+
+namespace octomap {
+class OcTree;
+}
+
+namespace voxmatch::mining {
+
+struct VoxelMinerOptions {
+  double voxel_size_m = 0.02;
+  double near_m = 0.05;
+  double max_depth_m = 0.7;  ///< the same default as polygon matching, to compare like for like
+  bool floor_slab = true;    ///< bound frusta by the floor slab (floor robots)
+  double floor_z_m = 0.0;
+  double max_object_height_m = 0.3;  ///< slab height
+  bool carve = true;
+  // OctoMap's sensor model. prob_hit, the threshold and the clamping are OctoMap's defaults;
+  // prob_miss is weaker than OctoMap's 0.4 because a detector misses most objects in most
+  // frames that see them (the simulator's fires in about one of five), so a frame without a
+  // box over a voxel is weak evidence that it is free.
+  double prob_hit = 0.7;
+  double prob_miss = 0.48;
+  double occupancy_threshold = 0.5;
+  double clamping_min = 0.1192;
+  double clamping_max = 0.971;
+  int min_shared = 1;      ///< shared voxels a pair needs
+  double min_score = 0.3;  ///< shared / min(voxels of either) a pair needs
+  int min_frame_gap = 0;   ///< as in polygon matching
+
+  /// Throws OptionError naming the field: voxel size not in (0, 1] m, near not in
+  /// [0, max depth), max depth above 100 m, slab height not positive, probabilities outside
+  /// (0, 1) or prob_hit ≤ 0.5 ≤ prob_miss violated, clamping not ordered around the
+  /// threshold, min_shared < 1, min_score outside [0, 1], min_frame_gap < 0.
+  void validate() const;
+  [[nodiscard]] FrustumBounds bounds() const;
+};
+
+/// What mining one episode built: the fused map and the surviving attributions.
+struct CarvedMap {
+  std::size_t incidences = 0;       ///< (voxel, detection) pairs enumerated
+  std::size_t voxels = 0;           ///< distinct voxels hit
+  std::size_t observed_voxels = 0;  ///< voxels attributed by ≥ 2 frames (carving candidates)
+  std::size_t carved_voxels = 0;    ///< … of which fell to or below the threshold
+  std::size_t misses = 0;
+  /// Surviving (occupied) voxels and, for each, the indices into episode.detections() that
+  /// cover it; sorted by voxel.
+  std::vector<VoxelIndex> occupied;
+  std::vector<std::vector<std::uint32_t>> occupied_detections;
+};
+
+class VoxelMiner : public Miner {
+ public:
+  /// Validates the options.
+  explicit VoxelMiner(VoxelMinerOptions options);
+  [[nodiscard]] std::string name() const override { return "voxel"; }
+  [[nodiscard]] std::string extraColumn() const override { return "shared_voxels"; }
+  [[nodiscard]] std::vector<Pair> mineEpisode(const Episode& episode) const override;
+
+  /// Mining with everything it built: the pairs, the carved map and (when `tree` is not
+  /// null) the fused OctoMap, which the caller owns.
+  [[nodiscard]] std::vector<Pair> mineEpisode(const Episode& episode, CarvedMap* map,
+                                              octomap::OcTree* tree) const;
+
+  [[nodiscard]] const VoxelMinerOptions& options() const { return options_; }
+
+ private:
+  VoxelMinerOptions options_;
+};
+
+}  // namespace voxmatch::mining

@@ -1,0 +1,274 @@
+#include "voxmatch/mining/voxel_miner.hpp"
+
+#include <octomap/OcTree.h>
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+#include <unordered_map>
+
+#include "voxmatch/core/error.hpp"
+#include "voxmatch/io/text.hpp"
+
+namespace voxmatch::mining {
+namespace {
+
+constexpr int kPackBits = 21;
+constexpr std::int64_t kPackOffset = std::int64_t{1} << (kPackBits - 1);
+
+std::uint64_t pack(int i, int j, int k) {
+  return (static_cast<std::uint64_t>(i + kPackOffset) << (2 * kPackBits)) |
+         (static_cast<std::uint64_t>(j + kPackOffset) << kPackBits) |
+         static_cast<std::uint64_t>(k + kPackOffset);
+}
+
+VoxelIndex unpack(std::uint64_t key) {
+  const std::uint64_t mask = (std::uint64_t{1} << kPackBits) - 1;
+  return {
+      static_cast<int>(static_cast<std::int64_t>((key >> (2 * kPackBits)) & mask) - kPackOffset),
+      static_cast<int>(static_cast<std::int64_t>((key >> kPackBits) & mask) - kPackOffset),
+      static_cast<int>(static_cast<std::int64_t>(key & mask) - kPackOffset)};
+}
+
+octomap::OcTreeKey octreeKey(const VoxelIndex& v) {
+  for (int a = 0; a < 3; ++a) {
+    if (v[a] < -32768 || v[a] > 32767) {
+      throw std::out_of_range("voxel index beyond OctoMap's key range at this voxel size");
+    }
+  }
+  return {static_cast<octomap::key_type>(v.x() + 32768),
+          static_cast<octomap::key_type>(v.y() + 32768),
+          static_cast<octomap::key_type>(v.z() + 32768)};
+}
+
+double logOdds(double p) { return std::log(p / (1.0 - p)); }
+
+}  // namespace
+
+void VoxelMinerOptions::validate() const {
+  const auto fmt = [](double v) { return io::formatDouble(v); };
+  if (!std::isfinite(voxel_size_m) || !(voxel_size_m > 0.0) || voxel_size_m > 1.0) {
+    throw OptionError("voxel_size_m", "must be in (0, 1] m", fmt(voxel_size_m));
+  }
+  if (!std::isfinite(max_depth_m) || !(max_depth_m > 0.0) || max_depth_m > 100.0) {
+    throw OptionError("max_depth_m", "must be in (0, 100] m", fmt(max_depth_m));
+  }
+  if (!std::isfinite(near_m) || near_m < 0.0 || near_m >= max_depth_m) {
+    throw OptionError("near_m", "must be in [0, max_depth_m)", fmt(near_m));
+  }
+  if (!std::isfinite(floor_z_m)) throw OptionError("floor_z_m", "must be finite", fmt(floor_z_m));
+  if (!std::isfinite(max_object_height_m) || !(max_object_height_m > 0.0)) {
+    throw OptionError("max_object_height_m", "must be positive", fmt(max_object_height_m));
+  }
+  for (const auto& [p, name] :
+       {std::pair{prob_hit, "prob_hit"}, std::pair{prob_miss, "prob_miss"},
+        std::pair{occupancy_threshold, "occupancy_threshold"},
+        std::pair{clamping_min, "clamping_min"}, std::pair{clamping_max, "clamping_max"}}) {
+    if (!std::isfinite(p) || !(p > 0.0) || !(p < 1.0))
+      throw OptionError(name, "must be in (0, 1)", fmt(p));
+  }
+  if (!(prob_hit > 0.5))
+    throw OptionError("prob_hit", "must exceed 0.5 (a hit is evidence of occupancy)",
+                      fmt(prob_hit));
+  if (!(prob_miss < 0.5))
+    throw OptionError("prob_miss", "must be below 0.5 (a miss is evidence of free space)",
+                      fmt(prob_miss));
+  if (!(clamping_min < occupancy_threshold && occupancy_threshold < clamping_max)) {
+    throw OptionError(
+        "clamping", "needs clamping_min < occupancy_threshold < clamping_max",
+        fmt(clamping_min) + " < " + fmt(occupancy_threshold) + " < " + fmt(clamping_max));
+  }
+  if (min_shared < 1) throw OptionError("min_shared", "must be >= 1", std::to_string(min_shared));
+  if (!std::isfinite(min_score) || min_score < 0.0 || min_score > 1.0) {
+    throw OptionError("min_score", "must be in [0, 1]", fmt(min_score));
+  }
+  if (min_frame_gap < 0)
+    throw OptionError("min_frame_gap", "must be >= 0", std::to_string(min_frame_gap));
+}
+
+FrustumBounds VoxelMinerOptions::bounds() const {
+  return {voxel_size_m, near_m, max_depth_m, floor_slab, floor_z_m, max_object_height_m};
+}
+
+VoxelMiner::VoxelMiner(VoxelMinerOptions options) : options_(options) { options_.validate(); }
+
+std::vector<Pair> VoxelMiner::mineEpisode(const Episode& episode) const {
+  return mineEpisode(episode, nullptr, nullptr);
+}
+
+std::vector<Pair> VoxelMiner::mineEpisode(const Episode& episode, CarvedMap* map_out,
+                                          octomap::OcTree* tree_out) const {
+  const VoxelMinerOptions& o = options_;
+  const FrustumBounds bounds = o.bounds();
+  const auto& dets = episode.detections();
+  const std::size_t n = dets.size();
+  std::vector<Frustum> frusta(n);
+  std::vector<std::size_t> frame_of(n);
+  for (std::size_t d = 0; d < n; ++d) {
+    frame_of[d] = *episode.frameIndex(dets[d].frame_id);
+    frusta[d] = makeFrustum(episode.camera(),
+                            episode.worldFromCamera(episode.frames()[frame_of[d]]), dets[d].box_px);
+  }
+
+  // 1. Incidences, sorted by voxel: a CSR voxel → detections table.
+  std::vector<std::pair<std::uint64_t, std::uint32_t>> incidences;
+  for (std::size_t d = 0; d < n; ++d) {
+    forEachVoxelInFrustum(frusta[d], bounds, [&](int i, int j, int k) {
+      incidences.emplace_back(pack(i, j, k), static_cast<std::uint32_t>(d));
+    });
+  }
+  std::sort(incidences.begin(), incidences.end());
+  std::vector<std::uint64_t> voxels;
+  std::vector<std::uint32_t> start;  // voxels.size() + 1 offsets into incidences
+  for (std::size_t r = 0; r < incidences.size(); ++r) {
+    if (r == 0 || incidences[r].first != incidences[r - 1].first) {
+      voxels.push_back(incidences[r].first);
+      start.push_back(static_cast<std::uint32_t>(r));
+    }
+  }
+  start.push_back(static_cast<std::uint32_t>(incidences.size()));
+  const std::size_t m = voxels.size();
+  // Voxels attributed by two or more frames: the only ones that can link detections.
+  std::vector<bool> pairable(m, false);
+  for (std::size_t v = 0; v < m; ++v) {
+    for (std::uint32_t r = start[v] + 1; r < start[v + 1]; ++r) {
+      if (frame_of[incidences[r].second] != frame_of[incidences[start[v]].second]) {
+        pairable[v] = true;
+        break;
+      }
+    }
+  }
+
+  // 2. Carving: misses from frames that see a pairable voxel outside all their boxes.
+  std::vector<std::uint32_t> misses(m, 0);
+  std::size_t total_misses = 0;
+  if (o.carve) {
+    const double bucket = 0.25;
+    std::vector<std::pair<std::uint64_t, std::uint32_t>> by_bucket;  // (bucket key, voxel)
+    for (std::size_t v = 0; v < m; ++v) {
+      if (!pairable[v]) continue;
+      const Eigen::Vector3d c = voxelCenter(unpack(voxels[v]), o.voxel_size_m);
+      by_bucket.emplace_back(pack(static_cast<int>(std::floor(c.x() / bucket)),
+                                  static_cast<int>(std::floor(c.y() / bucket)), 0),
+                             static_cast<std::uint32_t>(v));
+    }
+    std::sort(by_bucket.begin(), by_bucket.end());
+    const Camera& camera = episode.camera();
+    for (std::size_t f = 0; f < episode.frames().size(); ++f) {
+      const Eigen::Isometry3d world_from_camera = episode.worldFromCamera(episode.frames()[f]);
+      const Eigen::Isometry3d camera_from_world = world_from_camera.inverse();
+      const Eigen::Vector3d eye = world_from_camera.translation();
+      const int bx0 = static_cast<int>(std::floor((eye.x() - o.max_depth_m) / bucket));
+      const int bx1 = static_cast<int>(std::floor((eye.x() + o.max_depth_m) / bucket));
+      const int by0 = static_cast<int>(std::floor((eye.y() - o.max_depth_m) / bucket));
+      const int by1 = static_cast<int>(std::floor((eye.y() + o.max_depth_m) / bucket));
+      for (int bx = bx0; bx <= bx1; ++bx) {
+        const auto lo = std::lower_bound(by_bucket.begin(), by_bucket.end(),
+                                         std::make_pair(pack(bx, by0, 0), std::uint32_t{0}));
+        const auto hi = std::upper_bound(lo, by_bucket.end(),
+                                         std::make_pair(pack(bx, by1, 0), ~std::uint32_t{0}));
+        for (auto it = lo; it != hi; ++it) {
+          const std::uint32_t v = it->second;
+          const Eigen::Vector3d c = voxelCenter(unpack(voxels[v]), o.voxel_size_m);
+          const double d2 = (c - eye).head<2>().squaredNorm();
+          if (d2 < o.near_m * o.near_m || d2 > o.max_depth_m * o.max_depth_m) continue;
+          const auto pixel = camera.project(camera_from_world * c);
+          if (!pixel || !camera.contains(*pixel)) continue;  // outside the field of view
+          bool seen_in_a_box = false;
+          for (std::uint32_t r = start[v]; r < start[v + 1] && !seen_in_a_box; ++r) {
+            seen_in_a_box = frame_of[incidences[r].second] == f;
+          }
+          if (!seen_in_a_box) {
+            ++misses[v];
+            ++total_misses;
+          }
+        }
+      }
+    }
+  }
+
+  // 3. Fuse once per voxel into the OctoMap; keep the occupied ones.
+  octomap::OcTree local_tree(o.voxel_size_m);
+  octomap::OcTree& tree = tree_out ? *tree_out : local_tree;
+  tree.setResolution(o.voxel_size_m);
+  tree.setProbHit(o.prob_hit);
+  tree.setProbMiss(o.prob_miss);
+  tree.setOccupancyThres(o.occupancy_threshold);
+  tree.setClampingThresMin(o.clamping_min);
+  tree.setClampingThresMax(o.clamping_max);
+  const double l_hit = logOdds(o.prob_hit);
+  const double l_miss = logOdds(o.prob_miss);
+  std::vector<bool> occupied(m, false);
+  for (std::size_t v = 0; v < m; ++v) {
+    const double update = l_hit * (start[v + 1] - start[v]) + l_miss * misses[v];
+    tree.updateNode(octreeKey(unpack(voxels[v])), static_cast<float>(update), true);
+  }
+  tree.updateInnerOccupancy();
+  std::size_t carved = 0, observed = 0;
+  for (std::size_t v = 0; v < m; ++v) {
+    const octomap::OcTreeNode* node = tree.search(octreeKey(unpack(voxels[v])));
+    occupied[v] = node != nullptr && tree.isNodeOccupied(node);
+    if (pairable[v]) ++observed;
+    if (!occupied[v]) ++carved;
+  }
+
+  // 4. Shared voxels (AᵀA of the surviving incidences) and scores.
+  std::vector<std::uint32_t> voxels_of(n, 0);
+  for (std::size_t v = 0; v < m; ++v) {
+    if (!occupied[v]) continue;
+    for (std::uint32_t r = start[v]; r < start[v + 1]; ++r) ++voxels_of[incidences[r].second];
+  }
+  std::unordered_map<std::uint64_t, std::uint32_t> shared;
+  const std::size_t gap = static_cast<std::size_t>(std::max(1, o.min_frame_gap));
+  for (std::size_t v = 0; v < m; ++v) {
+    if (!occupied[v] || !pairable[v]) continue;
+    for (std::uint32_t r = start[v]; r < start[v + 1]; ++r) {
+      const std::uint32_t a = incidences[r].second;
+      for (std::uint32_t q = r + 1; q < start[v + 1]; ++q) {
+        const std::uint32_t b = incidences[q].second;
+        const std::size_t df =
+            frame_of[a] > frame_of[b] ? frame_of[a] - frame_of[b] : frame_of[b] - frame_of[a];
+        if (df >= gap) ++shared[(static_cast<std::uint64_t>(a) << 32) | b];
+      }
+    }
+  }
+  std::vector<Pair> pairs;
+  for (const auto& [key, count] : shared) {
+    if (count < static_cast<std::uint32_t>(o.min_shared)) continue;
+    const auto a = static_cast<std::uint32_t>(key >> 32);
+    const auto b = static_cast<std::uint32_t>(key & 0xffffffffu);
+    const double score = static_cast<double>(count) / std::min(voxels_of[a], voxels_of[b]);
+    if (score < o.min_score) continue;
+    Pair p;
+    p.anchor = dets[a].id;
+    p.positive = dets[b].id;
+    p.anchor_frame = dets[a].frame_id;
+    p.positive_frame = dets[b].frame_id;
+    p.score = score;
+    p.extra = count;
+    pairs.push_back(p);
+  }
+  std::sort(pairs.begin(), pairs.end(), [](const Pair& x, const Pair& y) {
+    return std::tie(x.anchor, x.positive) < std::tie(y.anchor, y.positive);
+  });
+
+  if (map_out) {
+    map_out->incidences = incidences.size();
+    map_out->voxels = m;
+    map_out->observed_voxels = observed;
+    map_out->carved_voxels = carved;
+    map_out->misses = total_misses;
+    map_out->occupied.clear();
+    map_out->occupied_detections.clear();
+    for (std::size_t v = 0; v < m; ++v) {
+      if (!occupied[v]) continue;
+      map_out->occupied.push_back(unpack(voxels[v]));
+      std::vector<std::uint32_t> list;
+      for (std::uint32_t r = start[v]; r < start[v + 1]; ++r) list.push_back(incidences[r].second);
+      map_out->occupied_detections.push_back(std::move(list));
+    }
+  }
+  return pairs;
+}
+
+}  // namespace voxmatch::mining

@@ -1,0 +1,154 @@
+#include "voxmatch/mining/frustum.hpp"
+
+#include <gtest/gtest.h>
+#include <octomap/OcTree.h>
+
+#include <random>
+#include <set>
+
+#include "voxmatch/core/transform.hpp"
+
+namespace voxmatch::mining {
+namespace {
+
+Camera camera(bool distorted) {
+  Camera c;
+  c.width_px = 640;
+  c.height_px = 480;
+  c.K << 320, 0, 320, 0, 320, 240, 0, 0, 1;
+  if (distorted) {
+    c.distortion_model = DistortionModel::kPlumbBob;
+    c.distortion = {-0.04, 0.008, 0, 0, 0};
+  }
+  return c;
+}
+
+// Camera at `eye`, heading `yaw` about +z, pitched down by `pitch` (camera z forward).
+Eigen::Isometry3d pose(const Eigen::Vector3d& eye, double yaw, double pitch) {
+  const Eigen::Matrix3d body = (Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()) *
+                                Eigen::AngleAxisd(pitch, Eigen::Vector3d::UnitY()))
+                                   .toRotationMatrix();
+  Eigen::Matrix3d camera_axes;  // camera x = −body y, y = −body z, z = body x
+  camera_axes << 0, 0, 1, -1, 0, 0, 0, -1, 0;
+  return makeRigid(Eigen::Quaterniond(body * camera_axes), eye);
+}
+
+struct Less {
+  bool operator()(const VoxelIndex& a, const VoxelIndex& b) const {
+    return std::tie(a.x(), a.y(), a.z()) < std::tie(b.x(), b.y(), b.z());
+  }
+};
+
+TEST(Frustum, ColumnEnumerationEqualsBruteForce) {
+  std::mt19937 rng(21);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  const double sizes[4] = {0.01, 0.02, 0.05, 0.1};
+  for (int trial = 0; trial < 60; ++trial) {
+    FrustumBounds b;
+    b.voxel_size_m = sizes[trial % 4];
+    b.max_depth_m = 0.3 + 0.9 * u(rng);
+    b.near_m = 0.02 + 0.1 * u(rng);
+    b.floor_slab = trial % 3 != 0;
+    b.floor_z_m = 0.01 * (u(rng) - 0.5);
+    b.slab_height_m = 0.1 + 0.3 * u(rng);
+    const Eigen::Vector3d eye(2 * u(rng) - 1, 2 * u(rng) - 1, 0.05 + 0.4 * u(rng));
+    const Camera c = camera(trial % 2 == 0);
+    const double x0 = 600 * u(rng), y0 = 440 * u(rng);
+    const Box box{x0, y0, x0 + 5 + (635 - x0) * u(rng), y0 + 5 + (475 - y0) * u(rng)};
+    const Frustum f = makeFrustum(c, pose(eye, 6.28 * u(rng), -0.5 + 0.6 * u(rng)), box);
+    std::set<VoxelIndex, Less> enumerated;
+    for (const auto& v : voxelsInFrustum(f, b)) {
+      EXPECT_TRUE(enumerated.insert(v).second) << "voxel enumerated twice";
+    }
+    // Brute force over every voxel of the bounding box (z within ±3 m of the eye).
+    std::set<VoxelIndex, Less> brute;
+    const double s = b.voxel_size_m;
+    const int r = static_cast<int>(std::ceil(b.max_depth_m / s)) + 1;
+    const int ci = static_cast<int>(std::floor(eye.x() / s)),
+              cj = static_cast<int>(std::floor(eye.y() / s));
+    const int k0 = static_cast<int>(std::floor((b.floor_slab ? b.floor_z_m : eye.z() - 3) / s)) - 1;
+    const int k1 = static_cast<int>(std::ceil(
+                       (b.floor_slab ? b.floor_z_m + b.slab_height_m : eye.z() + 3) / s)) +
+                   1;
+    for (int i = ci - r; i <= ci + r; ++i) {
+      for (int j = cj - r; j <= cj + r; ++j) {
+        for (int k = k0; k <= k1; ++k) {
+          const VoxelIndex v(i, j, k);
+          if (insideBounded(f, b, voxelCenter(v, s))) brute.insert(v);
+        }
+      }
+    }
+    EXPECT_EQ(enumerated, brute) << "trial " << trial << ": " << enumerated.size() << " vs "
+                                 << brute.size();
+  }
+}
+
+TEST(Frustum, PointsInsideProjectIntoTheBox) {
+  const Camera c = camera(true);
+  const Eigen::Isometry3d world_from_camera = pose({0, 0, 0.1}, 0.3, -0.1);
+  const Box box{200, 250, 330, 400};
+  const Frustum f = makeFrustum(c, world_from_camera, box);
+  FrustumBounds b;
+  b.floor_slab = false;
+  b.max_depth_m = 2.0;
+  std::mt19937 rng(4);
+  std::uniform_real_distribution<double> u(-1.5, 1.5), h(-0.5, 0.5);
+  int inside = 0;
+  for (int n = 0; n < 5000; ++n) {
+    const Eigen::Vector3d p(u(rng), u(rng), h(rng));
+    const auto pixel = c.project(world_from_camera.inverse() * p);
+    const double d = (p - world_from_camera.translation()).head<2>().norm();
+    if (d < b.near_m || d > b.max_depth_m) continue;
+    // Allow for the box being a straight-edged quad in undistorted coordinates.
+    const bool in_box = pixel && pixel->x() > box.x_min + 2 && pixel->x() < box.x_max - 2 &&
+                        pixel->y() > box.y_min + 2 && pixel->y() < box.y_max - 2;
+    const bool out_box = !pixel || pixel->x() < box.x_min - 2 || pixel->x() > box.x_max + 2 ||
+                         pixel->y() < box.y_min - 2 || pixel->y() > box.y_max + 2;
+    if (in_box) {
+      EXPECT_TRUE(insideBounded(f, b, p));
+      ++inside;
+    }
+    if (out_box) {
+      EXPECT_FALSE(insideBounded(f, b, p));
+    }
+  }
+  EXPECT_GT(inside, 20);
+}
+
+TEST(Frustum, VoxelsAreOctoMapCells) {
+  octomap::OcTree tree(0.02);
+  for (const VoxelIndex& v :
+       {VoxelIndex(0, 0, 0), VoxelIndex(-1, 5, 3), VoxelIndex(123, -77, -2)}) {
+    const Eigen::Vector3d c = voxelCenter(v, 0.02);
+    const octomap::OcTreeKey key = tree.coordToKey(octomap::point3d(
+        static_cast<float>(c.x()), static_cast<float>(c.y()), static_cast<float>(c.z())));
+    EXPECT_EQ(static_cast<int>(key[0]), v.x() + 32768);
+    EXPECT_EQ(static_cast<int>(key[1]), v.y() + 32768);
+    EXPECT_EQ(static_cast<int>(key[2]), v.z() + 32768);
+    const octomap::point3d back = tree.keyToCoord(key);
+    EXPECT_NEAR(back.x(), c.x(), 1e-6);
+    EXPECT_NEAR(back.z(), c.z(), 1e-6);
+  }
+}
+
+TEST(Frustum, SlabBoundsHeights) {
+  const Frustum f = makeFrustum(camera(false), pose({0, 0, 0.08}, 0, 0), Box{100, 100, 540, 470});
+  FrustumBounds on;
+  FrustumBounds off = on;
+  off.floor_slab = false;
+  const auto with = voxelsInFrustum(f, on);
+  const auto without = voxelsInFrustum(f, off);
+  EXPECT_GT(without.size(), with.size());
+  for (const auto& v : with) {
+    const double z = voxelCenter(v, on.voxel_size_m).z();
+    EXPECT_GE(z, on.floor_z_m);
+    EXPECT_LE(z, on.floor_z_m + on.slab_height_m);
+  }
+  const bool below_floor = std::any_of(without.begin(), without.end(), [&](const VoxelIndex& v) {
+    return voxelCenter(v, 0.02).z() < 0;
+  });
+  EXPECT_TRUE(below_floor);
+}
+
+}  // namespace
+}  // namespace voxmatch::mining

@@ -1,0 +1,195 @@
+#include "voxmatch/mining/voxel_miner.hpp"
+
+#include <gtest/gtest.h>
+#include <octomap/OcTree.h>
+
+#include <cmath>
+#include <set>
+
+#include "test_util.hpp"
+#include "voxmatch/core/error.hpp"
+#include "voxmatch/core/transform.hpp"
+
+namespace voxmatch::mining {
+namespace {
+
+using test::TempDir;
+
+Camera pinhole() {
+  Camera c;
+  c.width_px = 640;
+  c.height_px = 480;
+  c.K << 320, 0, 320, 0, 320, 240, 0, 0, 1;
+  // The camera 10 cm up on the body, looking along body x.
+  c.body_from_camera =
+      makeRigid(Eigen::Quaterniond(0.5, -0.5, 0.5, -0.5), Eigen::Vector3d(0, 0, 0.1));
+  return c;
+}
+
+Eigen::Isometry3d bodyAt(double x, double y, double yaw) {
+  return makeRigid(Eigen::Quaterniond(Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ())),
+                   Eigen::Vector3d(x, y, 0));
+}
+
+// The image bound of a 10 cm cube on the floor centred at (x, y).
+Box boxOf(const Camera& c, const Eigen::Isometry3d& world_from_body, double x, double y) {
+  const Eigen::Isometry3d camera_from_world = (world_from_body * c.body_from_camera).inverse();
+  Box b{1e9, 1e9, -1e9, -1e9};
+  for (const double dx : {-0.05, 0.05}) {
+    for (const double dy : {-0.05, 0.05}) {
+      for (const double z : {0.0, 0.1}) {
+        const auto p = *c.project(camera_from_world * Eigen::Vector3d(x + dx, y + dy, z));
+        b = {std::min(b.x_min, p.x()), std::min(b.y_min, p.y()), std::max(b.x_max, p.x()),
+             std::max(b.y_max, p.y())};
+      }
+    }
+  }
+  return b;
+}
+
+struct View {
+  Eigen::Isometry3d world_from_body;
+  std::vector<std::pair<Eigen::Vector2d, std::int64_t>> seen;  // object centre, object id
+};
+
+Episode episodeOf(const std::vector<View>& views) {
+  const Camera c = pinhole();
+  std::vector<Frame> frames;
+  std::vector<Detection> dets;
+  for (std::size_t f = 0; f < views.size(); ++f) {
+    frames.push_back({FrameId(static_cast<std::int64_t>(f)),
+                      static_cast<double>(f),
+                      views[f].world_from_body,
+                      {}});
+    for (const auto& [centre, object] : views[f].seen) {
+      Detection d;
+      d.id = DetectionId(static_cast<std::int64_t>(dets.size()));
+      d.frame_id = FrameId(static_cast<std::int64_t>(f));
+      d.box_px = boxOf(c, views[f].world_from_body, centre.x(), centre.y());
+      d.label = "toy";
+      d.object_id = ObjectId(object);
+      dets.push_back(d);
+    }
+  }
+  return Episode("e", c, frames, dets);
+}
+
+VoxelMinerOptions options(bool carve) {
+  VoxelMinerOptions o;
+  o.max_depth_m = 2.0;
+  o.carve = carve;
+  o.prob_miss = 0.3;
+  o.min_score = 0.0;
+  return o;
+}
+
+// Objects A (1, 0.5) and B (1, −0.5). View 0 at (0, −0.5) sees A, view 1 at (0, 0.5) sees
+// B: their frusta cross at (0.5, 0), in front of both objects. Views 2–4 from behind
+// (−0.5, ·) look through the crossing and see nothing there.
+Episode crossing(bool with_empty_views) {
+  std::vector<View> views = {{bodyAt(0, -0.5, std::atan2(1.0, 1.0)), {{{1, 0.5}, 0}}},
+                             {bodyAt(0, 0.5, std::atan2(-1.0, 1.0)), {{{1, -0.5}, 1}}}};
+  if (with_empty_views) {
+    for (const double y : {-0.05, 0.0, 0.05}) views.push_back({bodyAt(-0.5, y, 0), {}});
+  }
+  return episodeOf(views);
+}
+
+bool hasPair(const std::vector<Pair>& pairs, std::int64_t a, std::int64_t b) {
+  return std::any_of(pairs.begin(), pairs.end(), [&](const Pair& p) {
+    return p.anchor == DetectionId(std::min(a, b)) && p.positive == DetectionId(std::max(a, b));
+  });
+}
+
+TEST(VoxelMiner, CrossingFrustaMakeAFalsePairThatCarvingRemoves) {
+  const Episode e = crossing(true);
+  const auto kept = VoxelMiner(options(false)).mineEpisode(e);
+  ASSERT_TRUE(hasPair(kept, 0, 1)) << "the frusta must cross for this test";
+  CarvedMap map;
+  const auto carved = VoxelMiner(options(true)).mineEpisode(e, &map, nullptr);
+  EXPECT_FALSE(hasPair(carved, 0, 1));
+  EXPECT_GT(map.carved_voxels, 0u);
+  EXPECT_GT(map.misses, 0u);
+  // Without views of the crossing there is nothing to carve it with.
+  EXPECT_TRUE(hasPair(VoxelMiner(options(true)).mineEpisode(crossing(false)), 0, 1));
+}
+
+TEST(VoxelMiner, OneObjectSeenFromManyAnglesIsOneGroup) {
+  std::vector<View> views;
+  for (int k = 0; k < 12; ++k) {
+    const double angle = 2 * M_PI * k / 12;
+    const double x = 1.0 + 0.6 * std::cos(angle), y = 0.6 * std::sin(angle);
+    views.push_back({bodyAt(x, y, angle + M_PI), {{{1.0, 0.0}, 7}}});
+  }
+  const Episode e = episodeOf(views);
+  const auto pairs = VoxelMiner(options(true)).mineEpisode(e);
+  const auto groups = groupDetections(e, pairs);
+  EXPECT_EQ(std::set<std::size_t>(groups.begin(), groups.end()).size(), 1u);
+  for (const Pair& p : pairs) {
+    EXPECT_GT(p.extra, 0.0);
+    EXPECT_GT(p.score, 0.0);
+    EXPECT_LE(p.score, 1.0);
+  }
+  EXPECT_GE(pairs.size(), 30u);  // most of the 66 view pairs share voxels at the object
+}
+
+TEST(VoxelMiner, FusedOctoMapWritesAndReadsBackTheSameOccupiedVoxels) {
+  TempDir dir;
+  const Episode e = crossing(true);
+  octomap::OcTree tree(0.02);
+  CarvedMap map;
+  (void)VoxelMiner(options(true)).mineEpisode(e, &map, &tree);
+  ASSERT_FALSE(map.occupied.empty());
+  ASSERT_TRUE(tree.writeBinary((dir / "map.bt").string()));
+  octomap::OcTree back(0.02);
+  ASSERT_TRUE(back.readBinary((dir / "map.bt").string()));
+  std::size_t occupied = 0;
+  for (auto it = back.begin_leafs(); it != back.end_leafs(); ++it) {
+    if (back.isNodeOccupied(*it))
+      occupied += static_cast<std::size_t>(std::pow(8, back.getTreeDepth() - it.getDepth()));
+  }
+  EXPECT_EQ(occupied, map.occupied.size());
+  for (const VoxelIndex& v : map.occupied) {
+    const Eigen::Vector3d c = voxelCenter(v, 0.02);
+    const auto* node = back.search(c.x(), c.y(), c.z());
+    ASSERT_NE(node, nullptr);
+    EXPECT_TRUE(back.isNodeOccupied(node));
+  }
+}
+
+TEST(VoxelMiner, SlabLimitsTheVoxelsEnumerated) {
+  const Episode e = crossing(false);
+  CarvedMap with, without;
+  VoxelMinerOptions o = options(false);
+  (void)VoxelMiner(o).mineEpisode(e, &with, nullptr);
+  o.floor_slab = false;
+  (void)VoxelMiner(o).mineEpisode(e, &without, nullptr);
+  EXPECT_GT(without.incidences, with.incidences);
+}
+
+TEST(VoxelMinerOptions, ValidateRejectsBadValues) {
+  EXPECT_NO_THROW(VoxelMinerOptions().validate());
+  const auto rejects = [](auto change, const std::string& field) {
+    VoxelMinerOptions o;
+    change(o);
+    try {
+      o.validate();
+      ADD_FAILURE() << "accepted bad " << field;
+    } catch (const OptionError& e) {
+      EXPECT_EQ(e.option(), field);
+    }
+  };
+  rejects([](VoxelMinerOptions& o) { o.voxel_size_m = 0; }, "voxel_size_m");
+  rejects([](VoxelMinerOptions& o) { o.voxel_size_m = -0.02; }, "voxel_size_m");
+  rejects([](VoxelMinerOptions& o) { o.near_m = 0.8; }, "near_m");  // above max depth 0.7
+  rejects([](VoxelMinerOptions& o) { o.prob_hit = 1.0; }, "prob_hit");
+  rejects([](VoxelMinerOptions& o) { o.prob_hit = 0.4; }, "prob_hit");
+  rejects([](VoxelMinerOptions& o) { o.prob_miss = 0.0; }, "prob_miss");
+  rejects([](VoxelMinerOptions& o) { o.prob_miss = 0.6; }, "prob_miss");
+  rejects([](VoxelMinerOptions& o) { o.clamping_max = 0.4; }, "clamping");
+  rejects([](VoxelMinerOptions& o) { o.min_shared = 0; }, "min_shared");
+  rejects([](VoxelMinerOptions& o) { o.max_object_height_m = 0; }, "max_object_height_m");
+}
+
+}  // namespace
+}  // namespace voxmatch::mining
