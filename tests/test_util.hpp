@@ -30,6 +30,9 @@ class TempDir {
 };
 
 void writeText(const std::filesystem::path& file, const std::string& content);
+/// `text` with the first occurrence of `from` replaced by `to`; a test failure when absent.
+[[nodiscard]] std::string replaced(std::string text, const std::string& from,
+                                   const std::string& to);
 [[nodiscard]] std::string readText(const std::filesystem::path& file);
 
 /// The contents of a valid session: a 640×480 pinhole camera 10 cm above the body origin

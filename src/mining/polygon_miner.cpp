@@ -7,6 +7,7 @@
 
 #include "voxmatch/core/error.hpp"
 #include "voxmatch/io/text.hpp"
+#include "voxmatch/mining/frustum.hpp"
 
 namespace voxmatch::mining {
 namespace {
@@ -59,18 +60,7 @@ std::optional<FloorPolygon> floorPolygon(const Camera& camera,
                                          const Box& box_px, const PolygonMinerOptions& options) {
   const Eigen::Vector3d eye = world_from_camera.translation();
   if (eye.z() - options.floor_z_m < 1e-9) return std::nullopt;  // not above the floor
-  const std::vector<Eigen::Vector2d> corners_px =
-      camera.undistort(std::vector<Eigen::Vector2d>{{box_px.x_min, box_px.y_min},
-                                                    {box_px.x_max, box_px.y_min},
-                                                    {box_px.x_max, box_px.y_max},
-                                                    {box_px.x_min, box_px.y_max}});
-  const Eigen::Matrix3d k_inverse = camera.K.inverse();
-  std::array<Eigen::Vector3d, 4> rays;  // world directions through the corners
-  Eigen::Vector3d centre = Eigen::Vector3d::Zero();
-  for (std::size_t i = 0; i < 4; ++i) {
-    rays[i] = world_from_camera.linear() * (k_inverse * corners_px[i].homogeneous());
-    centre += rays[i];
-  }
+  const Frustum frustum = makeFrustum(camera, world_from_camera, box_px);
   // Start from the max-depth circle around the point below the camera …
   std::vector<Eigen::Vector2d> polygon;
   const int n = options.circle_segments;
@@ -81,8 +71,7 @@ std::optional<FloorPolygon> floorPolygon(const Camera& camera,
   }
   // … and keep the floor points inside each of the box's four edge planes through the eye.
   for (std::size_t i = 0; i < 4 && polygon.size() >= 3; ++i) {
-    Eigen::Vector3d normal = rays[i].cross(rays[(i + 1) % 4]);
-    if (normal.dot(centre) < 0.0) normal = -normal;
+    const Eigen::Vector3d& normal = frustum.normals[i];
     const HalfPlane h{normal.x(), normal.y(), normal.z() * options.floor_z_m - normal.dot(eye)};
     polygon = clip(polygon, h);
   }

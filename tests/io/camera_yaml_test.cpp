@@ -7,13 +7,9 @@
 namespace voxmatch::io {
 namespace {
 
-using test::TempDir;
+using test::replaced;
 
-std::string replaced(std::string text, const std::string& from, const std::string& to) {
-  const auto at = text.find(from);
-  EXPECT_NE(at, std::string::npos) << from;
-  return text.replace(at, from.size(), to);
-}
+using test::TempDir;
 
 TEST(CameraYaml, ReadsRosCameraInfoWithExtrinsic) {
   TempDir dir;

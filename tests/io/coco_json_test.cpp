@@ -6,6 +6,8 @@
 namespace voxmatch::io {
 namespace {
 
+using test::replaced;
+
 using test::TempDir;
 
 std::vector<Frame> frames() {
@@ -26,12 +28,6 @@ const char* kGood = R"({
     {"image_id": 11, "category_id": 2, "bbox": [5.5, 6, 10, 4], "score": 0.4, "id": 77}
   ]
 })";
-
-std::string replaced(std::string text, const std::string& from, const std::string& to) {
-  const auto at = text.find(from);
-  EXPECT_NE(at, std::string::npos) << from;
-  return text.replace(at, from.size(), to);
-}
 
 TEST(CocoJson, ReadsResultsAndMapsImagesToFrames) {
   TempDir dir;

@@ -6,14 +6,10 @@
 namespace voxmatch::io {
 namespace {
 
+using test::replaced;
+
 using test::SessionFiles;
 using test::TempDir;
-
-std::string replaced(std::string text, const std::string& from, const std::string& to) {
-  const auto at = text.find(from);
-  EXPECT_NE(at, std::string::npos) << from;
-  return text.replace(at, from.size(), to);
-}
 
 class Session : public ::testing::Test {
  protected:
