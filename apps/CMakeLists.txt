@@ -1,7 +1,9 @@
-add_executable(voxmatch_cli main.cpp info.cpp import_kitti.cpp simulate.cpp mine.cpp evaluate.cpp)
+add_executable(voxmatch_cli main.cpp info.cpp import_kitti.cpp simulate.cpp mine.cpp evaluate.cpp map_output.cpp)
 set_target_properties(voxmatch_cli PROPERTIES OUTPUT_NAME voxmatch
                       RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
 target_compile_options(voxmatch_cli PRIVATE ${VOXMATCH_WARNINGS})
 target_link_libraries(voxmatch_cli PRIVATE voxmatch::voxmatch CLI11::CLI11
-                      nlohmann_json::nlohmann_json yaml-cpp)
+                      nlohmann_json::nlohmann_json yaml-cpp
+                      octomap octomath ${PCL_COMMON_LIBRARIES} ${PCL_IO_LIBRARIES})
+target_include_directories(voxmatch_cli SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
 install(TARGETS voxmatch_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

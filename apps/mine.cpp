@@ -9,8 +9,12 @@
 #include <memory>
 #include <sstream>
 
+#include <octomap/OcTree.h>
+
 #include "commands.hpp"
+#include "map_output.hpp"
 #include "voxmatch/core/error.hpp"
+#include "voxmatch/io/atomic_file.hpp"
 #include "voxmatch/io/session.hpp"
 #include "voxmatch/io/text.hpp"
 #include "voxmatch/mining/pair_io.hpp"
@@ -39,6 +43,7 @@ struct MineArgs {
   std::optional<double> min_score;
   bool no_slab = false;
   bool no_carve = false;
+  bool no_maps = false;
   int threads = 0;
   bool force = false;
   io::ReadOptions read;
@@ -147,10 +152,13 @@ int runMine(const MineArgs& args) {
     throw OptionError("--threads", "must be >= 0 (0: every core)", std::to_string(args.threads));
   }
   std::unique_ptr<mining::Miner> chosen;
+  mining::VoxelMiner* voxel_miner = nullptr;
   if (method == "polygon") {
     chosen = std::make_unique<mining::PolygonMiner>(polygon);
   } else {
-    chosen = std::make_unique<mining::VoxelMiner>(voxel);
+    auto miner = std::make_unique<mining::VoxelMiner>(voxel);
+    voxel_miner = miner.get();
+    chosen = std::move(miner);
   }
   const mining::Miner& miner = *chosen;
   const double max_depth = method == "polygon" ? polygon.max_depth_m : voxel.max_depth_m;
@@ -158,6 +166,18 @@ int runMine(const MineArgs& args) {
     throw DataError(args.out, 0, "output already exists (pass --force to replace it)");
   }
 
+  io::StagedFolder staged(args.out, args.force);
+  if (voxel_miner && !args.no_maps) {
+    const auto maps = staged.path() / "maps";
+    std::filesystem::create_directories(maps);
+    voxel_miner->setMapSink(
+        [maps, size = voxel.voxel_size_m](const Episode& e, std::span<const mining::Pair> pairs,
+                                          const mining::CarvedMap& map, octomap::OcTree& tree) {
+          const auto folder = maps / e.id();
+          std::filesystem::create_directories(folder);
+          mining::writeVoxelMap(folder, e, pairs, map, tree, size);
+        });
+  }
   const auto start = std::chrono::steady_clock::now();
   const std::vector<Episode> episodes = io::readDataset(args.dataset, args.read);
   const bool show_progress = ::isatty(STDERR_FILENO) != 0;
@@ -166,7 +186,8 @@ int runMine(const MineArgs& args) {
         if (show_progress) std::cerr << "\rmining episodes: " << done << "/" << total << std::flush;
       });
   if (show_progress) std::cerr << "\n";
-  mining::writeMiningOutputs(args.out, episodes, pairs, args.force);
+  mining::writeMiningFiles(staged.path(), episodes, pairs);
+  staged.commit();
   const double seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 
@@ -202,7 +223,8 @@ int runMine(const MineArgs& args) {
               ? 100.0 * static_cast<double>(with_positive) / static_cast<double>(detections)
               : 0.0)
       << " %), median " << median << " positives per detection, in " << seconds << " s\n"
-      << "wrote " << (args.out / "pairs.csv").string() << ", positives.jsonl, groups.csv\n";
+      << "wrote " << (args.out / "pairs.csv").string() << ", positives.jsonl, groups.csv"
+      << (voxel_miner && !args.no_maps ? ", and maps/EPISODE/map.bt, voxels.ply" : "") << "\n";
   std::cout << out.str();
   return kExitOk;
 }
@@ -232,6 +254,7 @@ void registerMine(CLI::App& app, Runner& runner) {
                   "voxel: floor slab height, m (default 0.3)");
   sub->add_flag("--no-slab", args->no_slab, "voxel: do not bound frusta by the floor slab");
   sub->add_flag("--no-carve", args->no_carve, "voxel: no space carving (hits only)");
+  sub->add_flag("--no-maps", args->no_maps, "voxel: skip maps/EPISODE/map.bt and voxels.ply");
   sub->add_option("--prob-hit", args->prob_hit, "voxel: OctoMap hit probability (default 0.7)");
   sub->add_option("--prob-miss", args->prob_miss, "voxel: OctoMap miss probability (default 0.4)");
   sub->add_option("--occupancy-threshold", args->occupancy_threshold,

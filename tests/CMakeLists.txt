@@ -34,14 +34,18 @@ add_executable(voxmatch_tests
   sim/scene_test.cpp
   sim/simulator_test.cpp
   apps/cli_test.cpp
+  apps/map_output_test.cpp
+  ../apps/map_output.cpp
 )
 target_compile_options(voxmatch_tests PRIVATE ${VOXMATCH_WARNINGS})
 target_compile_definitions(voxmatch_tests PRIVATE
   VOXMATCH_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   VOXMATCH_BINARY="$<TARGET_FILE:voxmatch_cli>")
-target_include_directories(voxmatch_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_include_directories(voxmatch_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/apps)
+target_include_directories(voxmatch_tests SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
 target_link_libraries(voxmatch_tests PRIVATE voxmatch::voxmatch GTest::gtest GTest::gmock
-                      GTest::gtest_main opencv_core opencv_calib3d opencv_imgcodecs nlohmann_json::nlohmann_json octomap octomath)
+                      GTest::gtest_main opencv_core opencv_calib3d opencv_imgcodecs nlohmann_json::nlohmann_json octomap octomath
+                      ${PCL_COMMON_LIBRARIES} ${PCL_IO_LIBRARIES})
 add_dependencies(voxmatch_tests voxmatch_cli)
 gtest_discover_tests(voxmatch_tests DISCOVERY_TIMEOUT 60)
 

@@ -89,12 +89,17 @@ std::string formatPositivesJsonl(std::span<const Episode> episodes, const PairSe
   return out.str();
 }
 
+void writeMiningFiles(const std::filesystem::path& folder, std::span<const Episode> episodes,
+                      const PairSet& set) {
+  io::writeFileAtomically(folder / "pairs.csv", formatPairsCsv(set));
+  io::writeFileAtomically(folder / "positives.jsonl", formatPositivesJsonl(episodes, set));
+  io::writeFileAtomically(folder / "groups.csv", formatGroupsCsv(episodes, set));
+}
+
 void writeMiningOutputs(const std::filesystem::path& folder, std::span<const Episode> episodes,
                         const PairSet& set, bool replace_existing) {
   io::StagedFolder staged(folder, replace_existing);
-  io::writeFileAtomically(staged.path() / "pairs.csv", formatPairsCsv(set));
-  io::writeFileAtomically(staged.path() / "positives.jsonl", formatPositivesJsonl(episodes, set));
-  io::writeFileAtomically(staged.path() / "groups.csv", formatGroupsCsv(episodes, set));
+  writeMiningFiles(staged.path(), episodes, set);
   staged.commit();
 }
 

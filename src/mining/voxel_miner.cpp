@@ -93,7 +93,12 @@ FrustumBounds VoxelMinerOptions::bounds() const {
 VoxelMiner::VoxelMiner(VoxelMinerOptions options) : options_(options) { options_.validate(); }
 
 std::vector<Pair> VoxelMiner::mineEpisode(const Episode& episode) const {
-  return mineEpisode(episode, nullptr, nullptr);
+  if (!sink_) return mineEpisode(episode, nullptr, nullptr);
+  CarvedMap map;
+  octomap::OcTree tree(options_.voxel_size_m);
+  const std::vector<Pair> pairs = mineEpisode(episode, &map, &tree);
+  sink_(episode, pairs, map, tree);
+  return pairs;
 }
 
 std::vector<Pair> VoxelMiner::mineEpisode(const Episode& episode, CarvedMap* map_out,

@@ -2,8 +2,11 @@
 
 #include <sys/wait.h>
 
+#include <octomap/OcTree.h>
 #include <cstdlib>
 #include <nlohmann/json.hpp>
+
+#include <cmath>
 
 #include "test_util.hpp"
 

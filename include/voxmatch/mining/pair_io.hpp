@@ -24,6 +24,10 @@ namespace voxmatch::mining {
 [[nodiscard]] std::string formatPositivesJsonl(std::span<const Episode> episodes,
                                                const PairSet& set);
 
+/// Writes pairs.csv, positives.jsonl and groups.csv into an existing folder.
+void writeMiningFiles(const std::filesystem::path& folder, std::span<const Episode> episodes,
+                      const PairSet& set);
+
 /// Writes pairs.csv, positives.jsonl and groups.csv into `folder`, built under a temporary
 /// name and renamed into place. Throws DataError when the folder exists and
 /// `replace_existing` is false.

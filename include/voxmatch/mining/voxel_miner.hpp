@@ -16,7 +16,9 @@
 //    score is shared / min(voxels of either detection), with voxels of a detection the
 //    surviving entries of its column.
 
+#include <functional>
 #include <optional>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -86,8 +88,15 @@ class VoxelMiner : public Miner {
 
   [[nodiscard]] const VoxelMinerOptions& options() const { return options_; }
 
+  /// Called, when set, after each episode mined through the Miner interface with its pairs,
+  /// carved map and fused tree (e.g. to write map files); must be thread-safe.
+  using MapSink = std::function<void(const Episode&, std::span<const Pair>, const CarvedMap&,
+                                     octomap::OcTree&)>;
+  void setMapSink(MapSink sink) { sink_ = std::move(sink); }
+
  private:
   VoxelMinerOptions options_;
+  MapSink sink_;
 };
 
 }  // namespace voxmatch::mining
