@@ -30,12 +30,20 @@ VoxelIndex unpack(std::uint64_t key) {
       static_cast<int>(static_cast<std::int64_t>(key & mask) - kPackOffset)};
 }
 
-octomap::OcTreeKey octreeKey(const VoxelIndex& v) {
-  for (int a = 0; a < 3; ++a) {
-    if (v[a] < -32768 || v[a] > 32767) {
-      throw std::out_of_range("voxel index beyond OctoMap's key range at this voxel size");
+// OctoMap keys cover 2¹⁶ voxels per axis, centred on the origin.
+void checkKeyRange(int i, int j, int k, double voxel_size_m) {
+  for (const int v : {i, j, k}) {
+    if (v < -32768 || v > 32767) {
+      throw OptionError("voxel_size_m",
+                        "too small for this dataset: OctoMap keys reach only 32768 voxels from the "
+                        "origin (" +
+                            io::formatDouble(32768 * voxel_size_m) + " m)",
+                        io::formatDouble(voxel_size_m));
     }
   }
+}
+
+octomap::OcTreeKey octreeKey(const VoxelIndex& v) {
   return {static_cast<octomap::key_type>(v.x() + 32768),
           static_cast<octomap::key_type>(v.y() + 32768),
           static_cast<octomap::key_type>(v.z() + 32768)};
@@ -119,6 +127,7 @@ std::vector<Pair> VoxelMiner::mineEpisode(const Episode& episode, CarvedMap* map
   std::vector<std::pair<std::uint64_t, std::uint32_t>> incidences;
   for (std::size_t d = 0; d < n; ++d) {
     forEachVoxelInFrustum(frusta[d], bounds, [&](int i, int j, int k) {
+      checkKeyRange(i, j, k, o.voxel_size_m);
       incidences.emplace_back(pack(i, j, k), static_cast<std::uint32_t>(d));
     });
   }

@@ -167,6 +167,15 @@ TEST(VoxelMiner, SlabLimitsTheVoxelsEnumerated) {
   EXPECT_GT(without.incidences, with.incidences);
 }
 
+TEST(VoxelMiner, VoxelsBeyondOctoMapsKeyRangeAreAnOptionError) {
+  // 1 mm voxels reach only 32.8 m from the origin; a camera 40 m out is beyond it.
+  std::vector<View> views = {{bodyAt(40, 0, 0), {{{41, 0}, 0}}}};
+  VoxelMinerOptions o = options(false);
+  o.voxel_size_m = 0.001;
+  o.max_depth_m = 1.5;
+  EXPECT_THROW((void)VoxelMiner(o).mineEpisode(episodeOf(views)), OptionError);
+}
+
 TEST(VoxelMinerOptions, ValidateRejectsBadValues) {
   EXPECT_NO_THROW(VoxelMinerOptions().validate());
   const auto rejects = [](auto change, const std::string& field) {
