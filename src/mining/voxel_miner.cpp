@@ -159,15 +159,22 @@ std::vector<Pair> VoxelMiner::mineEpisode(const Episode& episode, CarvedMap* map
   if (o.carve) {
     const double bucket = 0.25;
     std::vector<std::pair<std::uint64_t, std::uint32_t>> by_bucket;  // (bucket key, voxel)
+    std::vector<Eigen::Vector3d> centre(m);
     for (std::size_t v = 0; v < m; ++v) {
       if (!pairable[v]) continue;
-      const Eigen::Vector3d c = voxelCenter(unpack(voxels[v]), o.voxel_size_m);
-      by_bucket.emplace_back(pack(static_cast<int>(std::floor(c.x() / bucket)),
-                                  static_cast<int>(std::floor(c.y() / bucket)), 0),
+      centre[v] = voxelCenter(unpack(voxels[v]), o.voxel_size_m);
+      by_bucket.emplace_back(pack(static_cast<int>(std::floor(centre[v].x() / bucket)),
+                                  static_cast<int>(std::floor(centre[v].y() / bucket)), 0),
                              static_cast<std::uint32_t>(v));
     }
     std::sort(by_bucket.begin(), by_bucket.end());
     const Camera& camera = episode.camera();
+    // A cheap test before projecting: the normalised image coordinates of anything in the
+    // image lie within twice the pinhole half-extents (generous for any plausible distortion).
+    const double max_x =
+        2.0 * std::max(camera.K(0, 2), camera.width_px - camera.K(0, 2)) / camera.K(0, 0);
+    const double max_y =
+        2.0 * std::max(camera.K(1, 2), camera.height_px - camera.K(1, 2)) / camera.K(1, 1);
     for (std::size_t f = 0; f < episode.frames().size(); ++f) {
       const Eigen::Isometry3d world_from_camera = episode.worldFromCamera(episode.frames()[f]);
       const Eigen::Isometry3d camera_from_world = world_from_camera.inverse();
@@ -183,10 +190,15 @@ std::vector<Pair> VoxelMiner::mineEpisode(const Episode& episode, CarvedMap* map
                                          std::make_pair(pack(bx, by1, 0), ~std::uint32_t{0}));
         for (auto it = lo; it != hi; ++it) {
           const std::uint32_t v = it->second;
-          const Eigen::Vector3d c = voxelCenter(unpack(voxels[v]), o.voxel_size_m);
+          const Eigen::Vector3d& c = centre[v];
           const double d2 = (c - eye).head<2>().squaredNorm();
           if (d2 < o.near_m * o.near_m || d2 > o.max_depth_m * o.max_depth_m) continue;
-          const auto pixel = camera.project(camera_from_world * c);
+          const Eigen::Vector3d p_in_camera = camera_from_world * c;
+          if (!(p_in_camera.z() > 0.0) || std::abs(p_in_camera.x()) > max_x * p_in_camera.z() ||
+              std::abs(p_in_camera.y()) > max_y * p_in_camera.z()) {
+            continue;
+          }
+          const auto pixel = camera.project(p_in_camera);
           if (!pixel || !camera.contains(*pixel)) continue;  // outside the field of view
           bool seen_in_a_box = false;
           for (std::uint32_t r = start[v]; r < start[v + 1] && !seen_in_a_box; ++r) {
