@@ -162,10 +162,6 @@ int runMine(const MineArgs& args) {
   }
   const mining::Miner& miner = *chosen;
   const double max_depth = method == "polygon" ? polygon.max_depth_m : voxel.max_depth_m;
-  if (std::filesystem::exists(args.out) && !args.force) {
-    throw DataError(args.out, 0, "output already exists (pass --force to replace it)");
-  }
-
   io::StagedFolder staged(args.out, args.force);
   if (voxel_miner && !args.no_maps) {
     const auto maps = staged.path() / "maps";

@@ -174,11 +174,14 @@ Episode readSession(const fs::path& folder, const ReadOptions& options, SessionR
   }
   if (!have_csv && !have_json) throw DataError(csv_file, 0, "file not found");
   const fs::path detections_file = have_csv ? csv_file : json_file;
-  std::vector<Frame> all_frames;
-  for (const FrameRecord& r : frame_records)
-    all_frames.push_back({r.id, r.timestamp_s, {}, r.image});
-  const std::vector<DetectionRecord> records =
-      have_csv ? readDetectionsCsv(csv_file) : readCocoDetections(json_file, all_frames);
+  // COCO images map to frames by id or image path: every frame of frames.csv, dropped or not.
+  const auto readJson = [&] {
+    std::vector<Frame> all_frames;
+    for (const FrameRecord& r : frame_records)
+      all_frames.push_back({r.id, r.timestamp_s, {}, r.image});
+    return readCocoDetections(json_file, all_frames);
+  };
+  const std::vector<DetectionRecord> records = have_csv ? readDetectionsCsv(csv_file) : readJson();
 
   std::unordered_set<FrameId> known;
   for (const FrameRecord& r : frame_records) known.insert(r.id);
