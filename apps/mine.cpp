@@ -42,6 +42,9 @@ struct MineArgs {
   std::optional<int> min_shared;
   std::optional<double> min_score;
   bool no_slab = false;
+  std::optional<double> max_object_depth;
+  std::optional<double> contact_margin;
+  bool no_contact = false;
   bool no_carve = false;
   bool no_maps = false;
   int threads = 0;
@@ -90,6 +93,12 @@ void readConfig(const std::filesystem::path& file, std::string& method,
         v.near_m = number();
       } else if (key == "max_object_height_m") {
         v.max_object_height_m = number();
+      } else if (key == "max_object_depth_m") {
+        v.max_object_depth_m = number();
+      } else if (key == "contact_margin_m") {
+        v.contact_margin_m = number();
+      } else if (key == "floor_contact") {
+        v.floor_contact = boolean();
       } else if (key == "floor_slab") {
         v.floor_slab = boolean();
       } else if (key == "carve") {
@@ -108,7 +117,9 @@ void readConfig(const std::filesystem::path& file, std::string& method,
         throw DataError(
             file, line,
             "unknown option (max_depth_m, min_frame_gap, floor_z_m, min_iou, voxel_size_m, "
-            "near_m, max_object_height_m, floor_slab, carve, prob_hit, prob_miss, "
+            "near_m, max_object_height_m, floor_slab, max_object_depth_m, contact_margin_m, "
+            "floor_contact, carve, "
+            " prob_hit, prob_miss, "
             "occupancy_threshold, min_shared, min_score)",
             key);
       }
@@ -147,6 +158,9 @@ int runMine(const MineArgs& args) {
   if (args.min_shared) voxel.min_shared = *args.min_shared;
   if (args.min_score) voxel.min_score = *args.min_score;
   if (args.no_slab) voxel.floor_slab = false;
+  if (args.max_object_depth) voxel.max_object_depth_m = *args.max_object_depth;
+  if (args.contact_margin) voxel.contact_margin_m = *args.contact_margin;
+  if (args.no_contact) voxel.floor_contact = false;
   if (args.no_carve) voxel.carve = false;
   if (args.threads < 0) {
     throw OptionError("--threads", "must be >= 0 (0: every core)", std::to_string(args.threads));
@@ -238,27 +252,46 @@ void registerMine(CLI::App& app, Runner& runner) {
       ->capture_default_str();
   sub->add_option("--config", args->config, "YAML file with the options below (flags override it)")
       ->check(CLI::ExistingFile);
-  sub->add_option("--max-depth", args->max_depth, "maximum depth, m (default 0.7)");
-  sub->add_option("--min-iou", args->min_iou,
-                  "minimum IoU of floor polygons (default 0: any overlap)");
+  const mining::PolygonMinerOptions polygon_defaults;
+  const mining::VoxelMinerOptions voxel_defaults;
+  const auto dflt = [](double v) { return " (default " + io::formatDouble(v) + ")"; };
+  sub->add_option("--max-depth", args->max_depth,
+                  "maximum depth, m" + dflt(polygon_defaults.max_depth_m));
+  sub->add_option(
+      "--min-iou", args->min_iou,
+      "minimum IoU of floor polygons" + dflt(polygon_defaults.min_iou) + "; 0: any overlap");
   sub->add_option("--min-frame-gap", args->min_frame_gap,
-                  "pairs need frames at least this far apart (default 0)");
-  sub->add_option("--floor-z", args->floor_z, "floor height in the world frame, m (default 0)");
-  sub->add_option("--voxel-size", args->voxel_size, "voxel: voxel edge, m (default 0.02)");
-  sub->add_option("--near", args->near, "voxel: nearest depth, m (default 0.05)");
+                  "pairs need frames at least this far apart" +
+                      dflt(static_cast<double>(polygon_defaults.min_frame_gap)));
+  sub->add_option("--floor-z", args->floor_z,
+                  "floor height in the world frame, m" + dflt(polygon_defaults.floor_z_m));
+  sub->add_option("--voxel-size", args->voxel_size,
+                  "voxel: voxel edge, m" + dflt(voxel_defaults.voxel_size_m));
+  sub->add_option("--near", args->near, "voxel: nearest depth, m" + dflt(voxel_defaults.near_m));
   sub->add_option("--max-object-height", args->max_object_height,
-                  "voxel: floor slab height, m (default 0.3)");
+                  "voxel: floor slab height, m" + dflt(voxel_defaults.max_object_height_m));
   sub->add_flag("--no-slab", args->no_slab, "voxel: do not bound frusta by the floor slab");
+  sub->add_option("--max-object-depth", args->max_object_depth,
+                  "voxel: how far an object reaches beyond its box's floor contact, m" +
+                      dflt(voxel_defaults.max_object_depth_m));
+  sub->add_option("--contact-margin", args->contact_margin,
+                  "voxel: how much nearer than its box's floor contact an object may start, m" +
+                      dflt(voxel_defaults.contact_margin_m));
+  sub->add_flag("--no-contact", args->no_contact,
+                "voxel: do not bound frusta by the floor contact of the box bottom");
   sub->add_flag("--no-carve", args->no_carve, "voxel: no space carving (hits only)");
   sub->add_flag("--no-maps", args->no_maps, "voxel: skip maps/EPISODE/map.bt and voxels.ply");
-  sub->add_option("--prob-hit", args->prob_hit, "voxel: OctoMap hit probability (default 0.7)");
-  sub->add_option("--prob-miss", args->prob_miss, "voxel: OctoMap miss probability (default 0.4)");
+  sub->add_option("--prob-hit", args->prob_hit,
+                  "voxel: OctoMap hit probability" + dflt(voxel_defaults.prob_hit));
+  sub->add_option("--prob-miss", args->prob_miss,
+                  "voxel: OctoMap miss probability" + dflt(voxel_defaults.prob_miss));
   sub->add_option("--occupancy-threshold", args->occupancy_threshold,
-                  "voxel: occupied above (default 0.5)");
-  sub->add_option("--min-shared", args->min_shared,
-                  "voxel: shared voxels a pair needs (default 1)");
+                  "voxel: occupied above" + dflt(voxel_defaults.occupancy_threshold));
+  sub->add_option(
+      "--min-shared", args->min_shared,
+      "voxel: shared voxels a pair needs" + dflt(static_cast<double>(voxel_defaults.min_shared)));
   sub->add_option("--min-score", args->min_score,
-                  "voxel: minimum shared / min(voxels) (default 0)");
+                  "voxel: minimum shared / min(voxels)" + dflt(voxel_defaults.min_score));
   sub->add_option("--threads", args->threads, "worker threads (0: every core)")
       ->capture_default_str();
   sub->add_flag("--drop-frames-outside-trajectory", args->read.drop_frames_outside_trajectory,

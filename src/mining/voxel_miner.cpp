@@ -14,6 +14,8 @@ namespace voxmatch::mining {
 namespace {
 
 constexpr int kPackBits = 21;
+// A box whose bottom edge lies this close to the image's bottom border is cut by it.
+constexpr double kBorderPx = 2.0;
 constexpr std::int64_t kPackOffset = std::int64_t{1} << (kPackBits - 1);
 
 std::uint64_t pack(int i, int j, int k) {
@@ -68,6 +70,12 @@ void VoxelMinerOptions::validate() const {
   if (!std::isfinite(max_object_height_m) || !(max_object_height_m > 0.0)) {
     throw OptionError("max_object_height_m", "must be positive", fmt(max_object_height_m));
   }
+  if (!std::isfinite(max_object_depth_m) || !(max_object_depth_m > 0.0)) {
+    throw OptionError("max_object_depth_m", "must be positive", fmt(max_object_depth_m));
+  }
+  if (!std::isfinite(contact_margin_m) || contact_margin_m < 0.0) {
+    throw OptionError("contact_margin_m", "must be >= 0", fmt(contact_margin_m));
+  }
   for (const auto& [p, name] :
        {std::pair{prob_hit, "prob_hit"}, std::pair{prob_miss, "prob_miss"},
         std::pair{occupancy_threshold, "occupancy_threshold"},
@@ -121,6 +129,12 @@ std::vector<Pair> VoxelMiner::mineEpisode(const Episode& episode, CarvedMap* map
     frame_of[d] = *episode.frameIndex(dets[d].frame_id);
     frusta[d] = makeFrustum(episode.camera(),
                             episode.worldFromCamera(episode.frames()[frame_of[d]]), dets[d].box_px);
+    if (o.floor_contact) {
+      // A box cut by the image's bottom border hides its contact: bound only the far side.
+      const bool truncated = dets[d].box_px.y_max >= episode.camera().height_px - kBorderPx;
+      boundByFloorContact(frusta[d], o.floor_z_m, o.max_object_depth_m,
+                          truncated ? std::nullopt : std::optional<double>(o.contact_margin_m));
+    }
   }
 
   // 1. Incidences, sorted by voxel: a CSR voxel → detections table.

@@ -3,6 +3,8 @@
 #include <gtest/gtest.h>
 #include <octomap/OcTree.h>
 
+#include <cmath>
+#include <optional>
 #include <random>
 #include <set>
 
@@ -55,7 +57,12 @@ TEST(Frustum, ColumnEnumerationEqualsBruteForce) {
     const Camera c = camera(trial % 2 == 0);
     const double x0 = 600 * u(rng), y0 = 440 * u(rng);
     const Box box{x0, y0, x0 + 5 + (635 - x0) * u(rng), y0 + 5 + (475 - y0) * u(rng)};
-    const Frustum f = makeFrustum(c, pose(eye, 6.28 * u(rng), -0.5 + 0.6 * u(rng)), box);
+    Frustum f = makeFrustum(c, pose(eye, 6.28 * u(rng), -0.5 + 0.6 * u(rng)), box);
+    // Every other trial also bounded by the floor contact (far side only, or both sides).
+    if (trial % 2 == 1) {
+      boundByFloorContact(f, b.floor_z_m, 0.05 + 0.3 * u(rng),
+                          trial % 4 == 1 ? std::optional<double>(0.1 * u(rng)) : std::nullopt);
+    }
     std::set<VoxelIndex, Less> enumerated;
     for (const auto& v : voxelsInFrustum(f, b)) {
       EXPECT_TRUE(enumerated.insert(v).second) << "voxel enumerated twice";
@@ -113,6 +120,35 @@ TEST(Frustum, PointsInsideProjectIntoTheBox) {
     }
   }
   EXPECT_GT(inside, 20);
+}
+
+TEST(Frustum, FloorContactBoundsByHand) {
+  // A pinhole camera 8 cm up looking along +x. The bottom edge at row 240 + 320·0.08/0.5 meets
+  // the floor 0.5 m ahead; the box spans columns 320 ± 32 (±0.05 m at 0.5 m).
+  const Eigen::Isometry3d world_from_camera = pose({0, 0, 0.08}, 0, 0);
+  const double bottom = 240 + 320 * 0.08 / 0.5;
+  Frustum f = makeFrustum(camera(false), world_from_camera, Box{288, 200, 352, bottom});
+  EXPECT_TRUE(std::isinf(f.contact_limit));
+  boundByFloorContact(f, 0.0, 0.2, 0.03);
+  EXPECT_NEAR(f.contact_normal.x(), 1.0, 1e-12);
+  EXPECT_NEAR(f.contact_normal.y(), 0.0, 1e-12);
+  EXPECT_NEAR(f.contact_limit, 0.7, 1e-12);
+  EXPECT_NEAR(f.contact_near_limit, 0.47, 1e-12);
+  FrustumBounds b;
+  b.max_depth_m = 2.0;
+  EXPECT_TRUE(insideBounded(f, b, {0.5, 0.0, 0.01}));
+  EXPECT_TRUE(insideBounded(f, b, {0.69, 0.0, 0.01}));
+  EXPECT_FALSE(insideBounded(f, b, {0.71, 0.0, 0.01}));  // beyond contact + 0.2
+  EXPECT_FALSE(insideBounded(f, b, {0.46, 0.0, 0.05}));  // nearer than contact − 0.03
+  // Without a near margin only the far side is bounded.
+  Frustum far_only = makeFrustum(camera(false), world_from_camera, Box{288, 200, 352, bottom});
+  boundByFloorContact(far_only, 0.0, 0.2);
+  EXPECT_TRUE(std::isinf(far_only.contact_near_limit));
+  EXPECT_TRUE(insideBounded(far_only, b, {0.3, 0.0, 0.05}));
+  // A box whose bottom edge is above the horizon has no contact: unbounded.
+  Frustum high = makeFrustum(camera(false), world_from_camera, Box{288, 100, 352, 200});
+  boundByFloorContact(high, 0.0, 0.2, 0.03);
+  EXPECT_TRUE(std::isinf(high.contact_limit));
 }
 
 TEST(Frustum, VoxelsAreOctoMapCells) {

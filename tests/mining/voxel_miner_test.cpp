@@ -74,10 +74,13 @@ Episode episodeOf(const std::vector<View>& views) {
   return Episode("e", c, frames, dets);
 }
 
-VoxelMinerOptions options(bool carve) {
+// Carving on or off; the floor-contact bound off unless asked for, so that frusta reach to the
+// max depth as the carving scenes need.
+VoxelMinerOptions options(bool carve, bool floor_contact = false) {
   VoxelMinerOptions o;
   o.max_depth_m = 2.0;
   o.carve = carve;
+  o.floor_contact = floor_contact;
   o.prob_miss = 0.3;
   o.min_score = 0.0;
   return o;
@@ -114,7 +117,28 @@ TEST(VoxelMiner, CrossingFrustaMakeAFalsePairThatCarvingRemoves) {
   EXPECT_TRUE(hasPair(VoxelMiner(options(true)).mineEpisode(crossing(false)), 0, 1));
 }
 
-TEST(VoxelMiner, OneObjectSeenFromManyAnglesIsOneGroup) {
+TEST(VoxelMiner, TheFloorContactBoundRemovesACrossingInFrontOfBothObjects) {
+  // The crossing lies in front of both objects, nearer than where either box's bottom edge
+  // meets the floor: the bound excludes it even without carving.
+  const Episode e = crossing(false);
+  ASSERT_TRUE(hasPair(VoxelMiner(options(false)).mineEpisode(e), 0, 1));
+  CarvedMap map;
+  EXPECT_FALSE(hasPair(VoxelMiner(options(false, true)).mineEpisode(e, &map, nullptr), 0, 1));
+  // What is left of each frustum lies around its object: within 5 cm before its front face
+  // and 25 cm beyond the contact line.
+  for (std::size_t v = 0; v < map.occupied.size(); ++v) {
+    const Eigen::Vector3d c = voxelCenter(map.occupied[v], 0.02);
+    for (const std::uint32_t d : map.occupied_detections[v]) {
+      const Eigen::Vector2d object = d == 0 ? Eigen::Vector2d(1, 0.5) : Eigen::Vector2d(1, -0.5);
+      EXPECT_LT((c.head<2>() - object).norm(), 0.05 * std::sqrt(2.0) + 0.25 + 0.05)
+          << "detection " << d << " voxel " << c.transpose();
+    }
+  }
+}
+
+class OneObjectSeenFromManyAngles : public ::testing::TestWithParam<bool> {};
+
+TEST_P(OneObjectSeenFromManyAngles, IsOneGroup) {
   std::vector<View> views;
   for (int k = 0; k < 12; ++k) {
     const double angle = 2 * M_PI * k / 12;
@@ -122,7 +146,7 @@ TEST(VoxelMiner, OneObjectSeenFromManyAnglesIsOneGroup) {
     views.push_back({bodyAt(x, y, angle + M_PI), {{{1.0, 0.0}, 7}}});
   }
   const Episode e = episodeOf(views);
-  const auto pairs = VoxelMiner(options(true)).mineEpisode(e);
+  const auto pairs = VoxelMiner(options(true, GetParam())).mineEpisode(e);
   const auto groups = groupDetections(e, pairs);
   EXPECT_EQ(std::set<std::size_t>(groups.begin(), groups.end()).size(), 1u);
   for (const Pair& p : pairs) {
@@ -132,6 +156,8 @@ TEST(VoxelMiner, OneObjectSeenFromManyAnglesIsOneGroup) {
   }
   EXPECT_GE(pairs.size(), 30u);  // most of the 66 view pairs share voxels at the object
 }
+
+INSTANTIATE_TEST_SUITE_P(FloorContact, OneObjectSeenFromManyAngles, ::testing::Bool());
 
 TEST(VoxelMiner, FusedOctoMapWritesAndReadsBackTheSameOccupiedVoxels) {
   TempDir dir;
@@ -198,6 +224,8 @@ TEST(VoxelMinerOptions, ValidateRejectsBadValues) {
   rejects([](VoxelMinerOptions& o) { o.clamping_max = 0.4; }, "clamping");
   rejects([](VoxelMinerOptions& o) { o.min_shared = 0; }, "min_shared");
   rejects([](VoxelMinerOptions& o) { o.max_object_height_m = 0; }, "max_object_height_m");
+  rejects([](VoxelMinerOptions& o) { o.max_object_depth_m = 0; }, "max_object_depth_m");
+  rejects([](VoxelMinerOptions& o) { o.contact_margin_m = -0.01; }, "contact_margin_m");
 }
 
 }  // namespace

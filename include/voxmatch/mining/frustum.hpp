@@ -9,10 +9,17 @@
 // four half-spaces through the camera centre, one per box edge. It is bounded like polygon
 // matching is, by horizontal distance from the camera (near_m ≤ d ≤ max_depth_m), and, for
 // floor robots, by the floor slab z ∈ [floor_z_m, floor_z_m + slab_height_m].
+//
+// Floor-contact bound (optional, boundByFloorContact): an object resting on the floor touches
+// it where the rays through the box's bottom corners meet the floor (nearer when the box is
+// truncated at the image border or its bottom is hidden, never farther), so it lies no
+// farther than that contact line plus its own depth, and — when the bottom edge is the true
+// contact — no nearer than the line less a margin. Both bounds are vertical half-spaces.
 
 #include <Eigen/Geometry>
 #include <array>
 #include <cstdint>
+#include <limits>
 #include <optional>
 #include <vector>
 
@@ -37,11 +44,30 @@ struct Frustum {
   /// Inward normals of the four edge planes through the eye: p is inside when
   /// normal · (p − eye) ≥ 0 for all four.
   std::array<Eigen::Vector3d, 4> normals{};
+  /// World directions of the rays through the box corners (undistorted): top-left, top-right,
+  /// bottom-right, bottom-left (image rows grow downwards).
+  std::array<Eigen::Vector3d, 4> rays{};
+  /// Floor-contact bound: p is inside only when
+  /// contact_near_limit ≤ contact_normal · (p_x, p_y) ≤ contact_limit.
+  /// Unbounded (zero normal, infinite limits) unless boundByFloorContact set it.
+  Eigen::Vector2d contact_normal = Eigen::Vector2d::Zero();
+  double contact_limit = std::numeric_limits<double>::infinity();
+  double contact_near_limit = -std::numeric_limits<double>::infinity();
 };
 
 /// The frustum of a box seen by `camera` at `world_from_camera` (box corners undistorted).
 [[nodiscard]] Frustum makeFrustum(const Camera& camera, const Eigen::Isometry3d& world_from_camera,
                                   const Box& box_px);
+
+/// Bounds the frustum by the floor contact of its box. The contact line is where the rays
+/// through the two bottom corners meet the floor z = floor_z_m; points farther than
+/// `object_depth_m` beyond it (horizontally, across the line, away from the eye) are outside,
+/// and, when `near_margin_m` is given, so are points more than that nearer than it. Leaves the
+/// frustum unbounded when a bottom ray does not descend to the floor (a box bottom at or above
+/// the horizon) or the eye is not above the floor; requires object_depth_m > 0 and
+/// near_margin_m ≥ 0.
+void boundByFloorContact(Frustum& frustum, double floor_z_m, double object_depth_m,
+                         std::optional<double> near_margin_m = std::nullopt);
 
 /// Whether a point lies inside the frustum and the bounds — the brute-force predicate.
 [[nodiscard]] bool insideBounded(const Frustum& frustum, const FrustumBounds& bounds,
@@ -53,7 +79,8 @@ struct Frustum {
 }
 
 /// Calls f(i, j, k) once for every voxel whose centre lies inside the bounded frustum,
-/// column by column: for each (i, j) column within max_depth_m of the eye the admissible z
+/// column by column: for each (i, j) column within max_depth_m of the eye (and inside the
+/// floor-contact bound) the admissible z
 /// interval is solved from the four planes (each linear in z) and the slab, so no voxel
 /// outside is visited. Cost O(columns in the depth square + voxels inside).
 template <typename F>
@@ -84,6 +111,12 @@ void forEachVoxelInFrustum(const Frustum& frustum, const FrustumBounds& b, F&& f
       const double dy = (j + 0.5) * s - e.y();
       const double d2 = dx * dx + dy * dy;
       if (d2 < near2 || d2 > far2) continue;
+      if (frustum.contact_normal.x() * (i + 0.5) * s + frustum.contact_normal.y() * (j + 0.5) * s >
+              frustum.contact_limit ||
+          frustum.contact_normal.x() * (i + 0.5) * s + frustum.contact_normal.y() * (j + 0.5) * s <
+              frustum.contact_near_limit) {
+        continue;
+      }
       double lo = z_floor;
       double hi = z_ceiling;
       bool empty = false;

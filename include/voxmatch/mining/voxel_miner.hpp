@@ -38,6 +38,14 @@ struct VoxelMinerOptions {
   bool floor_slab = true;    ///< bound frusta by the floor slab (floor robots)
   double floor_z_m = 0.0;
   double max_object_height_m = 0.3;  ///< slab height
+  /// Bound frusta by the floor contact of the box's bottom edge (frustum.hpp): an object rests
+  /// on the floor where the rays through its box's bottom corners meet it, so what the box saw
+  /// lies between contact_margin_m nearer than that line (measurement error) and
+  /// max_object_depth_m beyond it. A box cut by the image's bottom border (within 2 px) gets
+  /// only the far bound.
+  bool floor_contact = true;
+  double max_object_depth_m = 0.25;
+  double contact_margin_m = 0.05;
   bool carve = true;
   // OctoMap's sensor model. prob_hit, the threshold and the clamping are OctoMap's defaults;
   // prob_miss is weaker than OctoMap's 0.4 because a detector misses most objects in most
@@ -55,7 +63,8 @@ struct VoxelMinerOptions {
   /// Throws OptionError naming the field: voxel size not in (0, 1] m, near not in
   /// [0, max depth), max depth above 100 m, slab height not positive, probabilities outside
   /// (0, 1) or prob_hit ≤ 0.5 ≤ prob_miss violated, clamping not ordered around the
-  /// threshold, min_shared < 1, min_score outside [0, 1], min_frame_gap < 0.
+  /// threshold, max_object_depth_m not positive, contact_margin_m negative, min_shared < 1,
+  /// min_score outside [0, 1], min_frame_gap < 0.
   void validate() const;
   [[nodiscard]] FrustumBounds bounds() const;
 };
