@@ -191,11 +191,14 @@ int runMine(const MineArgs& args) {
   const auto start = std::chrono::steady_clock::now();
   const std::vector<Episode> episodes = io::readDataset(args.dataset, args.read);
   const bool show_progress = ::isatty(STDERR_FILENO) != 0;
+  const auto mining_start = std::chrono::steady_clock::now();
   const mining::PairSet pairs =
       mining::mineDataset(miner, episodes, args.threads, [&](std::size_t done, std::size_t total) {
         if (show_progress) std::cerr << "\rmining episodes: " << done << "/" << total << std::flush;
       });
   if (show_progress) std::cerr << "\n";
+  const double mining_seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - mining_start).count();
   mining::writeMiningFiles(staged.path(), episodes, pairs);
   staged.commit();
   const double seconds =
@@ -232,8 +235,17 @@ int runMine(const MineArgs& args) {
       << (detections > 0
               ? 100.0 * static_cast<double>(with_positive) / static_cast<double>(detections)
               : 0.0)
-      << " %), median " << median << " positives per detection, in " << seconds << " s\n"
-      << "wrote " << (args.out / "pairs.csv").string() << ", positives.jsonl, groups.csv"
+      << " %), median " << median << " positives per detection, in " << seconds << " s\n";
+  if (voxel_miner) {
+    const auto totals = voxel_miner->totals();
+    out << "voxels: " << static_cast<double>(totals.incidences) / 1e6 << " M incidences ("
+        << (mining_seconds > 0 ? static_cast<double>(totals.incidences) / 1e6 / mining_seconds
+                               : 0.0)
+        << " M/s while mining), " << static_cast<double>(totals.voxels) / 1e6
+        << " M distinct voxels, " << static_cast<double>(totals.carved_voxels) / 1e6
+        << " M carved or below the threshold\n";
+  }
+  out << "wrote " << (args.out / "pairs.csv").string() << ", positives.jsonl, groups.csv"
       << (voxel_miner && !args.no_maps ? ", and maps/EPISODE/map.bt, voxels.ply" : "") << "\n";
   std::cout << out.str();
   return kExitOk;

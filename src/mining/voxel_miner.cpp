@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 #include <unordered_map>
 
@@ -117,119 +118,125 @@ std::vector<Pair> VoxelMiner::mineEpisode(const Episode& episode) const {
   return pairs;
 }
 
-std::vector<Pair> VoxelMiner::mineEpisode(const Episode& episode, CarvedMap* map_out,
-                                          octomap::OcTree* tree_out) const {
-  const VoxelMinerOptions& o = options_;
+VoxelIndex VoxelIncidences::voxel(std::size_t v) const { return unpack(voxels[v]); }
+
+VoxelIncidences enumerateIncidences(const Episode& episode, const VoxelMinerOptions& o) {
   const FrustumBounds bounds = o.bounds();
   const auto& dets = episode.detections();
   const std::size_t n = dets.size();
-  std::vector<Frustum> frusta(n);
-  std::vector<std::size_t> frame_of(n);
+  VoxelIncidences out;
+  out.frame_of.resize(n);
+  std::vector<std::pair<std::uint64_t, std::uint32_t>> incidences;
   for (std::size_t d = 0; d < n; ++d) {
-    frame_of[d] = *episode.frameIndex(dets[d].frame_id);
-    frusta[d] = makeFrustum(episode.camera(),
-                            episode.worldFromCamera(episode.frames()[frame_of[d]]), dets[d].box_px);
+    out.frame_of[d] = static_cast<std::uint32_t>(*episode.frameIndex(dets[d].frame_id));
+    Frustum frustum =
+        makeFrustum(episode.camera(), episode.worldFromCamera(episode.frames()[out.frame_of[d]]),
+                    dets[d].box_px);
     if (o.floor_contact) {
       // A box cut by the image's bottom border hides its contact: bound only the far side.
       const bool truncated = dets[d].box_px.y_max >= episode.camera().height_px - kBorderPx;
-      boundByFloorContact(frusta[d], o.floor_z_m, o.max_object_depth_m,
+      boundByFloorContact(frustum, o.floor_z_m, o.max_object_depth_m,
                           truncated ? std::nullopt : std::optional<double>(o.contact_margin_m));
     }
-  }
-
-  // 1. Incidences, sorted by voxel: a CSR voxel → detections table.
-  std::vector<std::pair<std::uint64_t, std::uint32_t>> incidences;
-  for (std::size_t d = 0; d < n; ++d) {
-    forEachVoxelInFrustum(frusta[d], bounds, [&](int i, int j, int k) {
+    forEachVoxelInFrustum(frustum, bounds, [&](int i, int j, int k) {
       checkKeyRange(i, j, k, o.voxel_size_m);
       incidences.emplace_back(pack(i, j, k), static_cast<std::uint32_t>(d));
     });
   }
+  if (incidences.size() > std::numeric_limits<std::uint32_t>::max()) {
+    throw OptionError("voxel_size_m",
+                      "too small for this episode: more than 2^32 voxel incidences (" +
+                          std::to_string(incidences.size()) + ")",
+                      io::formatDouble(o.voxel_size_m));
+  }
+  // Sorted by voxel, then detection: a CSR voxel → detections table.
   std::sort(incidences.begin(), incidences.end());
-  std::vector<std::uint64_t> voxels;
-  std::vector<std::uint32_t> start;  // voxels.size() + 1 offsets into incidences
+  out.detection.resize(incidences.size());
   for (std::size_t r = 0; r < incidences.size(); ++r) {
     if (r == 0 || incidences[r].first != incidences[r - 1].first) {
-      voxels.push_back(incidences[r].first);
-      start.push_back(static_cast<std::uint32_t>(r));
+      out.voxels.push_back(incidences[r].first);
+      out.start.push_back(static_cast<std::uint32_t>(r));
     }
+    out.detection[r] = incidences[r].second;
   }
-  start.push_back(static_cast<std::uint32_t>(incidences.size()));
-  const std::size_t m = voxels.size();
+  out.start.push_back(static_cast<std::uint32_t>(incidences.size()));
   // Voxels attributed by two or more frames: the only ones that can link detections.
-  std::vector<bool> pairable(m, false);
+  const std::size_t m = out.voxels.size();
+  out.pairable.assign(m, false);
   for (std::size_t v = 0; v < m; ++v) {
-    for (std::uint32_t r = start[v] + 1; r < start[v + 1]; ++r) {
-      if (frame_of[incidences[r].second] != frame_of[incidences[start[v]].second]) {
-        pairable[v] = true;
+    const std::uint32_t first_frame = out.frame_of[out.detection[out.start[v]]];
+    for (std::uint32_t r = out.start[v] + 1; r < out.start[v + 1]; ++r) {
+      if (out.frame_of[out.detection[r]] != first_frame) {
+        out.pairable[v] = true;
         break;
       }
     }
   }
+  return out;
+}
 
-  // 2. Carving: misses from frames that see a pairable voxel outside all their boxes.
+std::vector<std::uint32_t> carveMisses(const Episode& episode, const VoxelIncidences& table,
+                                       const VoxelMinerOptions& o) {
+  const std::size_t m = table.voxels.size();
   std::vector<std::uint32_t> misses(m, 0);
-  std::size_t total_misses = 0;
-  if (o.carve) {
-    const double bucket = 0.25;
-    std::vector<std::pair<std::uint64_t, std::uint32_t>> by_bucket;  // (bucket key, voxel)
-    std::vector<Eigen::Vector3d> centre(m);
-    for (std::size_t v = 0; v < m; ++v) {
-      if (!pairable[v]) continue;
-      centre[v] = voxelCenter(unpack(voxels[v]), o.voxel_size_m);
-      by_bucket.emplace_back(pack(static_cast<int>(std::floor(centre[v].x() / bucket)),
-                                  static_cast<int>(std::floor(centre[v].y() / bucket)), 0),
-                             static_cast<std::uint32_t>(v));
-    }
-    std::sort(by_bucket.begin(), by_bucket.end());
-    const Camera& camera = episode.camera();
-    // A cheap test before projecting: the normalised image coordinates of anything in the
-    // image lie within twice the pinhole half-extents (generous for any plausible distortion).
-    const double max_x =
-        2.0 * std::max(camera.K(0, 2), camera.width_px - camera.K(0, 2)) / camera.K(0, 0);
-    const double max_y =
-        2.0 * std::max(camera.K(1, 2), camera.height_px - camera.K(1, 2)) / camera.K(1, 1);
-    for (std::size_t f = 0; f < episode.frames().size(); ++f) {
-      const Eigen::Isometry3d world_from_camera = episode.worldFromCamera(episode.frames()[f]);
-      const Eigen::Isometry3d camera_from_world = world_from_camera.inverse();
-      const Eigen::Vector3d eye = world_from_camera.translation();
-      const int bx0 = static_cast<int>(std::floor((eye.x() - o.max_depth_m) / bucket));
-      const int bx1 = static_cast<int>(std::floor((eye.x() + o.max_depth_m) / bucket));
-      const int by0 = static_cast<int>(std::floor((eye.y() - o.max_depth_m) / bucket));
-      const int by1 = static_cast<int>(std::floor((eye.y() + o.max_depth_m) / bucket));
-      for (int bx = bx0; bx <= bx1; ++bx) {
-        const auto lo = std::lower_bound(by_bucket.begin(), by_bucket.end(),
-                                         std::make_pair(pack(bx, by0, 0), std::uint32_t{0}));
-        const auto hi = std::upper_bound(lo, by_bucket.end(),
-                                         std::make_pair(pack(bx, by1, 0), ~std::uint32_t{0}));
-        for (auto it = lo; it != hi; ++it) {
-          const std::uint32_t v = it->second;
-          const Eigen::Vector3d& c = centre[v];
-          const double d2 = (c - eye).head<2>().squaredNorm();
-          if (d2 < o.near_m * o.near_m || d2 > o.max_depth_m * o.max_depth_m) continue;
-          const Eigen::Vector3d p_in_camera = camera_from_world * c;
-          if (!(p_in_camera.z() > 0.0) || std::abs(p_in_camera.x()) > max_x * p_in_camera.z() ||
-              std::abs(p_in_camera.y()) > max_y * p_in_camera.z()) {
-            continue;
-          }
-          const auto pixel = camera.project(p_in_camera);
-          if (!pixel || !camera.contains(*pixel)) continue;  // outside the field of view
-          bool seen_in_a_box = false;
-          for (std::uint32_t r = start[v]; r < start[v + 1] && !seen_in_a_box; ++r) {
-            seen_in_a_box = frame_of[incidences[r].second] == f;
-          }
-          if (!seen_in_a_box) {
-            ++misses[v];
-            ++total_misses;
-          }
+  if (!o.carve) return misses;
+  const double bucket = 0.25;
+  std::vector<std::pair<std::uint64_t, std::uint32_t>> by_bucket;  // (bucket key, voxel)
+  std::vector<Eigen::Vector3d> centre(m);
+  for (std::size_t v = 0; v < m; ++v) {
+    if (!table.pairable[v]) continue;
+    centre[v] = voxelCenter(table.voxel(v), o.voxel_size_m);
+    by_bucket.emplace_back(pack(static_cast<int>(std::floor(centre[v].x() / bucket)),
+                                static_cast<int>(std::floor(centre[v].y() / bucket)), 0),
+                           static_cast<std::uint32_t>(v));
+  }
+  std::sort(by_bucket.begin(), by_bucket.end());
+  const Camera& camera = episode.camera();
+  // A cheap test before projecting: the normalised image coordinates of anything in the
+  // image lie within twice the pinhole half-extents (generous for any plausible distortion).
+  const double max_x =
+      2.0 * std::max(camera.K(0, 2), camera.width_px - camera.K(0, 2)) / camera.K(0, 0);
+  const double max_y =
+      2.0 * std::max(camera.K(1, 2), camera.height_px - camera.K(1, 2)) / camera.K(1, 1);
+  for (std::size_t f = 0; f < episode.frames().size(); ++f) {
+    const Eigen::Isometry3d world_from_camera = episode.worldFromCamera(episode.frames()[f]);
+    const Eigen::Isometry3d camera_from_world = world_from_camera.inverse();
+    const Eigen::Vector3d eye = world_from_camera.translation();
+    const int bx0 = static_cast<int>(std::floor((eye.x() - o.max_depth_m) / bucket));
+    const int bx1 = static_cast<int>(std::floor((eye.x() + o.max_depth_m) / bucket));
+    const int by0 = static_cast<int>(std::floor((eye.y() - o.max_depth_m) / bucket));
+    const int by1 = static_cast<int>(std::floor((eye.y() + o.max_depth_m) / bucket));
+    for (int bx = bx0; bx <= bx1; ++bx) {
+      const auto lo = std::lower_bound(by_bucket.begin(), by_bucket.end(),
+                                       std::make_pair(pack(bx, by0, 0), std::uint32_t{0}));
+      const auto hi = std::upper_bound(lo, by_bucket.end(),
+                                       std::make_pair(pack(bx, by1, 0), ~std::uint32_t{0}));
+      for (auto it = lo; it != hi; ++it) {
+        const std::uint32_t v = it->second;
+        const Eigen::Vector3d& c = centre[v];
+        const double d2 = (c - eye).head<2>().squaredNorm();
+        if (d2 < o.near_m * o.near_m || d2 > o.max_depth_m * o.max_depth_m) continue;
+        const Eigen::Vector3d p_in_camera = camera_from_world * c;
+        if (!(p_in_camera.z() > 0.0) || std::abs(p_in_camera.x()) > max_x * p_in_camera.z() ||
+            std::abs(p_in_camera.y()) > max_y * p_in_camera.z()) {
+          continue;
         }
+        const auto pixel = camera.project(p_in_camera);
+        if (!pixel || !camera.contains(*pixel)) continue;  // outside the field of view
+        bool seen_in_a_box = false;
+        for (std::uint32_t r = table.start[v]; r < table.start[v + 1] && !seen_in_a_box; ++r) {
+          seen_in_a_box = table.frame_of[table.detection[r]] == f;
+        }
+        if (!seen_in_a_box) ++misses[v];
       }
     }
   }
+  return misses;
+}
 
-  // 3. Fuse once per voxel into the OctoMap; keep the occupied ones.
-  octomap::OcTree local_tree(o.voxel_size_m);
-  octomap::OcTree& tree = tree_out ? *tree_out : local_tree;
+std::vector<bool> fuseIntoOctree(const VoxelIncidences& table,
+                                 std::span<const std::uint32_t> misses, const VoxelMinerOptions& o,
+                                 octomap::OcTree& tree) {
   tree.setResolution(o.voxel_size_m);
   tree.setProbHit(o.prob_hit);
   tree.setProbMiss(o.prob_miss);
@@ -238,34 +245,44 @@ std::vector<Pair> VoxelMiner::mineEpisode(const Episode& episode, CarvedMap* map
   tree.setClampingThresMax(o.clamping_max);
   const double l_hit = logOdds(o.prob_hit);
   const double l_miss = logOdds(o.prob_miss);
-  std::vector<bool> occupied(m, false);
+  const std::size_t m = table.voxels.size();
   for (std::size_t v = 0; v < m; ++v) {
-    const double update = l_hit * (start[v + 1] - start[v]) + l_miss * misses[v];
-    tree.updateNode(octreeKey(unpack(voxels[v])), static_cast<float>(update), true);
+    const double update = l_hit * (table.start[v + 1] - table.start[v]) + l_miss * misses[v];
+    tree.updateNode(octreeKey(table.voxel(v)), static_cast<float>(update), true);
   }
   tree.updateInnerOccupancy();
-  std::size_t carved = 0, observed = 0;
+  std::vector<bool> occupied(m, false);
   for (std::size_t v = 0; v < m; ++v) {
-    const octomap::OcTreeNode* node = tree.search(octreeKey(unpack(voxels[v])));
+    const octomap::OcTreeNode* node = tree.search(octreeKey(table.voxel(v)));
     occupied[v] = node != nullptr && tree.isNodeOccupied(node);
-    if (pairable[v]) ++observed;
-    if (!occupied[v]) ++carved;
   }
+  return occupied;
+}
 
-  // 4. Shared voxels (AᵀA of the surviving incidences) and scores.
+std::vector<Pair> scoreVoxelPairs(const Episode& episode, const VoxelIncidences& table,
+                                  const std::vector<bool>& occupied, const VoxelMinerOptions& o) {
+  const auto& dets = episode.detections();
+  const std::size_t n = dets.size();
+  const std::size_t m = table.voxels.size();
+  const auto& frame_of = table.frame_of;
+  // Voxels of each detection: the surviving entries of its column of A.
   std::vector<std::uint32_t> voxels_of(n, 0);
   for (std::size_t v = 0; v < m; ++v) {
     if (!occupied[v]) continue;
-    for (std::uint32_t r = start[v]; r < start[v + 1]; ++r) ++voxels_of[incidences[r].second];
+    for (std::uint32_t r = table.start[v]; r < table.start[v + 1]; ++r) {
+      ++voxels_of[table.detection[r]];
+    }
   }
+  // AᵀA off the diagonal, restricted to pairs of frames far enough apart: per voxel, every
+  // pair of the detections covering it.
   std::unordered_map<std::uint64_t, std::uint32_t> shared;
   const std::size_t gap = static_cast<std::size_t>(std::max(1, o.min_frame_gap));
   for (std::size_t v = 0; v < m; ++v) {
-    if (!occupied[v] || !pairable[v]) continue;
-    for (std::uint32_t r = start[v]; r < start[v + 1]; ++r) {
-      const std::uint32_t a = incidences[r].second;
-      for (std::uint32_t q = r + 1; q < start[v + 1]; ++q) {
-        const std::uint32_t b = incidences[q].second;
+    if (!occupied[v] || !table.pairable[v]) continue;
+    for (std::uint32_t r = table.start[v]; r < table.start[v + 1]; ++r) {
+      const std::uint32_t a = table.detection[r];
+      for (std::uint32_t q = r + 1; q < table.start[v + 1]; ++q) {
+        const std::uint32_t b = table.detection[q];
         const std::size_t df =
             frame_of[a] > frame_of[b] ? frame_of[a] - frame_of[b] : frame_of[b] - frame_of[a];
         if (df >= gap) ++shared[(static_cast<std::uint64_t>(a) << 32) | b];
@@ -291,24 +308,44 @@ std::vector<Pair> VoxelMiner::mineEpisode(const Episode& episode, CarvedMap* map
   std::sort(pairs.begin(), pairs.end(), [](const Pair& x, const Pair& y) {
     return std::tie(x.anchor, x.positive) < std::tie(y.anchor, y.positive);
   });
+  return pairs;
+}
 
+std::vector<Pair> VoxelMiner::mineEpisode(const Episode& episode, CarvedMap* map_out,
+                                          octomap::OcTree* tree_out) const {
+  const VoxelIncidences table = enumerateIncidences(episode, options_);
+  const std::vector<std::uint32_t> misses = carveMisses(episode, table, options_);
+  octomap::OcTree local_tree(options_.voxel_size_m);
+  const std::vector<bool> occupied =
+      fuseIntoOctree(table, misses, options_, tree_out ? *tree_out : local_tree);
+  std::vector<Pair> pairs = scoreVoxelPairs(episode, table, occupied, options_);
+
+  const std::size_t m = table.voxels.size();
+  CarvedMap summary;
+  summary.incidences = table.detection.size();
+  summary.voxels = m;
+  for (std::size_t v = 0; v < m; ++v) {
+    summary.observed_voxels += table.pairable[v] ? 1 : 0;
+    summary.carved_voxels += occupied[v] ? 0 : 1;
+    summary.misses += misses[v];
+  }
+  incidences_ += summary.incidences;
+  voxels_ += summary.voxels;
+  carved_voxels_ += summary.carved_voxels;
   if (map_out) {
-    map_out->incidences = incidences.size();
-    map_out->voxels = m;
-    map_out->observed_voxels = observed;
-    map_out->carved_voxels = carved;
-    map_out->misses = total_misses;
-    map_out->occupied.clear();
-    map_out->occupied_detections.clear();
+    *map_out = std::move(summary);
     for (std::size_t v = 0; v < m; ++v) {
       if (!occupied[v]) continue;
-      map_out->occupied.push_back(unpack(voxels[v]));
-      std::vector<std::uint32_t> list;
-      for (std::uint32_t r = start[v]; r < start[v + 1]; ++r) list.push_back(incidences[r].second);
-      map_out->occupied_detections.push_back(std::move(list));
+      map_out->occupied.push_back(table.voxel(v));
+      map_out->occupied_detections.emplace_back(table.detection.begin() + table.start[v],
+                                                table.detection.begin() + table.start[v + 1]);
     }
   }
   return pairs;
+}
+
+VoxelMiner::Totals VoxelMiner::totals() const {
+  return {incidences_.load(), voxels_.load(), carved_voxels_.load()};
 }
 
 }  // namespace voxmatch::mining
