@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <chrono>
 #include <iostream>
+#include <map>
 #include <memory>
 #include <sstream>
 
@@ -20,6 +21,7 @@
 #include "voxmatch/mining/pair_io.hpp"
 #include "voxmatch/mining/polygon_miner.hpp"
 #include "voxmatch/mining/voxel_miner.hpp"
+#include "voxmatch/sim/scene_io.hpp"
 
 namespace voxmatch::cli {
 namespace {
@@ -177,19 +179,29 @@ int runMine(const MineArgs& args) {
   const mining::Miner& miner = *chosen;
   const double max_depth = method == "polygon" ? polygon.max_depth_m : voxel.max_depth_m;
   io::StagedFolder staged(args.out, args.force);
+  const auto start = std::chrono::steady_clock::now();
+  std::vector<io::SessionReport> reports;
+  const std::vector<Episode> episodes = io::readDataset(args.dataset, args.read, &reports);
   if (voxel_miner && !args.no_maps) {
+    // Simulated homes carry scene.json: the bird's-eye picture then shows the true objects.
+    // Read them all before mining so that a malformed one fails before any work is done.
+    auto scenes = std::make_shared<std::map<std::string, sim::Scene>>();
+    for (const io::SessionReport& r : reports) {
+      const auto file = r.folder / "scene.json";
+      if (std::filesystem::exists(file)) scenes->emplace(r.episode, sim::readSceneJson(file));
+    }
     const auto maps = staged.path() / "maps";
     std::filesystem::create_directories(maps);
-    voxel_miner->setMapSink(
-        [maps, size = voxel.voxel_size_m](const Episode& e, std::span<const mining::Pair> pairs,
-                                          const mining::CarvedMap& map, octomap::OcTree& tree) {
-          const auto folder = maps / e.id();
-          std::filesystem::create_directories(folder);
-          mining::writeVoxelMap(folder, e, pairs, map, tree, size);
-        });
+    voxel_miner->setMapSink([maps, scenes, size = voxel.voxel_size_m](
+                                const Episode& e, std::span<const mining::Pair> pairs,
+                                const mining::CarvedMap& map, octomap::OcTree& tree) {
+      const auto folder = maps / e.id();
+      std::filesystem::create_directories(folder);
+      const auto scene = scenes->find(e.id());
+      mining::writeVoxelMap(folder, e, pairs, map, tree, size,
+                            scene == scenes->end() ? nullptr : &scene->second);
+    });
   }
-  const auto start = std::chrono::steady_clock::now();
-  const std::vector<Episode> episodes = io::readDataset(args.dataset, args.read);
   const bool show_progress = ::isatty(STDERR_FILENO) != 0;
   const auto mining_start = std::chrono::steady_clock::now();
   const mining::PairSet pairs =
@@ -246,7 +258,8 @@ int runMine(const MineArgs& args) {
         << " M carved or below the threshold\n";
   }
   out << "wrote " << (args.out / "pairs.csv").string() << ", positives.jsonl, groups.csv"
-      << (voxel_miner && !args.no_maps ? ", and maps/EPISODE/map.bt, voxels.ply" : "") << "\n";
+      << (voxel_miner && !args.no_maps ? ", and maps/EPISODE/map.bt, voxels.ply, voxels.png" : "")
+      << "\n";
   std::cout << out.str();
   return kExitOk;
 }
