@@ -1,14 +1,21 @@
-// voxmatch evaluate DATASET --pairs FILE: quality of mined pairs against ground truth.
+// voxmatch evaluate DATASET --pairs FILE [--pairs FILE …] [--pr-png FILE]: quality of mined
+// pairs against ground truth; several pairs files are evaluated on the same dataset and shown
+// side by side, and their precision–recall curves drawn on one chart.
 
+#include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <iostream>
 #include <memory>
 #include <nlohmann/json.hpp>
+#include <optional>
+#include <set>
 #include <sstream>
 
 #include "commands.hpp"
 #include "voxmatch/core/error.hpp"
 #include "voxmatch/eval/metrics.hpp"
+#include "voxmatch/eval/plot.hpp"
 #include "voxmatch/io/objects_csv.hpp"
 #include "voxmatch/io/session.hpp"
 #include "voxmatch/io/text.hpp"
@@ -19,7 +26,8 @@ namespace {
 
 struct EvaluateArgs {
   std::string dataset;
-  std::filesystem::path pairs;
+  std::vector<std::filesystem::path> pairs;
+  std::optional<std::filesystem::path> pr_png;
   eval::EvaluationOptions options;
   bool json = false;
   bool csv = false;
@@ -114,9 +122,96 @@ std::string table(const eval::Evaluation& e, const std::string& pairs_file, doub
   return out.str();
 }
 
+nlohmann::json toJson(const eval::Evaluation& e, const std::filesystem::path& pairs_file,
+                      double max_depth) {
+  nlohmann::json j;
+  j["method"] = e.method;
+  j["pairs_file"] = pairs_file.string();
+  j["max_depth_m"] = max_depth;
+  for (const auto& [name, value] : scalars(e)) j[name] = value;
+  j["per_class"] = nlohmann::json::array();
+  for (const auto& c : e.per_class) {
+    j["per_class"].push_back({{"label", c.label},
+                              {"predicted", c.predicted},
+                              {"right", c.right},
+                              {"truth", c.truth},
+                              {"precision", c.precision},
+                              {"recall", c.recall}});
+  }
+  j["pr_curve"] = nlohmann::json::array();
+  for (const auto& p : e.pr_curve) {
+    j["pr_curve"].push_back(
+        {{"threshold", p.threshold}, {"precision", p.precision}, {"recall", p.recall}});
+  }
+  return j;
+}
+
+// Column names for side-by-side output: the methods when they differ, else the files.
+std::vector<std::string> columnNames(const std::vector<eval::Evaluation>& evaluations,
+                                     const std::vector<std::filesystem::path>& files) {
+  std::set<std::string> methods;
+  for (const auto& e : evaluations) methods.insert(e.method);
+  std::vector<std::string> names;
+  for (std::size_t i = 0; i < evaluations.size(); ++i) {
+    names.push_back(methods.size() == evaluations.size() ? evaluations[i].method
+                                                         : files[i].string());
+  }
+  return names;
+}
+
+std::string sideBySide(const std::vector<eval::Evaluation>& evaluations,
+                       const std::vector<std::string>& names) {
+  std::ostringstream out;
+  const auto& first = evaluations.front();
+  out << "evaluation against ground truth: " << first.episodes << " episode"
+      << (first.episodes == 1 ? "" : "s") << ", " << first.detections << " detections, "
+      << first.truth_pairs << " true cross-frame pairs\n\n";
+  std::size_t width = 12;
+  for (const auto& n : names) width = std::max(width, n.size() + 2);
+  char cell[64];
+  out << "  " << std::string(26, ' ');
+  for (const auto& n : names) out << std::string(width - n.size(), ' ') << n;
+  out << "\n";
+  // The metrics every evaluation has, in scalars() order.
+  const auto rows = scalars(first);
+  for (std::size_t r = 0; r < rows.size(); ++r) {
+    const std::string& name = rows[r].first;
+    if (name == "episodes" || name == "detections" || name == "truth_pairs" ||
+        name == "reachable_truth_pairs") {
+      continue;
+    }
+    out << "  " << name << std::string(26 - std::min<std::size_t>(26, name.size()), ' ');
+    for (const auto& e : evaluations) {
+      double value = 0.0;
+      bool found = false;
+      for (const auto& [n, v] : scalars(e)) {
+        if (n == name) {
+          value = v;
+          found = true;
+        }
+      }
+      const bool count = name == "pairs" || name == "right_pairs";
+      if (!found) {
+        std::snprintf(cell, sizeof(cell), "%*s", static_cast<int>(width), "-");
+      } else if (count) {
+        std::snprintf(cell, sizeof(cell), "%*.0f", static_cast<int>(width), value);
+      } else {
+        std::snprintf(cell, sizeof(cell), "%*.3f", static_cast<int>(width), value);
+      }
+      out << cell;
+    }
+    out << "\n";
+  }
+  return out.str();
+}
+
 int runEvaluate(const EvaluateArgs& args) {
   if (args.json && args.csv) throw OptionError("--json/--csv", "choose one output format");
   args.options.validate();
+  if (args.pairs.empty()) throw OptionError("--pairs", "give at least one pairs file", "none");
+  if (args.pr_png && args.pr_png->extension() != ".png") {
+    throw OptionError("--pr-png", "must name a .png file", args.pr_png->string());
+  }
   std::vector<io::SessionReport> reports;
   const std::vector<Episode> episodes = io::readDataset(args.dataset, args.read, &reports);
   for (std::size_t i = 0; i < episodes.size(); ++i) {
@@ -130,40 +225,85 @@ int runEvaluate(const EvaluateArgs& args) {
     const auto file = reports[i].folder / "objects.csv";
     if (std::filesystem::exists(file)) objects[i] = io::readObjectsCsv(file);
   }
-  const mining::PairSet pairs = mining::readPairsCsv(args.pairs, episodes);
-  const eval::Evaluation e = eval::evaluate(episodes, pairs, objects, args.options);
+  // Read every pairs file before evaluating any, so a bad one fails before any output.
+  std::vector<mining::PairSet> pair_sets;
+  for (const auto& file : args.pairs) pair_sets.push_back(mining::readPairsCsv(file, episodes));
+  std::vector<eval::Evaluation> evaluations;
+  for (const auto& pairs : pair_sets) {
+    evaluations.push_back(eval::evaluate(episodes, pairs, objects, args.options));
+  }
+  const std::vector<std::string> names = columnNames(evaluations, args.pairs);
+  if (args.pr_png) {
+    eval::Chart chart;
+    chart.title = "Precision-recall over the pair score";
+    chart.x_label = "pair recall";
+    chart.y_label = "pair precision";
+    // Axes fitted to the curves in steps of 0.1: recall from 0, precision up to 1.
+    double max_recall = 0.1, min_precision = 0.9;
+    for (std::size_t i = 0; i < evaluations.size(); ++i) {
+      chart.series.push_back(eval::prSeries(evaluations[i], names[i]));
+      for (const auto& p : evaluations[i].pr_curve) {
+        max_recall = std::max(max_recall, p.recall);
+        min_precision = std::min(min_precision, p.precision);
+      }
+    }
+    chart.x_max = std::min(1.0, std::ceil(max_recall * 10.0 + 1e-9) / 10.0);
+    chart.y_min = std::max(0.0, std::floor(min_precision * 10.0 - 1e-9) / 10.0);
+    eval::writeChartPng(*args.pr_png, chart);
+  }
   std::ostringstream out;
   if (args.json) {
-    nlohmann::json j;
-    j["method"] = e.method;
-    j["pairs_file"] = args.pairs.string();
-    j["max_depth_m"] = args.options.max_depth_m;
-    for (const auto& [name, value] : scalars(e)) j[name] = value;
-    j["per_class"] = nlohmann::json::array();
-    for (const auto& c : e.per_class) {
-      j["per_class"].push_back({{"label", c.label},
-                                {"predicted", c.predicted},
-                                {"right", c.right},
-                                {"truth", c.truth},
-                                {"precision", c.precision},
-                                {"recall", c.recall}});
+    if (evaluations.size() == 1) {
+      out << toJson(evaluations[0], args.pairs[0], args.options.max_depth_m).dump(2) << '\n';
+    } else {
+      nlohmann::json j;
+      j["evaluations"] = nlohmann::json::array();
+      for (std::size_t i = 0; i < evaluations.size(); ++i) {
+        j["evaluations"].push_back(toJson(evaluations[i], args.pairs[i], args.options.max_depth_m));
+      }
+      out << j.dump(2) << '\n';
     }
-    j["pr_curve"] = nlohmann::json::array();
-    for (const auto& p : e.pr_curve) {
-      j["pr_curve"].push_back(
-          {{"threshold", p.threshold}, {"precision", p.precision}, {"recall", p.recall}});
-    }
-    out << j.dump(2) << '\n';
   } else if (args.csv) {
-    out << "metric,value\n";
-    for (const auto& [name, value] : scalars(e))
-      out << name << ',' << io::formatDouble(value) << '\n';
-    for (const auto& c : e.per_class) {
-      out << "class." << c.label << ".precision," << io::formatDouble(c.precision) << '\n'
-          << "class." << c.label << ".recall," << io::formatDouble(c.recall) << '\n';
+    // One file: metric,value; several: one column per file.
+    out << "metric";
+    if (evaluations.size() == 1) {
+      out << ",value";
+    } else {
+      for (const auto& n : names) out << ',' << n;
     }
+    out << '\n';
+    for (const auto& [name, value] : scalars(evaluations[0])) {
+      out << name;
+      for (const auto& e : evaluations) {
+        out << ',';
+        for (const auto& [n, v] : scalars(e)) {
+          if (n == name) out << io::formatDouble(v);
+        }
+      }
+      out << '\n';
+    }
+    for (const auto& c : evaluations[0].per_class) {
+      for (const char* what : {"precision", "recall"}) {
+        out << "class." << c.label << '.' << what;
+        for (const auto& e : evaluations) {
+          out << ',';
+          for (const auto& other : e.per_class) {
+            if (other.label == c.label) {
+              out << io::formatDouble(std::string(what) == "precision" ? other.precision
+                                                                       : other.recall);
+            }
+          }
+        }
+        out << '\n';
+      }
+    }
+  } else if (evaluations.size() == 1) {
+    out << table(evaluations[0], args.pairs[0].string(), args.options.max_depth_m);
   } else {
-    out << table(e, args.pairs.string(), args.options.max_depth_m);
+    out << sideBySide(evaluations, names);
+  }
+  if (args.pr_png) {
+    if (!args.json && !args.csv) out << "\nwrote " << args.pr_png->string() << "\n";
   }
   std::cout << out.str();
   return kExitOk;
@@ -176,7 +316,11 @@ void registerEvaluate(CLI::App& app, Runner& runner) {
   CLI::App* sub =
       app.add_subcommand("evaluate", "Score mined pairs against ground-truth object ids");
   sub->add_option("dataset", args->dataset, "the dataset the pairs were mined from")->required();
-  sub->add_option("--pairs", args->pairs, "pairs.csv written by voxmatch mine")->required();
+  sub->add_option("--pairs", args->pairs,
+                  "pairs.csv written by voxmatch mine; repeat to compare several side by side")
+      ->required();
+  sub->add_option("--pr-png", args->pr_png,
+                  "write the precision-recall curves of every pairs file to this PNG");
   sub->add_option("--max-depth", args->options.max_depth_m,
                   "max depth that defines 'reachable' truth pairs, m (match the miner's)")
       ->capture_default_str();

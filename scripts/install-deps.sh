@@ -12,6 +12,7 @@ packages=(
   liboctomap-dev          # 3D miner: the occupancy map
   libpcl-dev libopenmpi-dev  # PLY output; PCL's VTK needs MPI's C target
   libceres-dev            # extrinsic refinement
+  libplplot-dev plplot-driver-cairo  # charts (PNG through PLplot's cairo driver)
   libgtest-dev libgmock-dev libbenchmark-dev
   libcli11-dev nlohmann-json3-dev libyaml-cpp-dev libspdlog-dev libtbb-dev libboost-dev
 )

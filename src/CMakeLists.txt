@@ -10,6 +10,7 @@ add_library(voxmatch
   io/coco_json.cpp
   io/csv.cpp
   eval/metrics.cpp
+  eval/plot.cpp
   io/kitti.cpp
   io/objects_csv.cpp
   io/session.cpp
@@ -45,7 +46,7 @@ target_compile_options(voxmatch PRIVATE ${VOXMATCH_WARNINGS})
 target_link_libraries(voxmatch
   PUBLIC Eigen3::Eigen Boost::headers
   PRIVATE opencv_core opencv_calib3d opencv_imgproc opencv_imgcodecs yaml-cpp
-          nlohmann_json::nlohmann_json TBB::tbb octomap octomath)
+          nlohmann_json::nlohmann_json TBB::tbb octomap octomath PkgConfig::PLPLOTCXX)
 set_target_properties(voxmatch PROPERTIES POSITION_INDEPENDENT_CODE ON)
 install(TARGETS voxmatch EXPORT voxmatchTargets
         ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}

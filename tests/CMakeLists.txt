@@ -17,6 +17,7 @@ add_executable(voxmatch_tests
   io/text_test.cpp
   io/trajectory_io_test.cpp
   eval/metrics_test.cpp
+  eval/plot_test.cpp
   io/objects_csv_test.cpp
   mining/frustum_test.cpp
   mining/miner_test.cpp

@@ -143,6 +143,38 @@ TEST(Cli, MinesAndEvaluatesASimulatedHome) {
       run("evaluate " + data.string() + " --pairs " + (dir / "voxel" / "pairs.csv").string(), dir)
           .exit_code,
       0);
+  for (const char* f : {"map.bt", "voxels.ply", "voxels.png"}) {
+    EXPECT_TRUE(std::filesystem::exists(dir / "voxel" / "maps" / "home_0001" / f)) << f;
+  }
+  // Both side by side, with their precision-recall curves on one chart; each column holds the
+  // figures evaluate gives for that file alone.
+  const auto voxel_pairs = (dir / "voxel" / "pairs.csv").string();
+  const auto png = dir / "pr.png";
+  r = run("evaluate " + data.string() + " --pairs " + pairs + " --pairs " + voxel_pairs +
+              " --pr-png " + png.string(),
+          dir);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_THAT(r.out, ::testing::ContainsRegex("polygon +voxel\n"));
+  const auto single = [&](const std::string& file) {
+    return nlohmann::json::parse(
+        run("evaluate --json " + data.string() + " --pairs " + file, dir).out);
+  };
+  char expected[128];
+  std::snprintf(expected, sizeof(expected), "precision +%.3f +%.3f\n",
+                single(pairs)["precision"].get<double>(),
+                single(voxel_pairs)["precision"].get<double>());
+  EXPECT_THAT(r.out, ::testing::ContainsRegex(expected));
+  EXPECT_THAT(r.out, ::testing::HasSubstr("wrote " + png.string()));
+  EXPECT_EQ(test::readText(png).substr(0, 8), "\x89PNG\r\n\x1a\n");
+  r = run("evaluate --json " + data.string() + " --pairs " + pairs + " --pairs " + voxel_pairs,
+          dir);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto both = nlohmann::json::parse(r.out);
+  ASSERT_EQ(both["evaluations"].size(), 2u);
+  EXPECT_EQ(both["evaluations"][1]["method"], "voxel");
+  EXPECT_EQ(both["evaluations"][1]["precision"], single(voxel_pairs)["precision"]);
+  r = run("evaluate --csv " + data.string() + " --pairs " + pairs + " --pairs " + voxel_pairs, dir);
+  EXPECT_EQ(r.out.rfind("metric,polygon,voxel\nepisodes,1,1\n", 0), 0u) << r.out;
   // The same settings from a YAML config give the same pairs.
   test::writeText(dir / "mine.yaml",
                   "method: polygon\npolygon:\n  max_depth_m: 0.7\n  min_iou: 0\n");
@@ -187,6 +219,10 @@ TEST(Cli, MineAndEvaluateRejectBadInput) {
          "choose one output format");
   expect("evaluate " + data.string() + " --pairs " + (dir / "none.csv").string(),
          "none.csv: file not found");
+  expect("evaluate " + data.string() + " --pairs " + (dir / "pairs.csv").string() + " --pr-png " +
+             (dir / "pr.txt").string(),
+         "option --pr-png: must name a .png file");
+  EXPECT_FALSE(std::filesystem::exists(dir / "pr.txt"));
   // KITTI has ground truth but no objects.csv: evaluation works, without reachability.
   ASSERT_EQ(
       run("import-kitti " + test::kittiExample().string() + " --out " + (dir / "k").string(), dir)
