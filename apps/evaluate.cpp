@@ -60,14 +60,16 @@ std::vector<std::pair<std::string, double>> scalars(const eval::Evaluation& e) {
       {"bcubed_recall", e.bcubed_recall},
       {"bcubed_f1", e.bcubed_f1},
       {"fowlkes_mallows", e.fowlkes_mallows},
-      {"average_precision", e.average_precision}};
+      {"average_precision", e.average_precision},
+      {"recall_at_precision", e.recall_at_precision}};
   m.insert(m.end(), rest.begin(), rest.end());
   if (e.median_view_angle_deg) m.emplace_back("median_view_angle_deg", *e.median_view_angle_deg);
   if (e.median_frame_gap) m.emplace_back("median_frame_gap", *e.median_frame_gap);
   return m;
 }
 
-std::string table(const eval::Evaluation& e, const std::string& pairs_file, double max_depth) {
+std::string table(const eval::Evaluation& e, const std::string& pairs_file, double max_depth,
+                  double target) {
   std::ostringstream out;
   char line[256];
   out << "evaluation of " << pairs_file << " (" << e.method
@@ -87,8 +89,8 @@ std::string table(const eval::Evaluation& e, const std::string& pairs_file, doub
   }
   std::snprintf(line, sizeof(line),
                 "\n  pair F1          %.3f\n  average precision %.3f (precision-recall over the "
-                "pair score)\n",
-                e.f1, e.average_precision);
+                "pair score)\n  recall at precision %.2f: %.3f (the best score threshold)\n",
+                e.f1, e.average_precision, target, e.recall_at_precision);
   out << line;
   std::snprintf(line, sizeof(line),
                 "  anchors          precision %.3f, coverage %.3f (with a right positive %.3f)\n"
@@ -298,7 +300,8 @@ int runEvaluate(const EvaluateArgs& args) {
       }
     }
   } else if (evaluations.size() == 1) {
-    out << table(evaluations[0], args.pairs[0].string(), args.options.max_depth_m);
+    out << table(evaluations[0], args.pairs[0].string(), args.options.max_depth_m,
+                 args.options.target_precision);
   } else {
     out << sideBySide(evaluations, names);
   }
@@ -323,6 +326,9 @@ void registerEvaluate(CLI::App& app, Runner& runner) {
                   "write the precision-recall curves of every pairs file to this PNG");
   sub->add_option("--max-depth", args->options.max_depth_m,
                   "max depth that defines 'reachable' truth pairs, m (match the miner's)")
+      ->capture_default_str();
+  sub->add_option("--target-precision", args->options.target_precision,
+                  "precision of the high-precision operating point (recall_at_precision)")
       ->capture_default_str();
   sub->add_flag("--json", args->json, "print JSON (with per-class figures and the PR curve)");
   sub->add_flag("--csv", args->csv, "print metric,value CSV");

@@ -53,6 +53,9 @@ void EvaluationOptions::validate() const {
   if (curve_points < 2 || curve_points > 10000) {
     throw OptionError("curve_points", "must be in [2, 10000]", std::to_string(curve_points));
   }
+  if (!std::isfinite(target_precision) || target_precision < 0.0 || target_precision > 1.0) {
+    throw OptionError("target_precision", "must be in [0, 1]", io::formatDouble(target_precision));
+  }
 }
 
 Evaluation evaluate(std::span<const Episode> episodes, const mining::PairSet& pairs,
@@ -234,6 +237,9 @@ Evaluation evaluate(std::span<const Episode> episodes, const mining::PairSet& pa
     CurvePoint point{ranked[i].first, static_cast<double>(right) / static_cast<double>(i + 1),
                      ratio(static_cast<double>(right), truth_pairs)};
     ev.average_precision += (point.recall - previous_recall) * point.precision;
+    if (point.precision >= options.target_precision) {
+      ev.recall_at_precision = std::max(ev.recall_at_precision, point.recall);
+    }
     previous_recall = point.recall;
     curve.push_back(point);
   }

@@ -135,6 +135,15 @@ TEST(Evaluate, PrecisionRecallCurveAndAveragePrecisionByHand) {
   EXPECT_DOUBLE_EQ(e.pr_curve[2].precision, 2.0 / 3.0);
   EXPECT_DOUBLE_EQ(e.pr_curve[3].recall, 0.5);
   EXPECT_NEAR(e.average_precision, 0.25 * 1.0 + 0.25 * 2.0 / 3.0, 1e-12);
+  // Only the first threshold reaches precision 0.95; every one reaches 0.
+  EXPECT_DOUBLE_EQ(e.recall_at_precision, 0.25);
+  const std::vector<Episode> episodes = {episode()};
+  const std::vector<std::map<ObjectId, io::ObjectTruth>> none(1);
+  EvaluationOptions any;
+  any.target_precision = 0.0;
+  EXPECT_DOUBLE_EQ(evaluate(episodes, pairs(), none, any).recall_at_precision, 0.5);
+  any.target_precision = 1.5;
+  EXPECT_THROW(any.validate(), OptionError);
 }
 
 TEST(Evaluate, ReachabilityAndViewDiversityWithObjects) {

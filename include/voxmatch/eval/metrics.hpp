@@ -24,8 +24,11 @@ struct EvaluationOptions {
   double max_depth_m = 0.7;
   /// Points of the precision–recall curve kept in the output (evenly spaced in rank).
   int curve_points = 101;
+  /// The precision a high-precision operating point must reach (recall_at_precision).
+  double target_precision = 0.95;
 
-  /// Throws OptionError naming the field (max_depth_m in (0, 100], curve_points in 2–10000).
+  /// Throws OptionError naming the field (max_depth_m in (0, 100], curve_points in 2–10000,
+  /// target_precision in [0, 1]).
   void validate() const;
 };
 
@@ -76,6 +79,9 @@ struct Evaluation {
   // Ranking by pair score.
   std::vector<CurvePoint> pr_curve;
   double average_precision = 0.0;  ///< Σ (R_k − R_{k−1}) · P_k over distinct thresholds
+  /// The highest recall of any score threshold whose precision reaches target_precision
+  /// (0 when none does): what the method yields as a high-precision miner.
+  double recall_at_precision = 0.0;
   // View diversity of right positives.
   std::optional<double>
       median_view_angle_deg;  ///< between camera→object directions; needs objects.csv
