@@ -1,30 +1,41 @@
 #!/usr/bin/env bash
-# Quality of the miners on simulated homes: cluttered and sparse levels, max depth
-# 0.5 / 0.7 / 1.0 m, each miner with its default options. Prints a Markdown table (the one in
-# docs/benchmarks.md).
-# Usage: benchmarks/miner_study.sh [BUILD_DIR] [WORK_DIR] [METHODS]   (METHODS: "polygon voxel")
+# Quality of the miners on simulated homes: cluttered and sparse levels, ten demo homes each
+# (seed 101: not the homes the defaults were chosen on, seed 1), max depth 0.5 / 0.7 / 1.0 m. Each
+# miner runs with its default options; two ablations of the voxel miner show what its parts
+# add (no carving; no floor-contact bound). Prints a Markdown table (the one in
+# docs/benchmarks.md). "R@P.95" is the recall of the best score threshold whose precision
+# reaches 0.95 (0 when none does).
+# Usage: benchmarks/miner_study.sh [BUILD_DIR] [WORK_DIR] [DEPTHS]   (DEPTHS: "0.5 0.7 1.0")
 set -euo pipefail
 build=${1:-build}
 work=${2:-$(mktemp -d)}
-methods=${3:-polygon voxel}
+depths=${3:-0.5 0.7 1.0}
 voxmatch="$build/bin/voxmatch"
-echo "| method | clutter | max depth (m) | pairs | precision | recall | reachable recall | F1 | macro precision | macro recall | B-cubed F1 | AP |"
-echo "|---|---|---|---|---|---|---|---|---|---|---|---|"
+declare -A variants=(
+  [polygon]="--method polygon"
+  [voxel]="--method voxel --no-maps"
+  [voxel-no-carve]="--method voxel --no-maps --no-carve"
+  [voxel-no-contact]="--method voxel --no-maps --no-contact"
+)
+order=(polygon voxel voxel-no-carve voxel-no-contact)
+echo "| method | clutter | max depth (m) | pairs | precision | recall | R@P.95 | reachable recall | macro precision | B-cubed F1 | AP |"
+echo "|---|---|---|---|---|---|---|---|---|---|---|"
 for clutter in cluttered sparse; do
-  "$voxmatch" simulate --preset demo --homes 5 --clutter "$clutter" --no-plot --force \
-    --out "$work/$clutter" > /dev/null
-  for method in $methods; do
-    for depth in 0.5 0.7 1.0; do
-      mined="$work/$clutter-$method-$depth"
-      "$voxmatch" mine "$work/$clutter" --method "$method" --max-depth "$depth" --force \
+  "$voxmatch" simulate --preset demo --homes 10 --seed 101 --clutter "$clutter" \
+    --no-plot --force --out "$work/$clutter" > /dev/null
+  for depth in $depths; do
+    for variant in "${order[@]}"; do
+      mined="$work/$clutter-$variant-$depth"
+      # shellcheck disable=SC2086
+      "$voxmatch" mine "$work/$clutter" ${variants[$variant]} --max-depth "$depth" --force \
         --out "$mined" > /dev/null
       "$voxmatch" evaluate "$work/$clutter" --pairs "$mined/pairs.csv" --max-depth "$depth" \
         --csv > "$mined.csv"
-      awk -F, -v m="$method" -v c="$clutter" -v d="$depth" '
+      awk -F, -v m="$variant" -v c="$clutter" -v d="$depth" '
         {v[$1] = $2}
-        END {printf "| %s | %s | %s | %d | %.3f | %.3f | %.3f | %.3f | %.3f | %.3f | %.3f | %.3f |\n",
-             m, c, d, v["pairs"], v["precision"], v["recall"], v["reachable_recall"], v["f1"],
-             v["macro_precision"], v["macro_recall"], v["bcubed_f1"], v["average_precision"]}' \
+        END {printf "| %s | %s | %s | %d | %.3f | %.3f | %.3f | %.3f | %.3f | %.3f | %.3f |\n",
+             m, c, d, v["pairs"], v["precision"], v["recall"], v["recall_at_precision"],
+             v["reachable_recall"], v["macro_precision"], v["bcubed_f1"], v["average_precision"]}' \
         "$mined.csv"
     done
   done
