@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cstdio>
 #include <iostream>
 #include <map>
 #include <memory>
@@ -250,12 +251,22 @@ int runMine(const MineArgs& args) {
       << " %), median " << median << " positives per detection, in " << seconds << " s\n";
   if (voxel_miner) {
     const auto totals = voxel_miner->totals();
-    out << "voxels: " << static_cast<double>(totals.incidences) / 1e6 << " M incidences ("
-        << (mining_seconds > 0 ? static_cast<double>(totals.incidences) / 1e6 / mining_seconds
-                               : 0.0)
-        << " M/s while mining), " << static_cast<double>(totals.voxels) / 1e6
-        << " M distinct voxels, " << static_cast<double>(totals.carved_voxels) / 1e6
-        << " M carved or below the threshold\n";
+    const auto count = [](double n) {
+      char text[32];
+      if (n >= 1e6) {
+        std::snprintf(text, sizeof(text), "%.1f M", n / 1e6);
+      } else if (n >= 1e4) {
+        std::snprintf(text, sizeof(text), "%.0f k", n / 1e3);
+      } else {
+        std::snprintf(text, sizeof(text), "%.0f", n);
+      }
+      return std::string(text);
+    };
+    const auto incidences = static_cast<double>(totals.incidences);
+    out << "voxels: " << count(incidences) << " incidences ("
+        << count(mining_seconds > 0 ? incidences / mining_seconds : 0.0) << "/s while mining), "
+        << count(static_cast<double>(totals.voxels)) << " distinct voxels, "
+        << count(static_cast<double>(totals.carved_voxels)) << " carved or below the threshold\n";
   }
   out << "wrote " << (args.out / "pairs.csv").string() << ", positives.jsonl, groups.csv"
       << (voxel_miner && !args.no_maps ? ", and maps/EPISODE/map.bt, voxels.ply, voxels.png" : "")
