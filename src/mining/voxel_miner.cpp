@@ -14,23 +14,42 @@
 namespace voxmatch::mining {
 namespace {
 
-constexpr int kPackBits = 21;
 // A box whose bottom edge lies this close to the image's bottom border is cut by it.
 constexpr double kBorderPx = 2.0;
-constexpr std::int64_t kPackOffset = std::int64_t{1} << (kPackBits - 1);
 
-std::uint64_t pack(int i, int j, int k) {
-  return (static_cast<std::uint64_t>(i + kPackOffset) << (2 * kPackBits)) |
-         (static_cast<std::uint64_t>(j + kPackOffset) << kPackBits) |
-         static_cast<std::uint64_t>(k + kPackOffset);
+// OctoMap keys cover 2¹⁶ voxels per axis, centred on the origin: key = index + 2¹⁵.
+constexpr int kKeyOffset = 32768;
+
+octomap::OcTreeKey octreeKey(const VoxelIndex& v) {
+  return {static_cast<octomap::key_type>(v.x() + kKeyOffset),
+          static_cast<octomap::key_type>(v.y() + kKeyOffset),
+          static_cast<octomap::key_type>(v.z() + kKeyOffset)};
 }
 
-VoxelIndex unpack(std::uint64_t key) {
-  const std::uint64_t mask = (std::uint64_t{1} << kPackBits) - 1;
-  return {
-      static_cast<int>(static_cast<std::int64_t>((key >> (2 * kPackBits)) & mask) - kPackOffset),
-      static_cast<int>(static_cast<std::int64_t>((key >> kPackBits) & mask) - kPackOffset),
-      static_cast<int>(static_cast<std::int64_t>(key & mask) - kPackOffset)};
+// A voxel's incidence key: its octomap::OcTreeKey, the three 16-bit words packed into 48 bits
+// (x, y, z from the most significant), so that sorting keys sorts voxels by (x, y, z).
+std::uint64_t packKey(int i, int j, int k) {
+  return (static_cast<std::uint64_t>(i + kKeyOffset) << 32) |
+         (static_cast<std::uint64_t>(j + kKeyOffset) << 16) |
+         static_cast<std::uint64_t>(k + kKeyOffset);
+}
+
+VoxelIndex unpackKey(std::uint64_t key) {
+  return {static_cast<int>((key >> 32) & 0xffffu) - kKeyOffset,
+          static_cast<int>((key >> 16) & 0xffffu) - kKeyOffset,
+          static_cast<int>(key & 0xffffu) - kKeyOffset};
+}
+
+// Carving buckets (25 cm cells in x, y), packed 21 bits per axis so that any world extent a
+// double position can reach within reason (±260 km) packs without overlap.
+constexpr int kCellBits = 21;
+constexpr std::int64_t kCellOffset = std::int64_t{1} << (kCellBits - 1);
+
+std::uint64_t packCell(std::int64_t x, std::int64_t y) {
+  x = std::clamp<std::int64_t>(x, -kCellOffset, kCellOffset - 1);
+  y = std::clamp<std::int64_t>(y, -kCellOffset, kCellOffset - 1);
+  return (static_cast<std::uint64_t>(x + kCellOffset) << kCellBits) |
+         static_cast<std::uint64_t>(y + kCellOffset);
 }
 
 // OctoMap keys cover 2¹⁶ voxels per axis, centred on the origin.
@@ -44,12 +63,6 @@ void checkKeyRange(int i, int j, int k, double voxel_size_m) {
                         io::formatDouble(voxel_size_m));
     }
   }
-}
-
-octomap::OcTreeKey octreeKey(const VoxelIndex& v) {
-  return {static_cast<octomap::key_type>(v.x() + 32768),
-          static_cast<octomap::key_type>(v.y() + 32768),
-          static_cast<octomap::key_type>(v.z() + 32768)};
 }
 
 double logOdds(double p) { return std::log(p / (1.0 - p)); }
@@ -118,7 +131,7 @@ std::vector<Pair> VoxelMiner::mineEpisode(const Episode& episode) const {
   return pairs;
 }
 
-VoxelIndex VoxelIncidences::voxel(std::size_t v) const { return unpack(voxels[v]); }
+VoxelIndex VoxelIncidences::voxel(std::size_t v) const { return unpackKey(voxels[v]); }
 
 VoxelIncidences enumerateIncidences(const Episode& episode, const VoxelMinerOptions& o) {
   const FrustumBounds bounds = o.bounds();
@@ -140,7 +153,7 @@ VoxelIncidences enumerateIncidences(const Episode& episode, const VoxelMinerOpti
     }
     forEachVoxelInFrustum(frustum, bounds, [&](int i, int j, int k) {
       checkKeyRange(i, j, k, o.voxel_size_m);
-      incidences.emplace_back(pack(i, j, k), static_cast<std::uint32_t>(d));
+      incidences.emplace_back(packKey(i, j, k), static_cast<std::uint32_t>(d));
     });
   }
   if (incidences.size() > std::numeric_limits<std::uint32_t>::max()) {
@@ -186,8 +199,8 @@ std::vector<std::uint32_t> carveMisses(const Episode& episode, const VoxelIncide
   for (std::size_t v = 0; v < m; ++v) {
     if (!table.pairable[v]) continue;
     centre[v] = voxelCenter(table.voxel(v), o.voxel_size_m);
-    by_bucket.emplace_back(pack(static_cast<int>(std::floor(centre[v].x() / bucket)),
-                                static_cast<int>(std::floor(centre[v].y() / bucket)), 0),
+    by_bucket.emplace_back(packCell(static_cast<std::int64_t>(std::floor(centre[v].x() / bucket)),
+                                    static_cast<std::int64_t>(std::floor(centre[v].y() / bucket))),
                            static_cast<std::uint32_t>(v));
   }
   std::sort(by_bucket.begin(), by_bucket.end());
@@ -202,15 +215,19 @@ std::vector<std::uint32_t> carveMisses(const Episode& episode, const VoxelIncide
     const Eigen::Isometry3d world_from_camera = episode.worldFromCamera(episode.frames()[f]);
     const Eigen::Isometry3d camera_from_world = world_from_camera.inverse();
     const Eigen::Vector3d eye = world_from_camera.translation();
-    const int bx0 = static_cast<int>(std::floor((eye.x() - o.max_depth_m) / bucket));
-    const int bx1 = static_cast<int>(std::floor((eye.x() + o.max_depth_m) / bucket));
-    const int by0 = static_cast<int>(std::floor((eye.y() - o.max_depth_m) / bucket));
-    const int by1 = static_cast<int>(std::floor((eye.y() + o.max_depth_m) / bucket));
-    for (int bx = bx0; bx <= bx1; ++bx) {
+    if (!eye.allFinite()) continue;
+    const auto cell = [&](double c) {
+      return static_cast<std::int64_t>(std::clamp(std::floor(c / bucket),
+                                                  -static_cast<double>(kCellOffset),
+                                                  static_cast<double>(kCellOffset - 1)));
+    };
+    const std::int64_t bx0 = cell(eye.x() - o.max_depth_m), bx1 = cell(eye.x() + o.max_depth_m);
+    const std::int64_t by0 = cell(eye.y() - o.max_depth_m), by1 = cell(eye.y() + o.max_depth_m);
+    for (std::int64_t bx = bx0; bx <= bx1; ++bx) {
       const auto lo = std::lower_bound(by_bucket.begin(), by_bucket.end(),
-                                       std::make_pair(pack(bx, by0, 0), std::uint32_t{0}));
+                                       std::make_pair(packCell(bx, by0), std::uint32_t{0}));
       const auto hi = std::upper_bound(lo, by_bucket.end(),
-                                       std::make_pair(pack(bx, by1, 0), ~std::uint32_t{0}));
+                                       std::make_pair(packCell(bx, by1), ~std::uint32_t{0}));
       for (auto it = lo; it != hi; ++it) {
         const std::uint32_t v = it->second;
         const Eigen::Vector3d& c = centre[v];

@@ -84,7 +84,8 @@ struct CarvedMap {
   std::vector<std::vector<std::uint32_t>> occupied_detections;
 };
 
-/// The incidence matrix A of an episode in CSR form: voxels (packed keys, ascending) and,
+/// The incidence matrix A of an episode in CSR form: voxels (their octomap::OcTreeKey, the
+/// three 16-bit words packed into 48 bits, x most significant; ascending) and,
 /// for each, the detections (indices into episode.detections(), ascending) whose bounded
 /// frusta contain its centre.
 struct VoxelIncidences {
