@@ -9,6 +9,8 @@ add_library(voxmatch
   io/camera_yaml.cpp
   io/coco_json.cpp
   io/csv.cpp
+  calib/check.cpp
+  calib/extrinsic_refiner.cpp
   eval/metrics.cpp
   eval/plot.cpp
   io/kitti.cpp
@@ -46,7 +48,8 @@ target_compile_options(voxmatch PRIVATE ${VOXMATCH_WARNINGS})
 target_link_libraries(voxmatch
   PUBLIC Eigen3::Eigen Boost::headers
   PRIVATE opencv_core opencv_calib3d opencv_imgproc opencv_imgcodecs yaml-cpp
-          nlohmann_json::nlohmann_json TBB::tbb octomap octomath PkgConfig::PLPLOTCXX)
+          nlohmann_json::nlohmann_json TBB::tbb octomap octomath PkgConfig::PLPLOTCXX
+          Ceres::ceres)
 set_target_properties(voxmatch PROPERTIES POSITION_INDEPENDENT_CODE ON)
 install(TARGETS voxmatch EXPORT voxmatchTargets
         ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}

@@ -16,6 +16,8 @@ add_executable(voxmatch_tests
   io/session_test.cpp
   io/text_test.cpp
   io/trajectory_io_test.cpp
+  calib/check_test.cpp
+  calib/extrinsic_refiner_test.cpp
   eval/metrics_test.cpp
   eval/plot_test.cpp
   io/objects_csv_test.cpp
@@ -45,7 +47,7 @@ target_compile_definitions(voxmatch_tests PRIVATE
 target_include_directories(voxmatch_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/apps)
 target_include_directories(voxmatch_tests SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
 target_link_libraries(voxmatch_tests PRIVATE voxmatch::voxmatch GTest::gtest GTest::gmock
-                      GTest::gtest_main opencv_core opencv_calib3d opencv_imgproc opencv_imgcodecs nlohmann_json::nlohmann_json octomap octomath
+                      GTest::gtest_main Ceres::ceres opencv_core opencv_calib3d opencv_imgproc opencv_imgcodecs nlohmann_json::nlohmann_json octomap octomath
                       ${PCL_COMMON_LIBRARIES} ${PCL_IO_LIBRARIES})
 add_dependencies(voxmatch_tests voxmatch_cli)
 gtest_discover_tests(voxmatch_tests DISCOVERY_TIMEOUT 60)

@@ -1,0 +1,106 @@
+#pragma once
+// Refinement of the camera's mounting extrinsic (body_from_camera) from the cross-view
+// consistency of associated detections, with Ceres.
+//
+// Each group of associated detections (a static object, e.g. a group of mined positives) gets
+// one landmark, initialised by triangulating its detections' box-centre rays. Residuals,
+// whitened by a per-detection σ that grows with the box's size:
+//  - the landmark projects to the box centre;
+//  - (floor robots, on by default) the landmark's floor point (x, y, floor_z) projects to the
+//    box's bottom centre — the object rests on the floor — which makes the camera's height
+//    observable.
+// Boxes touching the image border (truncated) are left out. A robust loss (Cauchy or Huber,
+// scale in whitened units) limits wrong associations. Robot poses are constants; the
+// linear solver is Schur-type with the landmarks eliminated.
+//
+// Axes. Rotation deltas are about the body axes (roll about x forward, pitch about y left, yaw
+// about z up), translation deltas along them. A robot on a floor moves in a plane, so some
+// axes may be unobservable (the camera height without the floor residual; roll on a
+// straight-line drive): after a first solve the marginal σ of each axis is computed from the
+// reduced (landmarks eliminated) information matrix; axes above the observability limits are
+// held at their nominal values (a subset manifold) and the problem is solved again. No value
+// is reported for a held axis. The final uncertainty comes from ceres::Covariance in the
+// tangent space.
+
+#include <array>
+#include <optional>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "voxmatch/core/episode.hpp"
+
+namespace voxmatch::calib {
+
+enum class Loss { kCauchy, kHuber };
+
+struct RefinerOptions {
+  bool floor_residual = true;
+  double floor_z_m = 0.0;
+  /// σ of a box-centre or bottom-centre observation: sigma_px + sigma_box_fraction × the box
+  /// diagonal (the visible part of an object moves its box centre more in a larger box).
+  double sigma_px = 1.0;
+  double sigma_box_fraction = 0.05;
+  Loss loss = Loss::kCauchy;
+  double loss_scale = 2.0;       ///< in whitened units
+  double border_px = 2.0;        ///< a box within this of an image border is truncated
+  int min_observations = 3;      ///< usable detections (distinct frames) a landmark needs
+  int min_landmarks = 3;         ///< below this the refinement gives up (too few objects)
+  double min_baseline_m = 0.05;  ///< spread of camera centres a landmark's views need
+  /// An axis whose marginal 1σ exceeds these (with every other free axis estimated jointly)
+  /// is unobservable and held at its nominal value.
+  double max_observable_sigma_deg = 1.0;
+  double max_observable_sigma_m = 0.05;
+  int max_iterations = 100;
+
+  /// Throws OptionError naming the field: non-positive sigma_px, negative
+  /// sigma_box_fraction, non-positive loss_scale, negative border_px, min_observations < 2,
+  /// min_landmarks < 1, negative min_baseline_m, non-positive observability limits,
+  /// max_iterations < 1, a non-finite floor_z_m.
+  void validate() const;
+};
+
+/// The axes, in report order.
+inline constexpr std::array<const char*, 6> kAxisNames = {"roll", "pitch", "yaw", "x", "y", "z"};
+
+struct RefinementResult {
+  Eigen::Isometry3d nominal = Eigen::Isometry3d::Identity();  ///< body_from_camera given
+  Eigen::Isometry3d refined = Eigen::Isometry3d::Identity();  ///< estimate (held axes nominal)
+  /// Per axis (roll, pitch, yaw in degrees about the body axes; x, y, z in metres along them):
+  /// the estimate less the nominal, and its 1σ; std::nullopt for a held axis.
+  std::array<std::optional<double>, 6> delta;
+  std::array<std::optional<double>, 6> sigma;
+  std::array<bool, 6> held{};
+  std::size_t landmarks = 0;
+  std::size_t observations = 0;  ///< detections used
+  std::size_t residual_blocks = 0;
+  double rms_before_px = 0.0;  ///< RMS pixel error of the centre residuals, nominal extrinsic
+  double rms_after_px = 0.0;   ///< … refined
+  int iterations = 0;
+  bool converged = false;
+  bool covariance_ok = false;
+  /// Why there is no estimate (too few landmarks, no usable detections); empty when there is.
+  std::string failure;
+  [[nodiscard]] bool ok() const { return failure.empty(); }
+};
+
+/// One episode's detections and their association: group[d] is the group of
+/// episode.detections()[d] (as from mining::groupDetections).
+struct Associations {
+  const Episode* episode = nullptr;
+  std::vector<std::size_t> group;
+};
+
+/// Refines the shared body_from_camera of every episode (they must share one camera; the
+/// first episode's is the nominal) from the associations. Validates the options; throws
+/// std::invalid_argument when an association's group list does not match its episode.
+/// Never throws for too little data: the result says why in `failure`.
+[[nodiscard]] RefinementResult refineExtrinsic(std::span<const Associations> associations,
+                                               const RefinerOptions& options);
+
+/// Rotation delta of `estimate` from `nominal` as roll, pitch, yaw about the body axes (rad):
+/// the rotation vector of R_estimate R_nominalᵀ.
+[[nodiscard]] Eigen::Vector3d rotationDeltaBody(const Eigen::Isometry3d& nominal,
+                                                const Eigen::Isometry3d& estimate);
+
+}  // namespace voxmatch::calib

@@ -1,0 +1,102 @@
+#pragma once
+// Cost functions of the extrinsic refinement (private to the library; the tests check their
+// derivatives with ceres::GradientChecker).
+//
+// Parameter blocks, in this order: the rotation of body_from_camera as a quaternion (x y z w,
+// Eigen's storage order, on ceres::EigenQuaternionManifold), its translation (m, body frame),
+// and the landmark (m, world frame). Robot poses (world_from_body) are constants.
+
+#include <ceres/autodiff_cost_function.h>
+#include <ceres/cost_function.h>
+
+#include <Eigen/Geometry>
+#include <array>
+
+#include "voxmatch/core/camera.hpp"
+
+namespace voxmatch::calib {
+
+/// The constant parts of one observation: the robot pose of its frame, the intrinsics, the
+/// observed pixel and its σ.
+struct ObservationModel {
+  Eigen::Matrix3d body_from_world_rotation = Eigen::Matrix3d::Identity();
+  Eigen::Vector3d world_from_body_translation = Eigen::Vector3d::Zero();
+  double fx = 1, fy = 1, cx = 0, cy = 0;
+  bool distorted = false;
+  std::array<double, 5> k{};  ///< k1 k2 p1 p2 k3
+  Eigen::Vector2d observed_px = Eigen::Vector2d::Zero();
+  double sigma_px = 1.0;
+};
+
+[[nodiscard]] ObservationModel makeObservationModel(const Camera& camera,
+                                                    const Eigen::Isometry3d& world_from_body,
+                                                    const Eigen::Vector2d& observed_px,
+                                                    double sigma_px);
+
+/// Projects a world point through the body pose and the candidate extrinsic with the
+/// camera's closed-form plumb_bob model; false when the point is behind the camera.
+template <typename T>
+bool projectWorldPoint(const ObservationModel& m, const T* q_body_from_camera,
+                       const T* t_body_from_camera, const T* p_world, T* pixel) {
+  using Vec3 = Eigen::Matrix<T, 3, 1>;
+  const Eigen::Map<const Eigen::Quaternion<T>> q(q_body_from_camera);
+  const Eigen::Map<const Vec3> t(t_body_from_camera);
+  const Eigen::Map<const Vec3> p(p_world);
+  const Vec3 p_body =
+      m.body_from_world_rotation.cast<T>() * (p - m.world_from_body_translation.cast<T>());
+  const Vec3 p_camera = q.conjugate() * (p_body - t);
+  if (!(p_camera.z() > T(1e-6))) return false;
+  const T x = p_camera.x() / p_camera.z();
+  const T y = p_camera.y() / p_camera.z();
+  T xd = x, yd = y;
+  if (m.distorted) {
+    const T r2 = x * x + y * y;
+    const T radial = T(1) + r2 * (T(m.k[0]) + r2 * (T(m.k[1]) + r2 * T(m.k[4])));
+    xd = x * radial + T(2 * m.k[2]) * x * y + T(m.k[3]) * (r2 + T(2) * x * x);
+    yd = y * radial + T(m.k[2]) * (r2 + T(2) * y * y) + T(2 * m.k[3]) * x * y;
+  }
+  pixel[0] = T(m.fx) * xd + T(m.cx);
+  pixel[1] = T(m.fy) * yd + T(m.cy);
+  return true;
+}
+
+/// The landmark projects to the box centre: 2 residuals, (projection − centre) / σ.
+struct CentreResidual {
+  ObservationModel model;
+  template <typename T>
+  bool operator()(const T* q, const T* t, const T* landmark, T* residual) const {
+    T pixel[2];
+    if (!projectWorldPoint(model, q, t, landmark, pixel)) return false;
+    residual[0] = (pixel[0] - T(model.observed_px.x())) / T(model.sigma_px);
+    residual[1] = (pixel[1] - T(model.observed_px.y())) / T(model.sigma_px);
+    return true;
+  }
+};
+
+/// The object rests on the floor: the landmark's floor point (x, y, floor_z) projects to the
+/// box's bottom centre. 2 residuals, whitened like CentreResidual.
+struct FloorContactResidual {
+  ObservationModel model;
+  double floor_z_m = 0.0;
+  template <typename T>
+  bool operator()(const T* q, const T* t, const T* landmark, T* residual) const {
+    const T floor_point[3] = {landmark[0], landmark[1], T(floor_z_m)};
+    T pixel[2];
+    if (!projectWorldPoint(model, q, t, floor_point, pixel)) return false;
+    residual[0] = (pixel[0] - T(model.observed_px.x())) / T(model.sigma_px);
+    residual[1] = (pixel[1] - T(model.observed_px.y())) / T(model.sigma_px);
+    return true;
+  }
+};
+
+[[nodiscard]] inline ceres::CostFunction* makeCentreCost(const ObservationModel& model) {
+  return new ceres::AutoDiffCostFunction<CentreResidual, 2, 4, 3, 3>(new CentreResidual{model});
+}
+
+[[nodiscard]] inline ceres::CostFunction* makeFloorContactCost(const ObservationModel& model,
+                                                               double floor_z_m) {
+  return new ceres::AutoDiffCostFunction<FloorContactResidual, 2, 4, 3, 3>(
+      new FloorContactResidual{model, floor_z_m});
+}
+
+}  // namespace voxmatch::calib

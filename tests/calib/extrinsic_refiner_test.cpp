@@ -1,0 +1,240 @@
+#include "voxmatch/calib/extrinsic_refiner.hpp"
+
+#include <ceres/gradient_checker.h>
+#include <ceres/manifold.h>
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+#include "../../src/calib/residuals.hpp"
+#include "voxmatch/core/error.hpp"
+#include "voxmatch/core/transform.hpp"
+
+namespace voxmatch::calib {
+namespace {
+
+constexpr double kDeg = M_PI / 180.0;
+
+Camera vacuum() {
+  Camera c;
+  c.width_px = 640;
+  c.height_px = 480;
+  c.K << 320, 0, 320, 0, 320, 240, 0, 0, 1;
+  c.distortion_model = DistortionModel::kPlumbBob;
+  c.distortion = {-0.04, 0.008, 0, 0, 0};
+  c.body_from_camera =
+      makeRigid(Eigen::Quaterniond(0.5, -0.5, 0.5, -0.5), Eigen::Vector3d(0.16, 0, 0.08));
+  return c;
+}
+
+// roll, pitch, yaw (deg) about the body axes and a translation (m) applied to a mounting.
+Eigen::Isometry3d perturbed(const Eigen::Isometry3d& nominal, const Eigen::Vector3d& rpy_deg,
+                            const Eigen::Vector3d& t_m) {
+  const Eigen::Matrix3d r = (Eigen::AngleAxisd(rpy_deg.z() * kDeg, Eigen::Vector3d::UnitZ()) *
+                             Eigen::AngleAxisd(rpy_deg.y() * kDeg, Eigen::Vector3d::UnitY()) *
+                             Eigen::AngleAxisd(rpy_deg.x() * kDeg, Eigen::Vector3d::UnitX()))
+                                .toRotationMatrix();
+  Eigen::Isometry3d out = nominal;
+  out.linear() = r * nominal.linear();
+  out.translation() = nominal.translation() + t_m;
+  return out;
+}
+
+// A scene that follows the refiner's model exactly: each box is centred on the projection of
+// its landmark (5 cm above the floor) and its bottom edge passes through the projection of
+// the landmark's floor point, both through the *true* mounting, with pixel noise. The episode
+// logs the nominal one.
+struct Scene {
+  Episode episode;
+  std::vector<std::size_t> group;
+};
+
+Scene makeScene(const Eigen::Isometry3d& true_mounting, bool straight, std::uint32_t seed,
+                double noise_px = 0.5) {
+  Camera nominal = vacuum();
+  Camera truth = nominal;
+  truth.body_from_camera = true_mounting;
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  std::normal_distribution<double> n(0.0, noise_px);
+  std::vector<Eigen::Vector3d> landmarks;
+  for (int i = 0; i < 24; ++i) {
+    landmarks.emplace_back(straight ? 0.4 + 5.0 * u(rng) : -1.2 + 2.4 * u(rng),
+                           straight ? -0.5 + 1.0 * u(rng) : -1.2 + 2.4 * u(rng), 0.05);
+  }
+  std::vector<Eigen::Isometry3d> poses;
+  for (int k = 0; k < 600; ++k) {
+    if (straight) {
+      poses.push_back(makeRigid(Eigen::Quaterniond::Identity(), {-1.0 + 0.01 * k, 0, 0}));
+    } else {
+      // Two loops of different radii, both directions of travel.
+      const double a = 2 * M_PI * (k % 300) / 300.0;
+      const double radius = k < 300 ? 1.6 : 0.9;
+      const double dir = k < 300 ? 1.0 : -1.0;
+      const Eigen::Vector3d p(radius * std::cos(dir * a), radius * std::sin(dir * a), 0);
+      const double heading = dir * a + dir * M_PI / 2 + 0.6;  // looking a little inwards
+      poses.push_back(
+          makeRigid(Eigen::Quaterniond(Eigen::AngleAxisd(heading, Eigen::Vector3d::UnitZ())), p));
+    }
+  }
+  std::vector<Frame> frames;
+  std::vector<Detection> dets;
+  std::vector<std::size_t> group;
+  for (std::size_t f = 0; f < poses.size(); ++f) {
+    frames.push_back(
+        {FrameId(static_cast<std::int64_t>(f)), 0.1 * static_cast<double>(f), poses[f], {}});
+    const Eigen::Isometry3d camera_from_world = (poses[f] * true_mounting).inverse();
+    for (std::size_t l = 0; l < landmarks.size(); ++l) {
+      const Eigen::Vector3d pc = camera_from_world * landmarks[l];
+      const Eigen::Vector3d floor_c =
+          camera_from_world * Eigen::Vector3d(landmarks[l].x(), landmarks[l].y(), 0.0);
+      if (pc.z() < 0.2 || pc.z() > 1.5 || u(rng) > 0.3) continue;
+      const auto centre = truth.project(pc);
+      const auto bottom = truth.project(floor_c);
+      if (!centre || !bottom) continue;
+      const double half_w = 320 * 0.05 / pc.z();
+      const double cu = centre->x() + n(rng), cv = centre->y() + n(rng), bv = bottom->y() + n(rng);
+      Box box{cu - half_w, 2 * cv - bv, cu + half_w, bv};
+      if (box.x_min < 5 || box.x_max > 635 || box.y_min < 5 || box.y_max > 475) continue;
+      Detection d;
+      d.id = DetectionId(static_cast<std::int64_t>(dets.size()));
+      d.frame_id = FrameId(static_cast<std::int64_t>(f));
+      d.box_px = box;
+      d.label = "toy";
+      d.object_id = ObjectId(static_cast<std::int64_t>(l));
+      dets.push_back(d);
+      group.push_back(l);
+    }
+  }
+  return {Episode("e", nominal, frames, dets), group};
+}
+
+RefinementResult refine(const Scene& s, RefinerOptions o = {}) {
+  o.sigma_box_fraction = 0.0;  // the test's noise does not grow with the box
+  o.sigma_px = 0.5;
+  const std::vector<Associations> a = {{&s.episode, s.group}};
+  return refineExtrinsic(a, o);
+}
+
+TEST(Residuals, DerivativesMatchNumericOnes) {
+  const Camera c = vacuum();
+  const Eigen::Isometry3d world_from_body = makeRigid(
+      Eigen::Quaterniond(Eigen::AngleAxisd(0.4, Eigen::Vector3d::UnitZ())), {0.3, -0.2, 0});
+  const ObservationModel m =
+      makeObservationModel(c, world_from_body, Eigen::Vector2d(300, 260), 1.5);
+  ceres::EigenQuaternionManifold quaternion;
+  const std::vector<const ceres::Manifold*> manifolds = {&quaternion, nullptr, nullptr};
+  ceres::NumericDiffOptions numeric;
+  const Eigen::Quaterniond q(c.body_from_camera.linear());
+  Eigen::Quaterniond q_off =
+      Eigen::Quaterniond(Eigen::AngleAxisd(0.02, Eigen::Vector3d(1, 2, 3).normalized())) * q;
+  const Eigen::Vector3d t(0.15, 0.01, 0.09);
+  const Eigen::Vector3d landmark = world_from_body * Eigen::Vector3d(0.9, 0.1, 0.05);
+  const double* parameters[3] = {q_off.coeffs().data(), t.data(), landmark.data()};
+  for (ceres::CostFunction* cost : {makeCentreCost(m), makeFloorContactCost(m, 0.0)}) {
+    std::unique_ptr<ceres::CostFunction> owned(cost);
+    ceres::GradientChecker checker(owned.get(), &manifolds, numeric);
+    ceres::GradientChecker::ProbeResults results;
+    EXPECT_TRUE(checker.Probe(parameters, 1e-7, &results)) << results.error_log;
+  }
+}
+
+TEST(Residuals, ProjectionMatchesTheCamera) {
+  const Camera c = vacuum();
+  const Eigen::Isometry3d world_from_body = makeRigid(
+      Eigen::Quaterniond(Eigen::AngleAxisd(-0.7, Eigen::Vector3d::UnitZ())), {1.0, 2.0, 0});
+  const ObservationModel m = makeObservationModel(c, world_from_body, {0, 0}, 1.0);
+  const Eigen::Vector3d p = world_from_body * Eigen::Vector3d(0.8, 0.25, 0.1);
+  const Eigen::Quaterniond q(c.body_from_camera.linear());
+  const Eigen::Vector3d t = c.body_from_camera.translation();
+  double pixel[2];
+  ASSERT_TRUE(projectWorldPoint(m, q.coeffs().data(), t.data(), p.data(), pixel));
+  const auto expected = *c.project((world_from_body * c.body_from_camera).inverse() * p);
+  EXPECT_NEAR(pixel[0], expected.x(), 1e-9);
+  EXPECT_NEAR(pixel[1], expected.y(), 1e-9);
+}
+
+TEST(ExtrinsicRefiner, RecoversAPerturbedMountingOnEveryAxis) {
+  const Eigen::Isometry3d nominal = vacuum().body_from_camera;
+  // 1° roll, 2° pitch, 1.5° yaw, 3 cm forward.
+  const Eigen::Isometry3d truth = perturbed(nominal, {1.0, 2.0, 1.5}, {0.03, 0, 0});
+  const Scene s = makeScene(truth, false, 7);
+  const RefinementResult r = refine(s);
+  ASSERT_TRUE(r.ok()) << r.failure;
+  EXPECT_TRUE(r.converged);
+  EXPECT_TRUE(r.covariance_ok);
+  for (const bool h : r.held) EXPECT_FALSE(h);
+  const Eigen::Vector3d rotation_error = rotationDeltaBody(truth, r.refined) / kDeg;
+  const Eigen::Vector3d translation_error = r.refined.translation() - truth.translation();
+  for (int i = 0; i < 3; ++i) {
+    EXPECT_LT(std::abs(rotation_error(i)), 0.2) << kAxisNames[i];
+    EXPECT_LT(std::abs(translation_error(i)), 0.01) << kAxisNames[3 + i];
+    ASSERT_TRUE(r.sigma[i] && r.sigma[3 + i]);
+    EXPECT_GT(*r.sigma[i], 0.0);
+  }
+  EXPECT_NEAR(*r.delta[1], 2.0, 0.2);    // pitch, degrees
+  EXPECT_NEAR(*r.delta[3], 0.03, 0.01);  // x, metres
+  EXPECT_GT(r.rms_before_px, 3.0 * r.rms_after_px);
+  EXPECT_LT(r.rms_after_px, 1.5);
+}
+
+TEST(ExtrinsicRefiner, AStraightDriveHoldsTheAxesItCannotSee) {
+  const Eigen::Isometry3d nominal = vacuum().body_from_camera;
+  const Scene s = makeScene(perturbed(nominal, {0, 1.0, 0}, {0, 0, 0}), true, 3);
+  const RefinementResult r = refine(s);
+  ASSERT_TRUE(r.ok()) << r.failure;
+  // Driving straight along body x, the mounting's x offset is indistinguishable from moving
+  // every landmark along the track.
+  EXPECT_TRUE(r.held[3]) << "x";
+  for (int i = 0; i < 6; ++i) {
+    EXPECT_EQ(r.held[i], !r.delta[i].has_value()) << kAxisNames[i];
+    EXPECT_EQ(r.held[i], !r.sigma[i].has_value()) << kAxisNames[i];
+  }
+  // Held axes stay at their nominal values.
+  EXPECT_NEAR(r.refined.translation().x(), nominal.translation().x(), 1e-12);
+}
+
+TEST(ExtrinsicRefiner, WithoutTheFloorResidualTheHeightIsUnobservable) {
+  const Scene s = makeScene(vacuum().body_from_camera, false, 5);
+  RefinerOptions o;
+  o.floor_residual = false;
+  const RefinementResult r = refine(s, o);
+  ASSERT_TRUE(r.ok()) << r.failure;
+  EXPECT_TRUE(r.held[5]) << "z";
+  EXPECT_FALSE(r.delta[5].has_value());
+  EXPECT_FALSE(refine(s).held[5]);  // with it, the height is estimated
+}
+
+TEST(ExtrinsicRefiner, TooFewObjectsIsAnAnswerNotAnEstimate) {
+  Scene s = makeScene(vacuum().body_from_camera, false, 9);
+  // Every detection its own group: no landmark has three views.
+  for (std::size_t i = 0; i < s.group.size(); ++i) s.group[i] = i;
+  const RefinementResult r = refine(s);
+  EXPECT_FALSE(r.ok());
+  EXPECT_NE(r.failure.find("too few objects"), std::string::npos) << r.failure;
+  for (const auto& d : r.delta) EXPECT_FALSE(d.has_value());
+}
+
+TEST(RefinerOptions, ValidateRejectsBadValues) {
+  EXPECT_NO_THROW(RefinerOptions().validate());
+  const auto rejects = [](auto change, const std::string& field) {
+    RefinerOptions o;
+    change(o);
+    try {
+      o.validate();
+      ADD_FAILURE() << "accepted a bad " << field;
+    } catch (const OptionError& e) {
+      EXPECT_NE(std::string(e.what()).find(field), std::string::npos) << e.what();
+    }
+  };
+  rejects([](RefinerOptions& o) { o.sigma_px = 0; }, "sigma_px");
+  rejects([](RefinerOptions& o) { o.loss_scale = -1; }, "loss_scale");
+  rejects([](RefinerOptions& o) { o.min_observations = 1; }, "min_observations");
+  rejects([](RefinerOptions& o) { o.min_landmarks = 0; }, "min_landmarks");
+  rejects([](RefinerOptions& o) { o.max_observable_sigma_deg = 0; }, "max_observable_sigma_deg");
+  rejects([](RefinerOptions& o) { o.floor_z_m = NAN; }, "floor_z_m");
+}
+
+}  // namespace
+}  // namespace voxmatch::calib
