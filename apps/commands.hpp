@@ -21,5 +21,6 @@ void registerImportKitti(CLI::App& app, Runner& runner);
 void registerSimulate(CLI::App& app, Runner& runner);
 void registerMine(CLI::App& app, Runner& runner);
 void registerEvaluate(CLI::App& app, Runner& runner);
+void registerCalibrate(CLI::App& app, Runner& runner);
 
 }  // namespace voxmatch::cli

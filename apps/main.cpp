@@ -17,6 +17,7 @@ int main(int argc, char** argv) {
   cli::registerSimulate(app, runner);
   cli::registerMine(app, runner);
   cli::registerEvaluate(app, runner);
+  cli::registerCalibrate(app, runner);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -15,6 +15,7 @@
 
 #include "commands.hpp"
 #include "map_output.hpp"
+#include "mine_config.hpp"
 #include "voxmatch/core/error.hpp"
 #include "voxmatch/io/atomic_file.hpp"
 #include "voxmatch/io/session.hpp"
@@ -25,38 +26,7 @@
 #include "voxmatch/sim/scene_io.hpp"
 
 namespace voxmatch::cli {
-namespace {
 
-struct MineArgs {
-  std::string dataset;
-  std::filesystem::path out;
-  std::string method = "polygon";
-  std::optional<std::filesystem::path> config;
-  std::optional<double> max_depth;
-  std::optional<double> min_iou;
-  std::optional<int> min_frame_gap;
-  std::optional<double> floor_z;
-  std::optional<double> voxel_size;
-  std::optional<double> near;
-  std::optional<double> max_object_height;
-  std::optional<double> prob_hit;
-  std::optional<double> prob_miss;
-  std::optional<double> occupancy_threshold;
-  std::optional<int> min_shared;
-  std::optional<double> min_score;
-  bool no_slab = false;
-  std::optional<double> max_object_depth;
-  std::optional<double> contact_margin;
-  bool no_contact = false;
-  bool no_carve = false;
-  bool no_maps = false;
-  int threads = 0;
-  bool force = false;
-  io::ReadOptions read;
-};
-
-// Reads options from a YAML config: `method:`, shared keys at the top level, and each
-// method's keys at the top level or under `polygon:` / `voxel:`.
 void readConfig(const std::filesystem::path& file, std::string& method,
                 mining::PolygonMinerOptions& p, mining::VoxelMinerOptions& v) {
   YAML::Node root;
@@ -140,6 +110,38 @@ void readConfig(const std::filesystem::path& file, std::string& method,
   }
 }
 
+namespace {
+
+struct MineArgs {
+  std::string dataset;
+  std::filesystem::path out;
+  std::string method = "polygon";
+  std::optional<std::filesystem::path> config;
+  std::optional<double> max_depth;
+  std::optional<double> min_iou;
+  std::optional<int> min_frame_gap;
+  std::optional<double> floor_z;
+  std::optional<double> voxel_size;
+  std::optional<double> near;
+  std::optional<double> max_object_height;
+  std::optional<double> prob_hit;
+  std::optional<double> prob_miss;
+  std::optional<double> occupancy_threshold;
+  std::optional<int> min_shared;
+  std::optional<double> min_score;
+  bool no_slab = false;
+  std::optional<double> max_object_depth;
+  std::optional<double> contact_margin;
+  bool no_contact = false;
+  bool no_carve = false;
+  bool no_maps = false;
+  int threads = 0;
+  bool force = false;
+  io::ReadOptions read;
+};
+
+// Reads options from a YAML config: `method:`, shared keys at the top level, and each
+// method's keys at the top level or under `polygon:` / `voxel:`.
 int runMine(const MineArgs& args) {
   std::string method = args.method;
   mining::PolygonMinerOptions polygon;

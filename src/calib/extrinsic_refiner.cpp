@@ -35,6 +35,8 @@ ObservationModel makeObservationModel(const Camera& camera,
 namespace {
 
 constexpr double kDeg = M_PI / 180.0;
+constexpr double kInitialRadiusM = 0.05;
+constexpr double kMaxRadiusM = 0.5;
 
 // EigenQuaternionManifold with some tangent axes held at zero. Ceres' quaternion tangent is
 // the left (body-frame) rotation vector at half angle, so tangent axis i is body axis i.
@@ -84,7 +86,8 @@ struct Observation {
 };
 
 struct Data {
-  std::vector<Eigen::Vector3d> landmarks;  // initial, triangulated with the nominal extrinsic
+  // Initial landmarks: centre triangulated with the nominal extrinsic, footprint radius 5 cm.
+  std::vector<Eigen::Vector4d> landmarks;
   std::vector<Observation> observations;
 };
 
@@ -156,7 +159,7 @@ Data collect(std::span<const Associations> associations, const Camera& camera,
       }
       if (!in_front) continue;
       const std::size_t index = data.landmarks.size();
-      data.landmarks.push_back(*landmark);
+      data.landmarks.emplace_back(landmark->x(), landmark->y(), landmark->z(), kInitialRadiusM);
       for (const std::size_t d : used) {
         const Detection& det = e.detections()[d];
         const Eigen::Isometry3d& world_from_body = e.frame(det.frame_id).world_from_body;
@@ -177,7 +180,7 @@ Data collect(std::span<const Associations> associations, const Camera& camera,
 struct Solution {
   Eigen::Quaterniond q;
   Eigen::Vector3d t;
-  std::vector<Eigen::Vector3d> landmarks;
+  std::vector<Eigen::Vector4d> landmarks;
   int iterations = 0;
   bool converged = false;
   bool covariance_ok = false;
@@ -189,7 +192,7 @@ struct Solution {
 // (landmarks only). Fills the reduced information of the extrinsic (angles in radians) when
 // nothing is held, and the covariance of the free axes.
 Solution solve(const Data& data, const RefinerOptions& o, Eigen::Quaterniond q0, Eigen::Vector3d t0,
-               std::vector<Eigen::Vector3d> landmarks0, const std::array<bool, 6>& held,
+               std::vector<Eigen::Vector4d> landmarks0, const std::array<bool, 6>& held,
                bool fix_extrinsic, bool want_covariance) {
   Solution s;
   s.q = q0.normalized();
@@ -212,6 +215,14 @@ Solution solve(const Data& data, const RefinerOptions& o, Eigen::Quaterniond q0,
     problem.AddResidualBlock(makeCentreCost(obs.centre), loss.get(), q, t, l);
     if (o.floor_residual) {
       problem.AddResidualBlock(makeFloorContactCost(obs.bottom, o.floor_z_m), loss.get(), q, t, l);
+    }
+  }
+  for (auto& l : s.landmarks) {
+    if (o.floor_residual) {
+      problem.SetParameterLowerBound(l.data(), 3, 0.0);
+      problem.SetParameterUpperBound(l.data(), 3, kMaxRadiusM);
+    } else {
+      problem.SetManifold(l.data(), new ceres::SubsetManifold(4, {3}));  // no radius to fit
     }
   }
   std::vector<int> free_rotation, held_translation;
@@ -257,19 +268,20 @@ Solution solve(const Data& data, const RefinerOptions& o, Eigen::Quaterniond q0,
     problem.Evaluate(eval, nullptr, nullptr, nullptr, &crs);
     const std::size_t n = s.landmarks.size();
     Eigen::Matrix<double, 6, 6> hee = Eigen::Matrix<double, 6, 6>::Zero();
-    std::vector<Eigen::Matrix<double, 6, 3>> hel(n, Eigen::Matrix<double, 6, 3>::Zero());
-    std::vector<Eigen::Matrix3d> hll(n, Eigen::Matrix3d::Zero());
+    const int landmark_size = o.floor_residual ? 4 : 3;  // tangent size of a landmark
+    std::vector<Eigen::MatrixXd> hel(n, Eigen::MatrixXd::Zero(6, landmark_size));
+    std::vector<Eigen::MatrixXd> hll(n, Eigen::MatrixXd::Zero(landmark_size, landmark_size));
     for (int r = 0; r < crs.num_rows; ++r) {
       Eigen::Matrix<double, 6, 1> je = Eigen::Matrix<double, 6, 1>::Zero();
       int landmark = -1;
-      Eigen::Vector3d jl = Eigen::Vector3d::Zero();
+      Eigen::VectorXd jl = Eigen::VectorXd::Zero(landmark_size);
       for (int k = crs.rows[r]; k < crs.rows[r + 1]; ++k) {
         const int c = crs.cols[k];
         if (c < 6) {
           je(c) = crs.values[k];
         } else {
-          landmark = (c - 6) / 3;
-          jl((c - 6) % 3) = crs.values[k];
+          landmark = (c - 6) / landmark_size;
+          jl((c - 6) % landmark_size) = crs.values[k];
         }
       }
       hee += je * je.transpose();
@@ -280,7 +292,7 @@ Solution solve(const Data& data, const RefinerOptions& o, Eigen::Quaterniond q0,
     }
     Eigen::Matrix<double, 6, 6> reduced = hee;
     for (std::size_t g = 0; g < n; ++g) {
-      const Eigen::Matrix3d inverse = hll[g].completeOrthogonalDecomposition().pseudoInverse();
+      const Eigen::MatrixXd inverse = hll[g].completeOrthogonalDecomposition().pseudoInverse();
       reduced -= hel[g] * inverse * hel[g].transpose();
     }
     // Tangent rotation δ is half the angle: information per radian is a quarter.
@@ -373,7 +385,7 @@ std::array<bool, 6> unobservableAxes(const Eigen::Matrix<double, 6, 6>& informat
 }
 
 double rmsCentrePx(const Data& data, const Eigen::Quaterniond& q, const Eigen::Vector3d& t,
-                   const std::vector<Eigen::Vector3d>& landmarks) {
+                   const std::vector<Eigen::Vector4d>& landmarks) {
   double sum = 0.0;
   std::size_t count = 0;
   for (const Observation& obs : data.observations) {

@@ -4,7 +4,8 @@
 //
 // Parameter blocks, in this order: the rotation of body_from_camera as a quaternion (x y z w,
 // Eigen's storage order, on ceres::EigenQuaternionManifold), its translation (m, body frame),
-// and the landmark (m, world frame). Robot poses (world_from_body) are constants.
+// and the landmark: its centre (m, world frame) and its footprint radius r (m). Robot poses
+// (world_from_body) are constants.
 
 #include <ceres/autodiff_cost_function.h>
 #include <ceres/cost_function.h>
@@ -73,29 +74,41 @@ struct CentreResidual {
   }
 };
 
-/// The object rests on the floor: the landmark's floor point (x, y, floor_z) projects to the
-/// box's bottom centre. 2 residuals, whitened like CentreResidual.
+/// The object rests on the floor: its contact point nearest the camera — the landmark's floor
+/// point (x, y, floor_z) moved by the footprint radius r towards the camera, horizontally —
+/// projects to the box's bottom centre (the lowest point of the object in the image). 2
+/// residuals, whitened like CentreResidual.
 struct FloorContactResidual {
   ObservationModel model;
   double floor_z_m = 0.0;
   template <typename T>
   bool operator()(const T* q, const T* t, const T* landmark, T* residual) const {
-    const T floor_point[3] = {landmark[0], landmark[1], T(floor_z_m)};
+    // The camera centre in the world: world_from_body · t.
+    using Vec3 = Eigen::Matrix<T, 3, 1>;
+    const Vec3 eye = m_world_from_body_rotation().template cast<T>() * Eigen::Map<const Vec3>(t) +
+                     model.world_from_body_translation.cast<T>();
+    const T dx = landmark[0] - eye.x(), dy = landmark[1] - eye.y();
+    const T horizontal = sqrt(dx * dx + dy * dy + T(1e-12));
+    const T floor_point[3] = {landmark[0] - landmark[3] * dx / horizontal,
+                              landmark[1] - landmark[3] * dy / horizontal, T(floor_z_m)};
     T pixel[2];
     if (!projectWorldPoint(model, q, t, floor_point, pixel)) return false;
     residual[0] = (pixel[0] - T(model.observed_px.x())) / T(model.sigma_px);
     residual[1] = (pixel[1] - T(model.observed_px.y())) / T(model.sigma_px);
     return true;
   }
+  [[nodiscard]] Eigen::Matrix3d m_world_from_body_rotation() const {
+    return model.body_from_world_rotation.transpose();
+  }
 };
 
 [[nodiscard]] inline ceres::CostFunction* makeCentreCost(const ObservationModel& model) {
-  return new ceres::AutoDiffCostFunction<CentreResidual, 2, 4, 3, 3>(new CentreResidual{model});
+  return new ceres::AutoDiffCostFunction<CentreResidual, 2, 4, 3, 4>(new CentreResidual{model});
 }
 
 [[nodiscard]] inline ceres::CostFunction* makeFloorContactCost(const ObservationModel& model,
                                                                double floor_z_m) {
-  return new ceres::AutoDiffCostFunction<FloorContactResidual, 2, 4, 3, 3>(
+  return new ceres::AutoDiffCostFunction<FloorContactResidual, 2, 4, 3, 4>(
       new FloorContactResidual{model, floor_z_m});
 }
 

@@ -130,7 +130,8 @@ TEST(Residuals, DerivativesMatchNumericOnes) {
   Eigen::Quaterniond q_off =
       Eigen::Quaterniond(Eigen::AngleAxisd(0.02, Eigen::Vector3d(1, 2, 3).normalized())) * q;
   const Eigen::Vector3d t(0.15, 0.01, 0.09);
-  const Eigen::Vector3d landmark = world_from_body * Eigen::Vector3d(0.9, 0.1, 0.05);
+  const Eigen::Vector3d centre = world_from_body * Eigen::Vector3d(0.9, 0.1, 0.05);
+  const Eigen::Vector4d landmark(centre.x(), centre.y(), centre.z(), 0.04);
   const double* parameters[3] = {q_off.coeffs().data(), t.data(), landmark.data()};
   for (ceres::CostFunction* cost : {makeCentreCost(m), makeFloorContactCost(m, 0.0)}) {
     std::unique_ptr<ceres::CostFunction> owned(cost);
@@ -146,6 +147,7 @@ TEST(Residuals, ProjectionMatchesTheCamera) {
       Eigen::Quaterniond(Eigen::AngleAxisd(-0.7, Eigen::Vector3d::UnitZ())), {1.0, 2.0, 0});
   const ObservationModel m = makeObservationModel(c, world_from_body, {0, 0}, 1.0);
   const Eigen::Vector3d p = world_from_body * Eigen::Vector3d(0.8, 0.25, 0.1);
+  // (The centre residual reads only the first three entries of a landmark.)
   const Eigen::Quaterniond q(c.body_from_camera.linear());
   const Eigen::Vector3d t = c.body_from_camera.translation();
   double pixel[2];

@@ -3,12 +3,15 @@
 // consistency of associated detections, with Ceres.
 //
 // Each group of associated detections (a static object, e.g. a group of mined positives) gets
-// one landmark, initialised by triangulating its detections' box-centre rays. Residuals,
-// whitened by a per-detection σ that grows with the box's size:
-//  - the landmark projects to the box centre;
-//  - (floor robots, on by default) the landmark's floor point (x, y, floor_z) projects to the
-//    box's bottom centre — the object rests on the floor — which makes the camera's height
-//    observable.
+// one landmark — a centre, initialised by triangulating its detections' box-centre rays, and
+// a footprint radius r ∈ [0, 0.5] m (5 cm to start). Residuals, whitened by a per-detection σ
+// that grows with the box's size:
+//  - the landmark's centre projects to the box centre;
+//  - (floor robots, on by default) the object rests on the floor: its contact point nearest
+//    the camera — the centre's floor point (x, y, floor_z) moved r towards the camera — projects
+//    to the box's bottom centre, which makes the camera's height observable. (With r = 0 the
+//    bottom edge of every box would be read as the floor under the object's centre, which
+//    biased pitch by about 1° and height by 3 cm on simulated homes.)
 // Boxes touching the image border (truncated) are left out. A robust loss (Cauchy or Huber,
 // scale in whitened units) limits wrong associations. Robot poses are constants; the
 // linear solver is Schur-type with the landmarks eliminated.

@@ -1,0 +1,264 @@
+// voxmatch calibrate DATASET [--out camera.yaml] [--check] [--json]: refines the camera's
+// mounting extrinsic from mined associations (alternating mining and refinement) and, with
+// --check, gives a verdict on the logged calibration.
+
+#include <cmath>
+#include <cstdio>
+#include <iostream>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "commands.hpp"
+#include "mine_config.hpp"
+#include "voxmatch/calib/check.hpp"
+#include "voxmatch/calib/extrinsic_refiner.hpp"
+#include "voxmatch/core/error.hpp"
+#include "voxmatch/io/camera_yaml.hpp"
+#include "voxmatch/io/session.hpp"
+#include "voxmatch/mining/miner.hpp"
+#include "voxmatch/mining/pair_set.hpp"
+
+namespace voxmatch::cli {
+namespace {
+
+inline constexpr int kExitCheckFail = 3;
+inline constexpr int kExitInconclusive = 4;
+
+struct CalibrateArgs {
+  std::string dataset;
+  std::optional<std::filesystem::path> out;
+  std::optional<std::filesystem::path> config;
+  std::string method = "voxel";
+  std::optional<double> max_depth;
+  std::optional<double> floor_z;
+  bool check = false;
+  bool json = false;
+  bool no_floor_residual = false;
+  std::string loss = "cauchy";
+  std::optional<double> loss_scale;
+  int rounds = 3;
+  calib::CheckOptions tolerances;
+  double tolerance_cm = 2.0;
+  int threads = 0;
+  bool force = false;
+  io::ReadOptions read;
+};
+
+// The episodes with another body_from_camera.
+std::vector<Episode> withMounting(const std::vector<Episode>& episodes,
+                                  const Eigen::Isometry3d& body_from_camera) {
+  std::vector<Episode> out;
+  out.reserve(episodes.size());
+  for (const Episode& e : episodes) {
+    Camera c = e.camera();
+    c.body_from_camera = body_from_camera;
+    out.emplace_back(e.id(), c, e.frames(), e.detections());
+  }
+  return out;
+}
+
+std::string formatAxis(std::size_t i, const std::optional<double>& v) {
+  if (!v) return "-";
+  char text[32];
+  std::snprintf(text, sizeof(text), i < 3 ? "%+.3f deg" : "%+.2f cm", i < 3 ? *v : *v * 100.0);
+  return text;
+}
+
+int runCalibrate(const CalibrateArgs& args) {
+  if (args.rounds < 1) throw OptionError("--rounds", "must be >= 1", std::to_string(args.rounds));
+  calib::CheckOptions tolerances = args.tolerances;
+  tolerances.tolerance_m = args.tolerance_cm / 100.0;
+  tolerances.validate();
+  calib::RefinerOptions refiner;
+  if (args.loss == "huber") {
+    refiner.loss = calib::Loss::kHuber;
+  } else if (args.loss != "cauchy") {
+    throw OptionError("--loss", "must be cauchy or huber", args.loss);
+  }
+  if (args.loss_scale) refiner.loss_scale = *args.loss_scale;
+  refiner.floor_residual = !args.no_floor_residual;
+  std::string method = args.method;
+  mining::PolygonMinerOptions polygon;
+  mining::VoxelMinerOptions voxel;
+  if (args.config) readConfig(*args.config, method, polygon, voxel);
+  if (method != "polygon" && method != "voxel") {
+    throw OptionError("--method", "must be polygon or voxel", method);
+  }
+  if (args.max_depth) polygon.max_depth_m = voxel.max_depth_m = *args.max_depth;
+  if (args.floor_z) polygon.floor_z_m = voxel.floor_z_m = *args.floor_z;
+  refiner.floor_z_m = voxel.floor_z_m;
+  refiner.validate();
+  if (args.out && std::filesystem::exists(*args.out) && !args.force) {
+    throw DataError(*args.out, 0, "output already exists (pass --force to replace it)");
+  }
+  std::unique_ptr<mining::Miner> miner;
+  if (method == "polygon") {
+    miner = std::make_unique<mining::PolygonMiner>(polygon);
+  } else {
+    miner = std::make_unique<mining::VoxelMiner>(voxel);
+  }
+
+  std::vector<io::SessionReport> reports;
+  const std::vector<Episode> episodes = io::readDataset(args.dataset, args.read, &reports);
+  const Camera& camera = episodes.front().camera();
+  for (std::size_t i = 1; i < episodes.size(); ++i) {
+    if (!episodes[i].camera().body_from_camera.isApprox(camera.body_from_camera, 1e-12) ||
+        !episodes[i].camera().K.isApprox(camera.K, 1e-12)) {
+      throw DataError(reports[i].folder / "camera.yaml", 0,
+                      "every episode must share one camera to be calibrated together",
+                      reports[i].episode);
+    }
+  }
+  // Alternate: mine with the current extrinsic, refine from the associations, until the
+  // estimate moves less than 0.01° and 1 mm or the rounds run out.
+  Eigen::Isometry3d current = camera.body_from_camera;
+  calib::RefinementResult result;
+  int rounds = 0;
+  for (int round = 0; round < args.rounds; ++round) {
+    const std::vector<Episode> mined_with = withMounting(episodes, current);
+    const mining::PairSet pairs = mining::mineDataset(*miner, mined_with, args.threads);
+    std::vector<calib::Associations> associations;
+    for (std::size_t e = 0; e < episodes.size(); ++e) {
+      associations.push_back(
+          {&episodes[e], mining::groupDetections(episodes[e], mining::pairsOfEpisode(pairs, e))});
+    }
+    result = calib::refineExtrinsic(associations, refiner);
+    ++rounds;
+    if (!result.ok()) break;
+    const double moved_deg = calib::rotationDeltaBody(current, result.refined).norm() * 180 / M_PI;
+    const double moved_m = (result.refined.translation() - current.translation()).norm();
+    current = result.refined;
+    if (moved_deg < 0.01 && moved_m < 0.001) break;
+  }
+  const calib::CheckResult check = calib::checkCalibration(result, tolerances);
+
+  if (args.out && result.ok()) {
+    Camera refined = camera;
+    refined.body_from_camera = result.refined;
+    io::writeCamera(*args.out, refined);
+  }
+  std::ostringstream out;
+  if (args.json) {
+    nlohmann::json j;
+    j["dataset"] = args.dataset;
+    j["method"] = method;
+    j["estimate"] = result.ok();
+    if (!result.ok()) j["failure"] = result.failure;
+    j["landmarks"] = result.landmarks;
+    j["observations"] = result.observations;
+    j["rounds"] = rounds;
+    j["solver_iterations"] = result.iterations;
+    j["converged"] = result.converged;
+    j["covariance"] = result.covariance_ok;
+    j["rms_before_px"] = result.rms_before_px;
+    j["rms_after_px"] = result.rms_after_px;
+    j["axes"] = nlohmann::json::array();
+    for (std::size_t i = 0; i < 6; ++i) {
+      nlohmann::json axis{{"axis", calib::kAxisNames[i]},
+                          {"unit", i < 3 ? "deg" : "m"},
+                          {"held", result.held[i]},
+                          {"status", calib::toString(check.axes[i])}};
+      axis["delta"] = result.delta[i] ? nlohmann::json(*result.delta[i]) : nlohmann::json();
+      axis["sigma"] = result.sigma[i] ? nlohmann::json(*result.sigma[i]) : nlohmann::json();
+      j["axes"].push_back(axis);
+    }
+    const Eigen::Quaterniond q(result.refined.linear());
+    j["body_from_camera"] = {{"translation",
+                              {result.refined.translation().x(), result.refined.translation().y(),
+                               result.refined.translation().z()}},
+                             {"quaternion", {q.x(), q.y(), q.z(), q.w()}}};
+    if (args.check) {
+      j["verdict"] = calib::toString(check.verdict);
+      j["reason"] = check.reason;
+      j["tolerance_deg"] = tolerances.tolerance_deg;
+      j["tolerance_m"] = tolerances.tolerance_m;
+    }
+    if (args.out && result.ok()) j["out"] = args.out->string();
+    out << j.dump(2) << '\n';
+  } else {
+    out << "calibration of " << args.dataset << " from " << method
+        << " associations: " << result.landmarks << " objects, " << result.observations
+        << " observations, " << rounds << " round" << (rounds == 1 ? "" : "s") << ", "
+        << result.iterations << " solver iterations\n";
+    if (!result.ok()) {
+      out << "no estimate: " << result.failure << "\n";
+    } else {
+      char line[160];
+      std::snprintf(line, sizeof(line),
+                    "residual RMS %.2f px with the logged extrinsic, %.2f px refined%s%s\n\n",
+                    result.rms_before_px, result.rms_after_px,
+                    result.converged ? "" : " (solver did not converge)",
+                    result.covariance_ok ? "" : " (no covariance)");
+      out << line << "  axis    change from logged      1 sigma     status\n";
+      for (std::size_t i = 0; i < 6; ++i) {
+        std::snprintf(
+            line, sizeof(line), "  %-6s %19s %12s     %s\n", calib::kAxisNames[i],
+            result.held[i] ? "held (unobservable)" : formatAxis(i, result.delta[i]).c_str(),
+            formatAxis(i, result.sigma[i]).c_str(), calib::toString(check.axes[i]));
+        out << line;
+      }
+    }
+    if (args.check) {
+      char line[160];
+      std::snprintf(line, sizeof(line),
+                    "\ncheck (tolerance %.2f deg, %.1f cm): ", tolerances.tolerance_deg,
+                    tolerances.tolerance_m * 100.0);
+      out << line << calib::toString(check.verdict) << " - " << check.reason << "\n";
+    }
+    if (args.out && result.ok()) out << "wrote " << args.out->string() << "\n";
+  }
+  std::cout << out.str();
+  if (!result.ok()) return kExitInconclusive;
+  if (!args.check) return kExitOk;
+  switch (check.verdict) {
+    case calib::Verdict::kPass:
+      return kExitOk;
+    case calib::Verdict::kFail:
+      return kExitCheckFail;
+    case calib::Verdict::kInconclusive:
+      return kExitInconclusive;
+  }
+  return kExitInconclusive;
+}
+
+}  // namespace
+
+void registerCalibrate(CLI::App& app, Runner& runner) {
+  auto args = std::make_shared<CalibrateArgs>();
+  CLI::App* sub = app.add_subcommand(
+      "calibrate",
+      "Refine the camera's mounting extrinsic from mined associations; --check gives a verdict");
+  sub->add_option("dataset", args->dataset, "session folder, or folder of session folders")
+      ->required();
+  sub->add_option("--out", args->out, "write the refined camera file (camera.yaml format)");
+  sub->add_flag("--check", args->check,
+                "verdict on the logged calibration: exit 0 PASS, 3 FAIL, 4 INCONCLUSIVE");
+  sub->add_flag("--json", args->json, "print the report as JSON");
+  sub->add_option("--tolerance-deg", args->tolerances.tolerance_deg,
+                  "check: rotation tolerance per axis, degrees")
+      ->capture_default_str();
+  sub->add_option("--tolerance-cm", args->tolerance_cm, "check: translation tolerance per axis, cm")
+      ->capture_default_str();
+  sub->add_option("--method", args->method, "miner giving the associations (voxel, polygon)")
+      ->capture_default_str();
+  sub->add_option("--config", args->config, "YAML mining options, as for voxmatch mine")
+      ->check(CLI::ExistingFile);
+  sub->add_option("--max-depth", args->max_depth, "mining max depth, m");
+  sub->add_option("--floor-z", args->floor_z, "floor height in the world frame, m (default 0)");
+  sub->add_option("--rounds", args->rounds,
+                  "at most this many mine-then-refine rounds (stops when the estimate settles)")
+      ->capture_default_str();
+  sub->add_flag("--no-floor-residual", args->no_floor_residual,
+                "leave out the floor-contact residual (the camera height becomes unobservable)");
+  sub->add_option("--loss", args->loss, "robust loss: cauchy or huber")->capture_default_str();
+  sub->add_option("--loss-scale", args->loss_scale, "robust loss scale, whitened units (2)");
+  sub->add_option("--threads", args->threads, "mining threads (0: every core)")
+      ->capture_default_str();
+  sub->add_flag("--drop-frames-outside-trajectory", args->read.drop_frames_outside_trajectory,
+                "drop (and count) frames outside the trajectory's time span instead of failing");
+  sub->add_flag("--force", args->force, "replace an existing --out file");
+  sub->callback([args, &runner] { runner = [args] { return runCalibrate(*args); }; });
+}
+
+}  // namespace voxmatch::cli
