@@ -4,7 +4,7 @@ set_target_properties(voxmatch_cli PROPERTIES OUTPUT_NAME voxmatch
 target_compile_options(voxmatch_cli PRIVATE ${VOXMATCH_WARNINGS})
 target_link_libraries(voxmatch_cli PRIVATE voxmatch::voxmatch CLI11::CLI11
                       nlohmann_json::nlohmann_json yaml-cpp
-                      octomap octomath opencv_core opencv_imgproc opencv_imgcodecs
+                      octomap octomath glog::glog opencv_core opencv_imgproc opencv_imgcodecs
                       ${PCL_COMMON_LIBRARIES} ${PCL_IO_LIBRARIES})
 target_include_directories(voxmatch_cli SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
 install(TARGETS voxmatch_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -1,5 +1,7 @@
 // voxmatch: one binary, one subcommand per file in apps/.
 
+#include <glog/logging.h>
+
 #include <exception>
 #include <iostream>
 
@@ -8,6 +10,9 @@
 
 int main(int argc, char** argv) {
   using namespace voxmatch;
+  // Ceres reports through glog; the CLI reports every problem itself, in one line.
+  FLAGS_minloglevel = google::GLOG_FATAL;
+  google::InitGoogleLogging(argv[0]);
   CLI::App app{"voxmatch: mine multi-perspective positive pairs from robot camera logs"};
   app.require_subcommand(1);
   app.set_version_flag("--version", "voxmatch 0.1.0");

@@ -158,6 +158,17 @@ Data collect(std::span<const Associations> associations, const Camera& camera,
         in_front = in_front && directions[i].dot(*landmark - centres[i]) > 0.0;
       }
       if (!in_front) continue;
+      // Every observation must be evaluable at the start (Ceres stops when the first
+      // evaluation fails): the centre and its floor point well in front of each camera.
+      const Eigen::Vector3d floor_point(landmark->x(), landmark->y(), o.floor_z_m);
+      for (const std::size_t d : used) {
+        const Detection& det = e.detections()[d];
+        const Eigen::Isometry3d camera_from_world =
+            e.worldFromCamera(e.frame(det.frame_id)).inverse();
+        in_front = in_front && (camera_from_world * *landmark).z() > 0.05 &&
+                   (camera_from_world * floor_point).z() > 0.05;
+      }
+      if (!in_front) continue;
       const std::size_t index = data.landmarks.size();
       data.landmarks.emplace_back(landmark->x(), landmark->y(), landmark->z(), kInitialRadiusM);
       for (const std::size_t d : used) {

@@ -9,6 +9,7 @@
 #include <cmath>
 
 #include "test_util.hpp"
+#include "voxmatch/io/camera_yaml.hpp"
 
 namespace voxmatch {
 namespace {
@@ -301,6 +302,57 @@ TEST(Cli, DroppedFramesAreCounted) {
       run("info --json --drop-frames-outside-trajectory " + (dir / "ep").string(), dir);
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_EQ(nlohmann::json::parse(r.out)["episodes"][0]["dropped_frames"], 1);
+}
+
+TEST(Cli, CalibratesASimulatedHomeAndChecksIt) {
+  TempDir dir;
+  const auto data = dir / "sim";
+  ASSERT_EQ(
+      run("simulate --preset demo --perturb-rotation 0,2,0 --no-plot --out " + data.string(), dir)
+          .exit_code,
+      0);
+  const auto camera = dir / "refined.yaml";
+  Result r = run("calibrate " + data.string() + " --out " + camera.string(), dir);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(r.err, "");
+  EXPECT_THAT(r.out, ::testing::HasSubstr("residual RMS"));
+  EXPECT_THAT(r.out, ::testing::ContainsRegex("pitch +\\+[0-9.]+ deg"));
+  EXPECT_THAT(r.out, ::testing::HasSubstr("wrote " + camera.string()));
+  const Camera logged = io::readCamera(data / "home_0001" / "camera.yaml");
+  const Camera refined = io::readCamera(camera);
+  EXPECT_EQ(refined.K, logged.K);
+  EXPECT_FALSE(refined.body_from_camera.isApprox(logged.body_from_camera, 1e-9));
+  // Refusing to overwrite, then the JSON report with a verdict: the 2° pitch is found.
+  EXPECT_EQ(run("calibrate " + data.string() + " --out " + camera.string(), dir).exit_code, 1);
+  r = run("calibrate --json --check " + data.string(), dir);
+  ASSERT_TRUE(r.exit_code == 3 || r.exit_code == 4) << r.out << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["axes"].size(), 6u);
+  EXPECT_EQ(j["axes"][1]["axis"], "pitch");
+  EXPECT_GT(j["axes"][1]["delta"].get<double>(), 1.0);
+  EXPECT_EQ(j["verdict"], r.exit_code == 3 ? "FAIL" : "INCONCLUSIVE");
+  EXPECT_GT(j["landmarks"].get<int>(), 3);
+  // No associations (no pair can share a million voxels): no estimate, exit 4, no file.
+  test::writeText(dir / "none.yaml", "voxel:\n  min_shared: 1000000\n");
+  r = run("calibrate --check " + data.string() + " --config " + (dir / "none.yaml").string() +
+              " --out " + (dir / "none_camera.yaml").string(),
+          dir);
+  EXPECT_EQ(r.exit_code, 4);
+  EXPECT_THAT(r.out, ::testing::HasSubstr("no estimate: too few objects: 0 landmarks"));
+  EXPECT_THAT(r.out, ::testing::HasSubstr("INCONCLUSIVE"));
+  EXPECT_FALSE(std::filesystem::exists(dir / "none_camera.yaml"));
+  // Bad options: one line, exit 1.
+  for (const auto& [args, message] : std::vector<std::pair<std::string, std::string>>{
+           {" --loss l2", "option --loss: must be cauchy or huber (l2)"},
+           {" --tolerance-deg 0", "option tolerance_deg"},
+           {" --rounds 0", "option --rounds"},
+           {" --loss-scale -1", "option loss_scale"}}) {
+    r = run("calibrate " + data.string() + args, dir);
+    EXPECT_EQ(r.exit_code, 1) << args;
+    EXPECT_THAT(r.err, ::testing::HasSubstr(message)) << args;
+    EXPECT_EQ(lines(r.err), 1u) << r.err;
+    EXPECT_EQ(r.out, "");
+  }
 }
 
 TEST(Cli, BadOptionsAreRejected) {
