@@ -1,0 +1,58 @@
+#!/usr/bin/env bash
+# The calibration check on simulated demo homes, seeds 1–10: each home once with its camera
+# mounted as logged ("true") and once bumped by 1° roll, 2° pitch, 1.5° yaw and 3 cm forward
+# ("bumped"; camera.yaml still logs the nominal mounting). Prints a Markdown table of the
+# verdict and of the error of the refined estimate on each axis (estimate − truth: degrees,
+# cm), then re-mines three bumped homes with the logged, the refined and the true extrinsic.
+# Usage: benchmarks/calibration_study.sh [BUILD_DIR] [WORK_DIR]
+set -euo pipefail
+build=${1:-build}
+work=${2:-$(mktemp -d)}
+voxmatch="$build/bin/voxmatch"
+echo "| seed | camera | verdict | objects | roll | pitch | yaw | x (cm) | y (cm) | z (cm) |"
+echo "|---|---|---|---|---|---|---|---|---|---|"
+for seed in 1 2 3 4 5 6 7 8 9 10; do
+  for camera in true bumped; do
+    data="$work/$camera$seed"
+    if [ "$camera" = bumped ]; then
+      bump="--perturb-rotation 1,2,1.5 --perturb-translation 0.03,0,0"
+    else
+      bump=""
+    fi
+    # shellcheck disable=SC2086
+    "$voxmatch" simulate --preset demo --seed "$seed" $bump --no-plot --force --out "$data" \
+      > /dev/null
+    set +e
+    "$voxmatch" calibrate "$data" --check --out "$data.yaml" --force > "$data.txt"
+    set -e
+    awk -v seed="$seed" -v camera="$camera" '
+      BEGIN { split("1 2 1.5 3 0 0", bumped, " ") }
+      /^calibration of/ { objects = $7 }
+      /^  (roll|pitch|yaw|x|y|z) / {
+        i++; value = $2 + 0
+        if ($2 == "held") { cell[i] = "held"; next }
+        truth = (camera == "bumped") ? bumped[i] : 0
+        cell[i] = sprintf("%+.2f", value - truth)
+      }
+      /^check/ { verdict = $(NF - 0) ; for (k = 1; k <= NF; k++) if ($k ~ /^(PASS|FAIL|INCONCLUSIVE)$/) verdict = $k }
+      END { printf "| %s | %s | %s | %s | %s | %s | %s | %s | %s | %s |\n", seed, camera, verdict,
+            objects, cell[1], cell[2], cell[3], cell[4], cell[5], cell[6] }' "$data.txt"
+  done
+done
+echo
+echo "| seed | extrinsic used for mining | pair precision | pair recall | B-cubed F1 |"
+echo "|---|---|---|---|---|"
+for seed in 1 2 3; do
+  for used in logged refined true; do
+    data="$work/remine-$seed-$used"
+    rm -rf "$data"
+    cp -r "$work/bumped$seed" "$data"
+    [ "$used" = refined ] && cp "$work/bumped$seed.yaml" "$data/home_0001/camera.yaml"
+    [ "$used" = true ] && cp "$data/home_0001/camera_true.yaml" "$data/home_0001/camera.yaml"
+    "$voxmatch" mine "$data" --method voxel --no-maps --force --out "$data-mined" > /dev/null
+    "$voxmatch" evaluate "$data" --pairs "$data-mined/pairs.csv" --csv |
+      awk -F, -v seed="$seed" -v used="$used" '{v[$1] = $2}
+        END {printf "| %s | %s | %.3f | %.3f | %.3f |\n", seed, used, v["precision"], v["recall"],
+             v["bcubed_f1"]}'
+  done
+done
