@@ -10,23 +10,15 @@
 #include "../../src/calib/residuals.hpp"
 #include "voxmatch/core/error.hpp"
 #include "voxmatch/core/transform.hpp"
+#include "voxmatch/sim/simulator.hpp"
 
 namespace voxmatch::calib {
 namespace {
 
 constexpr double kDeg = M_PI / 180.0;
 
-Camera vacuum() {
-  Camera c;
-  c.width_px = 640;
-  c.height_px = 480;
-  c.K << 320, 0, 320, 0, 320, 240, 0, 0, 1;
-  c.distortion_model = DistortionModel::kPlumbBob;
-  c.distortion = {-0.04, 0.008, 0, 0, 0};
-  c.body_from_camera =
-      makeRigid(Eigen::Quaterniond(0.5, -0.5, 0.5, -0.5), Eigen::Vector3d(0.16, 0, 0.08));
-  return c;
-}
+// The simulator's rig: 640×480, fx = 320, slight barrel distortion, 8 cm above the floor.
+Camera vacuum() { return sim::vacuumCamera(); }
 
 // roll, pitch, yaw (deg) about the body axes and a translation (m) applied to a mounting.
 Eigen::Isometry3d perturbed(const Eigen::Isometry3d& nominal, const Eigen::Vector3d& rpy_deg,
