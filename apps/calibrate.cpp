@@ -29,7 +29,7 @@ struct CalibrateArgs {
   std::string dataset;
   std::optional<std::filesystem::path> out;
   std::optional<std::filesystem::path> config;
-  std::string method = "voxel";
+  std::optional<std::string> method;  ///< overrides the config's; default voxel
   std::optional<double> max_depth;
   std::optional<double> floor_z;
   bool check = false;
@@ -78,10 +78,11 @@ int runCalibrate(const CalibrateArgs& args) {
   }
   if (args.loss_scale) refiner.loss_scale = *args.loss_scale;
   refiner.floor_residual = !args.no_floor_residual;
-  std::string method = args.method;
+  std::string method = "voxel";
   mining::PolygonMinerOptions polygon;
   mining::VoxelMinerOptions voxel;
   if (args.config) readConfig(*args.config, method, polygon, voxel);
+  if (args.method) method = *args.method;  // the command line overrides the config
   if (method != "polygon" && method != "voxel") {
     throw OptionError("--method", "must be polygon or voxel", method);
   }
@@ -240,8 +241,8 @@ void registerCalibrate(CLI::App& app, Runner& runner) {
       ->capture_default_str();
   sub->add_option("--tolerance-cm", args->tolerance_cm, "check: translation tolerance per axis, cm")
       ->capture_default_str();
-  sub->add_option("--method", args->method, "miner giving the associations (voxel, polygon)")
-      ->capture_default_str();
+  sub->add_option("--method", args->method,
+                  "miner giving the associations: voxel (the default) or polygon");
   sub->add_option("--config", args->config, "YAML mining options, as for voxmatch mine")
       ->check(CLI::ExistingFile);
   sub->add_option("--max-depth", args->max_depth, "mining max depth, m");

@@ -22,5 +22,6 @@ void registerSimulate(CLI::App& app, Runner& runner);
 void registerMine(CLI::App& app, Runner& runner);
 void registerEvaluate(CLI::App& app, Runner& runner);
 void registerCalibrate(CLI::App& app, Runner& runner);
+void registerCompare(CLI::App& app, Runner& runner);
 
 }  // namespace voxmatch::cli

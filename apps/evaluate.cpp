@@ -34,40 +34,6 @@ struct EvaluateArgs {
   io::ReadOptions read;
 };
 
-// (name, value) of every scalar metric, in print order; absent optional ones are left out.
-std::vector<std::pair<std::string, double>> scalars(const eval::Evaluation& e) {
-  std::vector<std::pair<std::string, double>> m = {
-      {"episodes", static_cast<double>(e.episodes)},
-      {"detections", static_cast<double>(e.detections)},
-      {"pairs", static_cast<double>(e.pairs)},
-      {"right_pairs", static_cast<double>(e.right_pairs)},
-      {"truth_pairs", static_cast<double>(e.truth_pairs)},
-      {"precision", e.precision},
-      {"recall", e.recall},
-      {"f1", e.f1}};
-  if (e.reachable_truth_pairs) {
-    m.emplace_back("reachable_truth_pairs", static_cast<double>(*e.reachable_truth_pairs));
-    m.emplace_back("reachable_recall", *e.reachable_recall);
-  }
-  const std::vector<std::pair<std::string, double>> rest = {
-      {"anchor_precision", e.anchor_precision},
-      {"coverage", e.coverage},
-      {"right_coverage", e.right_coverage},
-      {"class_purity", e.class_purity},
-      {"macro_precision", e.macro_precision},
-      {"macro_recall", e.macro_recall},
-      {"bcubed_precision", e.bcubed_precision},
-      {"bcubed_recall", e.bcubed_recall},
-      {"bcubed_f1", e.bcubed_f1},
-      {"fowlkes_mallows", e.fowlkes_mallows},
-      {"average_precision", e.average_precision},
-      {"recall_at_precision", e.recall_at_precision}};
-  m.insert(m.end(), rest.begin(), rest.end());
-  if (e.median_view_angle_deg) m.emplace_back("median_view_angle_deg", *e.median_view_angle_deg);
-  if (e.median_frame_gap) m.emplace_back("median_frame_gap", *e.median_frame_gap);
-  return m;
-}
-
 std::string table(const eval::Evaluation& e, const std::string& pairs_file, double max_depth,
                   double target) {
   std::ostringstream out;
@@ -130,7 +96,7 @@ nlohmann::json toJson(const eval::Evaluation& e, const std::filesystem::path& pa
   j["method"] = e.method;
   j["pairs_file"] = pairs_file.string();
   j["max_depth_m"] = max_depth;
-  for (const auto& [name, value] : scalars(e)) j[name] = value;
+  for (const auto& [name, value] : eval::scalarMetrics(e)) j[name] = value;
   j["per_class"] = nlohmann::json::array();
   for (const auto& c : e.per_class) {
     j["per_class"].push_back({{"label", c.label},
@@ -174,8 +140,8 @@ std::string sideBySide(const std::vector<eval::Evaluation>& evaluations,
   out << "  " << std::string(26, ' ');
   for (const auto& n : names) out << std::string(width - n.size(), ' ') << n;
   out << "\n";
-  // The metrics every evaluation has, in scalars() order.
-  const auto rows = scalars(first);
+  // The metrics every evaluation has, in eval::scalarMetrics() order.
+  const auto rows = eval::scalarMetrics(first);
   for (std::size_t r = 0; r < rows.size(); ++r) {
     const std::string& name = rows[r].first;
     if (name == "episodes" || name == "detections" || name == "truth_pairs" ||
@@ -186,7 +152,7 @@ std::string sideBySide(const std::vector<eval::Evaluation>& evaluations,
     for (const auto& e : evaluations) {
       double value = 0.0;
       bool found = false;
-      for (const auto& [n, v] : scalars(e)) {
+      for (const auto& [n, v] : eval::scalarMetrics(e)) {
         if (n == name) {
           value = v;
           found = true;
@@ -274,11 +240,11 @@ int runEvaluate(const EvaluateArgs& args) {
       for (const auto& n : names) out << ',' << n;
     }
     out << '\n';
-    for (const auto& [name, value] : scalars(evaluations[0])) {
+    for (const auto& [name, value] : eval::scalarMetrics(evaluations[0])) {
       out << name;
       for (const auto& e : evaluations) {
         out << ',';
-        for (const auto& [n, v] : scalars(e)) {
+        for (const auto& [n, v] : eval::scalarMetrics(e)) {
           if (n == name) out << io::formatDouble(v);
         }
       }

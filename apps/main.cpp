@@ -23,6 +23,7 @@ int main(int argc, char** argv) {
   cli::registerMine(app, runner);
   cli::registerEvaluate(app, runner);
   cli::registerCalibrate(app, runner);
+  cli::registerCompare(app, runner);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -115,7 +115,7 @@ namespace {
 struct MineArgs {
   std::string dataset;
   std::filesystem::path out;
-  std::string method = "polygon";
+  std::optional<std::string> method;  ///< overrides the config's; default polygon
   std::optional<std::filesystem::path> config;
   std::optional<double> max_depth;
   std::optional<double> min_iou;
@@ -143,10 +143,11 @@ struct MineArgs {
 // Reads options from a YAML config: `method:`, shared keys at the top level, and each
 // method's keys at the top level or under `polygon:` / `voxel:`.
 int runMine(const MineArgs& args) {
-  std::string method = args.method;
+  std::string method = "polygon";
   mining::PolygonMinerOptions polygon;
   mining::VoxelMinerOptions voxel;
   if (args.config) readConfig(*args.config, method, polygon, voxel);
+  if (args.method) method = *args.method;  // the command line overrides the config
   if (method != "polygon" && method != "voxel") {
     throw OptionError("--method", "must be polygon or voxel", method);
   }
@@ -286,8 +287,8 @@ void registerMine(CLI::App& app, Runner& runner) {
   sub->add_option("dataset", args->dataset, "session folder, or folder of session folders")
       ->required();
   sub->add_option("--out", args->out, "output folder")->required();
-  sub->add_option("--method", args->method, "polygon (the paper's floor-polygon baseline)")
-      ->capture_default_str();
+  sub->add_option("--method", args->method,
+                  "polygon (the paper's floor-polygon baseline, the default) or voxel (3D)");
   sub->add_option("--config", args->config, "YAML file with the options below (flags override it)")
       ->check(CLI::ExistingFile);
   const mining::PolygonMinerOptions polygon_defaults;

@@ -12,6 +12,7 @@ add_library(voxmatch
   calib/check.cpp
   calib/extrinsic_refiner.cpp
   eval/metrics.cpp
+  eval/comparison.cpp
   eval/plot.cpp
   io/kitti.cpp
   io/objects_csv.cpp

@@ -255,4 +255,37 @@ Evaluation evaluate(std::span<const Episode> episodes, const mining::PairSet& pa
   return ev;
 }
 
+std::vector<std::pair<std::string, double>> scalarMetrics(const Evaluation& e) {
+  std::vector<std::pair<std::string, double>> m = {
+      {"episodes", static_cast<double>(e.episodes)},
+      {"detections", static_cast<double>(e.detections)},
+      {"pairs", static_cast<double>(e.pairs)},
+      {"right_pairs", static_cast<double>(e.right_pairs)},
+      {"truth_pairs", static_cast<double>(e.truth_pairs)},
+      {"precision", e.precision},
+      {"recall", e.recall},
+      {"f1", e.f1}};
+  if (e.reachable_truth_pairs) {
+    m.emplace_back("reachable_truth_pairs", static_cast<double>(*e.reachable_truth_pairs));
+    m.emplace_back("reachable_recall", *e.reachable_recall);
+  }
+  const std::vector<std::pair<std::string, double>> rest = {
+      {"anchor_precision", e.anchor_precision},
+      {"coverage", e.coverage},
+      {"right_coverage", e.right_coverage},
+      {"class_purity", e.class_purity},
+      {"macro_precision", e.macro_precision},
+      {"macro_recall", e.macro_recall},
+      {"bcubed_precision", e.bcubed_precision},
+      {"bcubed_recall", e.bcubed_recall},
+      {"bcubed_f1", e.bcubed_f1},
+      {"fowlkes_mallows", e.fowlkes_mallows},
+      {"average_precision", e.average_precision},
+      {"recall_at_precision", e.recall_at_precision}};
+  m.insert(m.end(), rest.begin(), rest.end());
+  if (e.median_view_angle_deg) m.emplace_back("median_view_angle_deg", *e.median_view_angle_deg);
+  if (e.median_frame_gap) m.emplace_back("median_frame_gap", *e.median_frame_gap);
+  return m;
+}
+
 }  // namespace voxmatch::eval

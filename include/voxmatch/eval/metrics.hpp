@@ -9,6 +9,7 @@
 #include <optional>
 #include <span>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "voxmatch/core/episode.hpp"
@@ -95,5 +96,11 @@ struct Evaluation {
 [[nodiscard]] Evaluation evaluate(std::span<const Episode> episodes, const mining::PairSet& pairs,
                                   std::span<const std::map<ObjectId, io::ObjectTruth>> objects,
                                   const EvaluationOptions& options);
+
+/// (name, value) of every scalar metric of `e`, in print order (episodes, detections, pairs,
+/// right_pairs, truth_pairs, precision, recall, f1, [reachable_truth_pairs, reachable_recall,]
+/// anchor_precision, …, recall_at_precision[, median_view_angle_deg][, median_frame_gap]);
+/// absent optional metrics are left out. Counts are given as doubles.
+[[nodiscard]] std::vector<std::pair<std::string, double>> scalarMetrics(const Evaluation& e);
 
 }  // namespace voxmatch::eval
