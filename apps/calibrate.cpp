@@ -37,6 +37,7 @@ struct CalibrateArgs {
   bool no_floor_residual = false;
   std::string loss = "cauchy";
   std::optional<double> loss_scale;
+  std::optional<double> max_footprint_radius;
   int rounds = 3;
   calib::CheckOptions tolerances;
   double tolerance_cm = 2.0;
@@ -77,6 +78,7 @@ int runCalibrate(const CalibrateArgs& args) {
     throw OptionError("--loss", "must be cauchy or huber", args.loss);
   }
   if (args.loss_scale) refiner.loss_scale = *args.loss_scale;
+  if (args.max_footprint_radius) refiner.max_footprint_radius_m = *args.max_footprint_radius;
   refiner.floor_residual = !args.no_floor_residual;
   std::string method = "voxel";
   mining::PolygonMinerOptions polygon;
@@ -89,6 +91,7 @@ int runCalibrate(const CalibrateArgs& args) {
   if (args.max_depth) polygon.max_depth_m = voxel.max_depth_m = *args.max_depth;
   if (args.floor_z) polygon.floor_z_m = voxel.floor_z_m = *args.floor_z;
   refiner.floor_z_m = voxel.floor_z_m;
+  refiner.floor_below_body = voxel.floor_below_body;
   refiner.validate();
   if (args.out && std::filesystem::exists(*args.out) && !args.force) {
     throw DataError(*args.out, 0, "output already exists (pass --force to replace it)");
@@ -241,6 +244,9 @@ void registerCalibrate(CLI::App& app, Runner& runner) {
       ->capture_default_str();
   sub->add_option("--tolerance-cm", args->tolerance_cm, "check: translation tolerance per axis, cm")
       ->capture_default_str();
+  sub->add_option("--max-footprint-radius", args->max_footprint_radius,
+                  "largest distance from an object's centre to its nearest floor contact, m "
+                  "(default 0.5; cars: 3)");
   sub->add_option("--method", args->method,
                   "miner giving the associations: voxel (the default) or polygon");
   sub->add_option("--config", args->config, "YAML mining options, as for voxmatch mine")

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <iostream>
+#include <map>
 #include <memory>
 
 #include "commands.hpp"
@@ -21,6 +22,8 @@ struct ImportArgs {
   std::string poses = "oxts";
   fs::path calibration;
   std::string image_size = "1242x375";
+  bool static_only = false;
+  double static_radius = 1.0;
   bool force = false;
 };
 
@@ -73,6 +76,8 @@ int runImportKitti(const ImportArgs& args) {
   if (std::sscanf(args.image_size.c_str(), "%dx%d%c", &width, &height, &extra) != 2) {
     throw OptionError("--image-size", "expected WIDTHxHEIGHT", args.image_size);
   }
+  options.static_only = args.static_only;
+  options.static_radius_m = args.static_radius;
   options.image_width_px = width;
   options.image_height_px = height;
   options.calibration = args.calibration.empty() ? findCalibration(args.root) : args.calibration;
@@ -85,6 +90,8 @@ int runImportKitti(const ImportArgs& args) {
   for (const std::string& sequence : sequences) {
     options.labels = args.root / "label_02" / (sequence + ".txt");
     options.poses = args.root / pose_folder / (sequence + ".txt");
+    // Which objects stand still is decided with the reference (OXTS) poses.
+    if (args.static_only) options.reference_poses = args.root / "oxts_tum" / (sequence + ".txt");
     const std::string name = "kitti_" + sequence +
                              (options.pose_source == io::KittiPoseSource::kOxts ? "" : "_orbslam3");
     converted.push_back(io::importKittiSequence(options, name));
@@ -97,11 +104,16 @@ int runImportKitti(const ImportArgs& args) {
   }
   fs::create_directories(args.out);
   for (const auto& s : converted) {
-    io::writeSession(args.out / s.episode.id(), s.episode, s.trajectory, args.force,
-                     {{"ATTRIBUTION.md", kAttribution}});
+    std::map<std::string, std::string> extra = {{"ATTRIBUTION.md", kAttribution}};
+    // The centres of static objects are places: objects.csv lets evaluate count reachable
+    // pairs and view angles.
+    if (args.static_only) extra.emplace("objects.csv", io::kittiObjectsCsv(s.tracks));
+    io::writeSession(args.out / s.episode.id(), s.episode, s.trajectory, args.force, extra);
     std::cerr << "wrote " << (args.out / s.episode.id()).string() << ": "
               << s.episode.frames().size() << " frames, " << s.episode.detections().size()
-              << " detections\n";
+              << " detections";
+    if (args.static_only) std::cerr << " of " << s.tracks.size() << " static objects";
+    std::cerr << "\n";
   }
   return kExitOk;
 }
@@ -128,6 +140,13 @@ void registerImportKitti(CLI::App& app, Runner& runner) {
   sub->add_option("--calib", args->calibration,
                   "calibration file (default: the single .txt under ROOT/calib)");
   sub->add_option("--image-size", args->image_size, "image_02 size, WIDTHxHEIGHT")
+      ->capture_default_str();
+  sub->add_flag("--static-only", args->static_only,
+                "keep only static objects (labelled positions within --static-radius of their "
+                "mean, with OXTS poses) and write objects.csv");
+  sub->add_option("--static-radius", args->static_radius,
+                  "static: largest horizontal distance of a track's labelled positions from their "
+                  "mean, m")
       ->capture_default_str();
   sub->add_flag("--force", args->force, "replace existing session folders");
   sub->callback([args, &runner] { runner = [args] { return runImportKitti(*args); }; });

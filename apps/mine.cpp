@@ -58,6 +58,8 @@ void readConfig(const std::filesystem::path& file, std::string& method,
         p.min_frame_gap = v.min_frame_gap = integer();
       } else if (key == "floor_z_m") {
         p.floor_z_m = v.floor_z_m = number();
+      } else if (key == "floor_below_body") {
+        p.floor_below_body = v.floor_below_body = boolean();
       } else if (key == "min_iou") {
         p.min_iou = number();
       } else if (key == "voxel_size_m") {
@@ -89,7 +91,8 @@ void readConfig(const std::filesystem::path& file, std::string& method,
       } else {
         throw DataError(
             file, line,
-            "unknown option (max_depth_m, min_frame_gap, floor_z_m, min_iou, voxel_size_m, "
+            "unknown option (max_depth_m, min_frame_gap, floor_z_m, floor_below_body, min_iou, "
+            "voxel_size_m, "
             "near_m, max_object_height_m, floor_slab, max_object_depth_m, contact_margin_m, "
             "floor_contact, carve, "
             " prob_hit, prob_miss, "
@@ -130,6 +133,7 @@ struct MineArgs {
   std::optional<int> min_shared;
   std::optional<double> min_score;
   bool no_slab = false;
+  bool floor_below_body = false;
   std::optional<double> max_object_depth;
   std::optional<double> contact_margin;
   bool no_contact = false;
@@ -164,6 +168,7 @@ int runMine(const MineArgs& args) {
   if (args.min_shared) voxel.min_shared = *args.min_shared;
   if (args.min_score) voxel.min_score = *args.min_score;
   if (args.no_slab) voxel.floor_slab = false;
+  if (args.floor_below_body) polygon.floor_below_body = voxel.floor_below_body = true;
   if (args.max_object_depth) voxel.max_object_depth_m = *args.max_object_depth;
   if (args.contact_margin) voxel.contact_margin_m = *args.contact_margin;
   if (args.no_contact) voxel.floor_contact = false;
@@ -304,6 +309,9 @@ void registerMine(CLI::App& app, Runner& runner) {
                       dflt(static_cast<double>(polygon_defaults.min_frame_gap)));
   sub->add_option("--floor-z", args->floor_z,
                   "floor height in the world frame, m" + dflt(polygon_defaults.floor_z_m));
+  sub->add_flag("--floor-below-body", args->floor_below_body,
+                "measure --floor-z from each frame's body origin (road data: the road below the "
+                "vehicle)");
   sub->add_option("--voxel-size", args->voxel_size,
                   "voxel: voxel edge, m" + dflt(voxel_defaults.voxel_size_m));
   sub->add_option("--near", args->near, "voxel: nearest depth, m" + dflt(voxel_defaults.near_m));

@@ -36,7 +36,6 @@ namespace {
 
 constexpr double kDeg = M_PI / 180.0;
 constexpr double kInitialRadiusM = 0.05;
-constexpr double kMaxRadiusM = 0.5;
 
 // EigenQuaternionManifold with some tangent axes held at zero. Ceres' quaternion tangent is
 // the left (body-frame) rotation vector at half angle, so tangent axis i is body axis i.
@@ -83,6 +82,7 @@ struct Observation {
   std::size_t landmark = 0;
   ObservationModel centre;
   ObservationModel bottom;
+  double floor_z_m = 0.0;  ///< the floor under the object, as seen from this frame
 };
 
 struct Data {
@@ -160,11 +160,14 @@ Data collect(std::span<const Associations> associations, const Camera& camera,
       if (!in_front) continue;
       // Every observation must be evaluable at the start (Ceres stops when the first
       // evaluation fails): the centre and its floor point well in front of each camera.
-      const Eigen::Vector3d floor_point(landmark->x(), landmark->y(), o.floor_z_m);
+      const auto floorOf = [&](const Frame& f) {
+        return o.floor_z_m + (o.floor_below_body ? f.world_from_body.translation().z() : 0.0);
+      };
       for (const std::size_t d : used) {
         const Detection& det = e.detections()[d];
-        const Eigen::Isometry3d camera_from_world =
-            e.worldFromCamera(e.frame(det.frame_id)).inverse();
+        const Frame& f = e.frame(det.frame_id);
+        const Eigen::Isometry3d camera_from_world = e.worldFromCamera(f).inverse();
+        const Eigen::Vector3d floor_point(landmark->x(), landmark->y(), floorOf(f));
         in_front = in_front && (camera_from_world * *landmark).z() > 0.05 &&
                    (camera_from_world * floor_point).z() > 0.05;
       }
@@ -181,6 +184,7 @@ Data collect(std::span<const Associations> associations, const Camera& camera,
         obs.bottom = makeObservationModel(
             camera, world_from_body,
             Eigen::Vector2d(0.5 * (det.box_px.x_min + det.box_px.x_max), det.box_px.y_max), sigma);
+        obs.floor_z_m = floorOf(e.frame(det.frame_id));
         data.observations.push_back(obs);
       }
     }
@@ -225,13 +229,14 @@ Solution solve(const Data& data, const RefinerOptions& o, Eigen::Quaterniond q0,
     double* l = s.landmarks[obs.landmark].data();
     problem.AddResidualBlock(makeCentreCost(obs.centre), loss.get(), q, t, l);
     if (o.floor_residual) {
-      problem.AddResidualBlock(makeFloorContactCost(obs.bottom, o.floor_z_m), loss.get(), q, t, l);
+      problem.AddResidualBlock(makeFloorContactCost(obs.bottom, obs.floor_z_m), loss.get(), q, t,
+                               l);
     }
   }
   for (auto& l : s.landmarks) {
     if (o.floor_residual) {
       problem.SetParameterLowerBound(l.data(), 3, 0.0);
-      problem.SetParameterUpperBound(l.data(), 3, kMaxRadiusM);
+      problem.SetParameterUpperBound(l.data(), 3, o.max_footprint_radius_m);
     } else {
       problem.SetManifold(l.data(), new ceres::SubsetManifold(4, {3}));  // no radius to fit
     }
@@ -417,6 +422,11 @@ double rmsCentrePx(const Data& data, const Eigen::Quaterniond& q, const Eigen::V
 void RefinerOptions::validate() const {
   const auto fmt = [](double v) { return io::formatDouble(v); };
   if (!std::isfinite(floor_z_m)) throw OptionError("floor_z_m", "must be finite", fmt(floor_z_m));
+  if (!std::isfinite(max_footprint_radius_m) || !(max_footprint_radius_m > 0.0) ||
+      max_footprint_radius_m > 10.0) {
+    throw OptionError("max_footprint_radius_m", "must be in (0, 10] m",
+                      fmt(max_footprint_radius_m));
+  }
   if (!std::isfinite(sigma_px) || !(sigma_px > 0.0)) {
     throw OptionError("sigma_px", "must be positive", fmt(sigma_px));
   }

@@ -1,7 +1,9 @@
 #include "voxmatch/io/kitti.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <map>
+#include <set>
 
 #include "voxmatch/core/error.hpp"
 #include "voxmatch/core/transform.hpp"
@@ -145,6 +147,13 @@ void KittiImportOptions::validate() const {
   if (!std::isfinite(frame_period_s) || !(frame_period_s > 0.0)) {
     throw OptionError("frame_period_s", "must be positive", formatDouble(frame_period_s));
   }
+  if (!std::isfinite(static_radius_m) || !(static_radius_m > 0.0)) {
+    throw OptionError("static_radius_m", "must be positive", formatDouble(static_radius_m));
+  }
+  if (static_only && reference_poses.empty() && pose_source != KittiPoseSource::kOxts) {
+    throw OptionError("reference_poses",
+                      "static_only with ORB-SLAM3 poses needs the OXTS poses as reference");
+  }
 }
 
 KittiSequence importKittiSequence(const KittiImportOptions& options, std::string episode_id) {
@@ -180,8 +189,8 @@ KittiSequence importKittiSequence(const KittiImportOptions& options, std::string
     frames.push_back({FrameId(static_cast<std::int64_t>(i)), t_s, world_from_body[i], {}});
   }
 
-  std::vector<Detection> detections;
-  for (const KittiLabel& label : readKittiLabels(options.labels)) {
+  std::vector<KittiLabel> labels;
+  for (KittiLabel& label : readKittiLabels(options.labels)) {
     if (label.type == "DontCare") continue;
     if (static_cast<std::size_t>(label.frame) >= frames.size()) {
       throw DataError(
@@ -189,6 +198,60 @@ KittiSequence importKittiSequence(const KittiImportOptions& options, std::string
           "frame has no pose (the pose file has " + std::to_string(frames.size()) + " lines)",
           std::to_string(label.frame));
     }
+    labels.push_back(std::move(label));
+  }
+
+  // Tracks in the world: centres with the episode's poses, spread with the reference poses.
+  std::vector<Eigen::Isometry3d> reference = world_from_body;
+  const std::filesystem::path reference_file =
+      options.reference_poses.empty() ? options.poses : options.reference_poses;
+  if (!options.reference_poses.empty()) {
+    reference = readTumTrajectory(options.reference_poses).poses();
+  }
+  const Eigen::Isometry3d imu_from_rect0 = rect0_from_imu.inverse();
+  struct Sums {
+    KittiTrack track;
+    std::vector<Eigen::Vector2d> bottoms;
+  };
+  std::map<std::int64_t, Sums> by_track;
+  for (const KittiLabel& label : labels) {
+    const auto frame = static_cast<std::size_t>(label.frame);
+    if (frame >= reference.size()) {
+      throw DataError(reference_file, 0,
+                      "frame has no reference pose (the file has " +
+                          std::to_string(reference.size()) + " lines)",
+                      std::to_string(label.frame));
+    }
+    Sums& s = by_track[label.track_id];
+    s.track.track_id = label.track_id;
+    s.track.type = label.type;
+    ++s.track.labels;
+    const Eigen::Vector3d centre_in_rect0 =
+        label.bottom_center_in_rect0 - Eigen::Vector3d(0.0, 0.5 * label.size_hwl_m.x(), 0.0);
+    s.track.center_in_world += world_from_body[frame] * imu_from_rect0 * centre_in_rect0;
+    s.track.height_m += label.size_hwl_m.x();
+    s.bottoms.push_back(
+        (reference[frame] * imu_from_rect0 * label.bottom_center_in_rect0).head<2>());
+  }
+  std::vector<KittiTrack> tracks;
+  std::set<std::int64_t> kept;
+  for (auto& [id, s] : by_track) {
+    const auto n = static_cast<double>(s.track.labels);
+    s.track.center_in_world /= n;
+    s.track.height_m /= n;
+    Eigen::Vector2d mean = Eigen::Vector2d::Zero();
+    for (const auto& b : s.bottoms) mean += b / n;
+    for (const auto& b : s.bottoms)
+      s.track.spread_m = std::max(s.track.spread_m, (b - mean).norm());
+    s.track.is_static = s.track.spread_m <= options.static_radius_m;
+    if (options.static_only && !s.track.is_static) continue;
+    kept.insert(id);
+    tracks.push_back(s.track);
+  }
+
+  std::vector<Detection> detections;
+  for (const KittiLabel& label : labels) {
+    if (!kept.count(label.track_id)) continue;
     Detection d;
     d.id = DetectionId(static_cast<std::int64_t>(detections.size()));
     d.frame_id = FrameId(label.frame);
@@ -200,7 +263,18 @@ KittiSequence importKittiSequence(const KittiImportOptions& options, std::string
     detections.push_back(std::move(d));
   }
   return {Episode(std::move(episode_id), camera, std::move(frames), std::move(detections)),
-          Trajectory(std::move(timestamps_s), std::move(world_from_body))};
+          Trajectory(std::move(timestamps_s), std::move(world_from_body)), std::move(tracks)};
+}
+
+std::string kittiObjectsCsv(const std::vector<KittiTrack>& tracks) {
+  std::string out = "object_id,label,x,y,z,height\n";
+  for (const KittiTrack& t : tracks) {
+    out += std::to_string(t.track_id) + "," + t.type + "," + formatDouble(t.center_in_world.x()) +
+           "," + formatDouble(t.center_in_world.y()) + "," +
+           formatDouble(t.center_in_world.z() - 0.5 * t.height_m) + "," + formatDouble(t.height_m) +
+           "\n";
+  }
+  return out;
 }
 
 }  // namespace voxmatch::io

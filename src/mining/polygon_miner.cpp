@@ -128,8 +128,10 @@ std::vector<Pair> PolygonMiner::mineEpisode(const Episode& episode) const {
   std::vector<const Detection*> owner;
   for (const Detection& d : episode.detections()) {
     const std::size_t frame = *episode.frameIndex(d.frame_id);
-    auto polygon = floorPolygon(episode.camera(), episode.worldFromCamera(episode.frames()[frame]),
-                                d.box_px, options_);
+    const Frame& f = episode.frames()[frame];
+    PolygonMinerOptions options = options_;
+    if (options_.floor_below_body) options.floor_z_m += f.world_from_body.translation().z();
+    auto polygon = floorPolygon(episode.camera(), episode.worldFromCamera(f), d.box_px, options);
     if (!polygon) continue;
     polygons.push_back(std::move(*polygon));
     frame_of.push_back(frame);

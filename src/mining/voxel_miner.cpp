@@ -134,7 +134,7 @@ std::vector<Pair> VoxelMiner::mineEpisode(const Episode& episode) const {
 VoxelIndex VoxelIncidences::voxel(std::size_t v) const { return unpackKey(voxels[v]); }
 
 VoxelIncidences enumerateIncidences(const Episode& episode, const VoxelMinerOptions& o) {
-  const FrustumBounds bounds = o.bounds();
+  const FrustumBounds base_bounds = o.bounds();
   const auto& dets = episode.detections();
   const std::size_t n = dets.size();
   VoxelIncidences out;
@@ -142,13 +142,14 @@ VoxelIncidences enumerateIncidences(const Episode& episode, const VoxelMinerOpti
   std::vector<std::pair<std::uint64_t, std::uint32_t>> incidences;
   for (std::size_t d = 0; d < n; ++d) {
     out.frame_of[d] = static_cast<std::uint32_t>(*episode.frameIndex(dets[d].frame_id));
-    Frustum frustum =
-        makeFrustum(episode.camera(), episode.worldFromCamera(episode.frames()[out.frame_of[d]]),
-                    dets[d].box_px);
+    const Frame& frame = episode.frames()[out.frame_of[d]];
+    FrustumBounds bounds = base_bounds;
+    if (o.floor_below_body) bounds.floor_z_m += frame.world_from_body.translation().z();
+    Frustum frustum = makeFrustum(episode.camera(), episode.worldFromCamera(frame), dets[d].box_px);
     if (o.floor_contact) {
       // A box cut by the image's bottom border hides its contact: bound only the far side.
       const bool truncated = dets[d].box_px.y_max >= episode.camera().height_px - kBorderPx;
-      boundByFloorContact(frustum, o.floor_z_m, o.max_object_depth_m,
+      boundByFloorContact(frustum, bounds.floor_z_m, o.max_object_depth_m,
                           truncated ? std::nullopt : std::optional<double>(o.contact_margin_m));
     }
     forEachVoxelInFrustum(frustum, bounds, [&](int i, int j, int k) {

@@ -40,6 +40,12 @@ enum class Loss { kCauchy, kHuber };
 struct RefinerOptions {
   bool floor_residual = true;
   double floor_z_m = 0.0;
+  /// As the miners' option: the floor seen from frame i lies at z(world_from_body(i)) +
+  /// floor_z_m (road data), and each floor-contact residual uses its own frame's floor.
+  bool floor_below_body = false;
+  /// Upper bound of a landmark's footprint radius (contact point nearest the camera to the
+  /// centre's floor point): 0.5 m for household objects, a few metres for cars.
+  double max_footprint_radius_m = 0.5;
   /// σ of a box-centre or bottom-centre observation: sigma_px + sigma_box_fraction × the box
   /// diagonal (the visible part of an object moves its box centre more in a larger box).
   double sigma_px = 1.0;
@@ -59,7 +65,7 @@ struct RefinerOptions {
   /// Throws OptionError naming the field: non-positive sigma_px, negative
   /// sigma_box_fraction, non-positive loss_scale, negative border_px, min_observations < 2,
   /// min_landmarks < 1, negative min_baseline_m, non-positive observability limits,
-  /// max_iterations < 1, a non-finite floor_z_m.
+  /// max_iterations < 1, a non-finite floor_z_m, max_footprint_radius_m not in (0, 10].
   void validate() const;
 };
 

@@ -79,23 +79,56 @@ struct KittiImportOptions {
   int image_height_px = 375;
   /// Frame i gets timestamp i · frame_period_s (KITTI records at 10 Hz).
   double frame_period_s = 0.1;
+  /// Keep only static objects (parked vehicles, standing people): tracks whose labelled
+  /// 3D bottom centres, placed in the world with the reference poses, all lie within
+  /// static_radius_m (horizontally) of their mean. Labels of other tracks are dropped.
+  bool static_only = false;
+  double static_radius_m = 1.0;
+  /// OXTS (TUM) poses that decide which tracks are static — the reference, also when the
+  /// episode's poses are ORB-SLAM3's, whose drift would move parked cars. Empty: `poses`
+  /// (which must then be OXTS).
+  std::filesystem::path reference_poses;
 
   /// Throws OptionError naming the field: image size must be positive, the period positive
-  /// and finite, the paths non-empty.
+  /// and finite, the paths non-empty, static_radius_m positive and finite, reference_poses
+  /// given when static_only uses ORB-SLAM3 poses.
   void validate() const;
+};
+
+/// A track of a sequence, placed in the world.
+struct KittiTrack {
+  std::int64_t track_id = -1;
+  std::string type;
+  std::size_t labels = 0;
+  /// Mean of the labelled 3D box centres (bottom centre raised by half the height) in the
+  /// episode's world frame (its own pose source).
+  Eigen::Vector3d center_in_world = Eigen::Vector3d::Zero();
+  double height_m = 0.0;  ///< mean labelled height
+  /// Largest horizontal distance of a labelled bottom centre from their mean, placed with the
+  /// reference poses: ~0.1–0.5 m for parked cars (label noise), metres for moving ones.
+  double spread_m = 0.0;
+  bool is_static = false;  ///< spread_m ≤ static_radius_m
 };
 
 struct KittiSequence {
   Episode episode;
   /// One pose per frame, at the frames' timestamps.
   Trajectory trajectory;
+  /// Every labelled track (not DontCare), by track id; with static_only, the kept ones.
+  std::vector<KittiTrack> tracks;
 };
 
-/// Converts one sequence. Detections are the labels minus DontCare, ids in file order from 0,
-/// score 1, label = type, object_id = track_id; frame i is line i of the pose file. Throws
+/// Converts one sequence. Detections are the labels minus DontCare (minus moving tracks with
+/// static_only), ids in file order from 0, score 1, label = type, object_id = track_id; frame i
+/// is line i of the pose file. Throws
 /// DataError for any file error, a label whose frame has no pose, a box that fails
 /// checkDetection() for the image size, or an image size the calibration's K does not fit.
 [[nodiscard]] KittiSequence importKittiSequence(const KittiImportOptions& options,
                                                 std::string episode_id);
+
+/// objects.csv content for the tracks (object_id,label,x,y,z,height with z the bottom:
+/// centre z − height/2), as the simulator writes it; for static tracks, whose centre is a
+/// place.
+[[nodiscard]] std::string kittiObjectsCsv(const std::vector<KittiTrack>& tracks);
 
 }  // namespace voxmatch::io

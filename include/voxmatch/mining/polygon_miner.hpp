@@ -29,7 +29,11 @@ struct PolygonMinerOptions {
   /// Pairs need frames at least this many frames apart in the episode's frame order
   /// (0 and 1 both mean: any two different frames).
   int min_frame_gap = 0;
-  double floor_z_m = 0.0;    ///< height of the floor in the world frame
+  double floor_z_m = 0.0;  ///< height of the floor in the world frame
+  /// Measure floor_z_m from each frame's body origin instead: the floor of frame i is the
+  /// horizontal plane z = z(world_from_body(i)) + floor_z_m — the road below a vehicle whose
+  /// world frame is not level with the road over a whole drive (KITTI: floor_z_m −0.93).
+  bool floor_below_body = false;
   int circle_segments = 64;  ///< vertices of the max-depth circle
 
   /// Throws OptionError naming the field: max_depth_m outside (0, 100], min_iou outside

@@ -39,6 +39,9 @@ struct VoxelMinerOptions {
   double max_depth_m = 0.7;  ///< the same default as polygon matching, to compare like for like
   bool floor_slab = true;    ///< bound frusta by the floor slab (floor robots)
   double floor_z_m = 0.0;
+  /// As PolygonMinerOptions::floor_below_body: the floor (slab and contact) of each frame at
+  /// z(world_from_body) + floor_z_m.
+  bool floor_below_body = false;
   double max_object_height_m = 0.3;  ///< slab height
   /// Bound frusta by the floor contact of the box's bottom edge (frustum.hpp): an object rests
   /// on the floor where the rays through its box's bottom corners meet it, so what the box saw
