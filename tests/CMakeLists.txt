@@ -18,6 +18,7 @@ add_executable(voxmatch_tests
   io/trajectory_io_test.cpp
   calib/check_test.cpp
   calib/extrinsic_refiner_test.cpp
+  eval/comparison_test.cpp
   eval/metrics_test.cpp
   eval/plot_test.cpp
   io/objects_csv_test.cpp

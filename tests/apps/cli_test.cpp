@@ -7,6 +7,8 @@
 #include <nlohmann/json.hpp>
 
 #include <cmath>
+#include <map>
+#include <sstream>
 
 #include "test_util.hpp"
 #include "voxmatch/io/camera_yaml.hpp"
@@ -353,6 +355,116 @@ TEST(Cli, CalibratesASimulatedHomeAndChecksIt) {
     EXPECT_EQ(lines(r.err), 1u) << r.err;
     EXPECT_EQ(r.out, "");
   }
+}
+
+// Rows of a CSV file as header-name → value maps.
+std::vector<std::map<std::string, std::string>> csvRows(const std::string& text) {
+  std::istringstream in(text);
+  std::string line;
+  const auto split = [](const std::string& l) {
+    std::vector<std::string> cells;
+    std::stringstream s(l);
+    std::string cell;
+    while (std::getline(s, cell, ',')) cells.push_back(cell);
+    if (!l.empty() && l.back() == ',') cells.emplace_back();
+    return cells;
+  };
+  std::getline(in, line);
+  const auto header = split(line);
+  std::vector<std::map<std::string, std::string>> rows;
+  while (std::getline(in, line)) {
+    const auto cells = split(line);
+    std::map<std::string, std::string> row;
+    for (std::size_t i = 0; i < header.size() && i < cells.size(); ++i) row[header[i]] = cells[i];
+    rows.push_back(row);
+  }
+  return rows;
+}
+
+TEST(Cli, ComparesBothMinersOverTwoMaxDepthsConsistentlyWithEvaluate) {
+  TempDir dir;
+  const auto out = dir / "study";
+  Result r = run("compare tiny --max-depths 0.5,0.7 --out " + out.string(), dir);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_THAT(r.out, ::testing::HasSubstr("| polygon | 0.5 |"));
+  EXPECT_THAT(r.out, ::testing::HasSubstr("wrote " + (out / "comparison.md").string()));
+  for (const char* file : {"comparison.md", "comparison.csv", "comparison.json",
+                           "pr_tiny_d0.50.png", "pr_tiny_d0.70.png", "precision_vs_depth_tiny.png",
+                           "recall_vs_depth_tiny.png", "balanced_precision_vs_depth_tiny.png"}) {
+    ASSERT_TRUE(std::filesystem::exists(out / file)) << file;
+  }
+  for (const char* png : {"pr_tiny_d0.50.png", "recall_vs_depth_tiny.png"}) {
+    EXPECT_EQ(test::readText(out / png).substr(0, 8), "\x89PNG\r\n\x1a\n") << png;
+  }
+  const auto rows = csvRows(test::readText(out / "comparison.csv"));
+  ASSERT_EQ(rows.size(), 4u);  // two rows per method
+  std::map<std::string, int> per_method;
+  for (const auto& row : rows) ++per_method[row.at("method")];
+  EXPECT_EQ(per_method["polygon"], 2);
+  EXPECT_EQ(per_method["voxel"], 2);
+  const auto j = nlohmann::json::parse(test::readText(out / "comparison.json"));
+  ASSERT_EQ(j["runs"].size(), 4u);
+  // Every figure equals what `evaluate` says of the same run's pairs at the same max depth.
+  for (const auto& row : rows) {
+    const auto eval =
+        run("evaluate " + (out / "data" / "tiny").string() + " --csv --pairs " +
+                (out / row.at("pairs_file")).string() + " --max-depth " + row.at("max_depth_m"),
+            dir);
+    ASSERT_EQ(eval.exit_code, 0) << eval.err;
+    std::size_t checked = 0;
+    for (const auto& m : csvRows(eval.out)) {
+      const std::string& name = m.at("metric");
+      if (name.rfind("class.", 0) == 0) continue;
+      EXPECT_EQ(row.at(name), m.at("value")) << name << " of " << row.at("pairs_file");
+      ++checked;
+    }
+    EXPECT_GT(checked, 20u);
+    EXPECT_GT(std::stod(row.at("peak_rss_mib")), 1.0);
+  }
+  // A second run into the same folder needs --force; a study of one depth draws no charts
+  // against depth.
+  EXPECT_EQ(run("compare tiny --out " + out.string(), dir).exit_code, 1);
+  r = run("compare tiny --methods voxel --carve both --out " + out.string() + " --force", dir);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(csvRows(test::readText(out / "comparison.csv")).size(), 2u);
+  EXPECT_FALSE(std::filesystem::exists(out / "recall_vs_depth_tiny.png"));
+}
+
+TEST(Cli, CompareRejectsBadStudiesWithOneLineAndNoOutput) {
+  TempDir dir;
+  const auto out = dir / "study";
+  test::writeText(dir / "bad.yaml", "datasets: [{preset: tiny}]\nmax_depths: [0.5]\n");
+  test::writeText(dir / "twice.yaml", "datasets: [{preset: tiny}]\nmethods: [voxel, voxel]\n");
+  test::writeText(dir / "badmine.yaml", "voxel:\n  voxel_size: 0.02\n");
+  for (const auto& [args, message] : std::vector<std::pair<std::string, std::string>>{
+           {"tiny --max-depths 0.5,abc", "option --max-depths: malformed number (abc)"},
+           {"tiny --max-depths 1:0:0.1", "stop is below its start"},
+           {"tiny --methods voxel,lidar", "must be polygon or voxel (lidar)"},
+           {"tiny --carve sometimes", "option --carve"},
+           {"tiny --clutter messy", "clutter must be"},
+           {"nowhere", "nowhere: no such dataset folder, nor a simulator preset"},
+           {"--config " + (dir / "bad.yaml").string(), "bad.yaml:2: unknown key"},
+           {"--config " + (dir / "twice.yaml").string(), "listed twice"},
+           {"tiny --mine-config " + (dir / "badmine.yaml").string(), "badmine.yaml:2: unknown"},
+           {"", "name a dataset"}}) {
+    const Result r = run("compare " + args + " --out " + out.string(), dir);
+    EXPECT_EQ(r.exit_code, 1) << args << r.err;
+    EXPECT_THAT(r.err, ::testing::HasSubstr(message)) << args;
+    EXPECT_EQ(lines(r.err), 1u) << r.err;
+    EXPECT_FALSE(std::filesystem::exists(out)) << args;
+  }
+}
+
+TEST(Cli, MineMethodFlagOverridesTheConfig) {
+  TempDir dir;
+  ASSERT_EQ(run("simulate --preset tiny --no-plot --out " + (dir / "sim").string(), dir).exit_code,
+            0);
+  test::writeText(dir / "c.yaml", "method: polygon\n");
+  const Result r = run("mine " + (dir / "sim").string() + " --config " + (dir / "c.yaml").string() +
+                           " --method voxel --no-maps --out " + (dir / "m").string(),
+                       dir);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_THAT(r.out, ::testing::HasSubstr("with voxel matching"));
 }
 
 TEST(Cli, BadOptionsAreRejected) {

@@ -6,6 +6,7 @@
 #include "test_util.hpp"
 #include "voxmatch/core/transform.hpp"
 #include "voxmatch/io/camera_yaml.hpp"
+#include "voxmatch/io/objects_csv.hpp"
 #include "voxmatch/io/session.hpp"
 
 namespace voxmatch::io {
@@ -200,6 +201,71 @@ TEST(KittiImport, ParkedCarStaysPutAndReprojectsOntoItsBoxes) {
   }
   EXPECT_LT(radius_m, 0.5);
   EXPECT_LT(worst_px, 8.0);
+}
+
+TEST(KittiImport, StaticOnlyKeepsTheParkedCarAndDropsMovingTracks) {
+  const KittiSequence all = importKittiSequence(example(), "kitti_0000");
+  KittiImportOptions o = example();
+  o.static_only = true;
+  const KittiSequence parked = importKittiSequence(o, "kitti_0000");
+  // Without static_only every track is reported, each flagged by its spread.
+  std::map<std::int64_t, KittiTrack> by_id;
+  for (const KittiTrack& t : all.tracks) by_id[t.track_id] = t;
+  ASSERT_TRUE(by_id.count(14));
+  EXPECT_TRUE(by_id[14].is_static);  // the parked car of the test above
+  EXPECT_LT(by_id[14].spread_m, 0.5);
+  EXPECT_EQ(by_id[14].labels, 28u);
+  // Track 0 is the van driving ahead of the car through the whole sequence.
+  ASSERT_TRUE(by_id.count(0));
+  EXPECT_FALSE(by_id[0].is_static);
+  EXPECT_GT(by_id[0].spread_m, 5.0);
+  std::size_t kept_labels = 0;
+  for (const KittiTrack& t : parked.tracks) {
+    EXPECT_TRUE(t.is_static) << t.track_id;
+    EXPECT_LE(t.spread_m, o.static_radius_m);
+    kept_labels += t.labels;
+  }
+  EXPECT_EQ(parked.episode.detections().size(), kept_labels);
+  EXPECT_LT(parked.tracks.size(), all.tracks.size());
+  for (const Detection& d : parked.episode.detections()) {
+    EXPECT_TRUE(by_id.at(d.object_id->value()).is_static);
+  }
+  // A tighter radius keeps fewer tracks.
+  o.static_radius_m = 0.25;
+  EXPECT_LT(importKittiSequence(o, "k").tracks.size(), parked.tracks.size());
+}
+
+TEST(KittiImport, StaticOnlyWithOrbSlamPosesDecidesWithTheOxtsReference) {
+  KittiImportOptions o = example(KittiPoseSource::kOrbSlam3);
+  o.static_only = true;
+  EXPECT_THROW((void)importKittiSequence(o, "k"), OptionError);  // no reference given
+  o.reference_poses = example().poses;
+  const KittiSequence orb = importKittiSequence(o, "k");
+  KittiImportOptions oxts = example();
+  oxts.static_only = true;
+  const KittiSequence reference = importKittiSequence(oxts, "k");
+  ASSERT_EQ(orb.tracks.size(), reference.tracks.size());
+  for (std::size_t i = 0; i < orb.tracks.size(); ++i) {
+    EXPECT_EQ(orb.tracks[i].track_id, reference.tracks[i].track_id);
+    EXPECT_DOUBLE_EQ(orb.tracks[i].spread_m, reference.tracks[i].spread_m);
+  }
+  o.static_radius_m = 0.0;
+  EXPECT_THROW((void)importKittiSequence(o, "k"), OptionError);
+}
+
+TEST(KittiImport, ObjectsCsvReadsBackAsTheTrackCentres) {
+  KittiImportOptions o = example();
+  o.static_only = true;
+  const KittiSequence s = importKittiSequence(o, "k");
+  TempDir dir;
+  test::writeText(dir / "objects.csv", kittiObjectsCsv(s.tracks));
+  const auto objects = readObjectsCsv(dir / "objects.csv");
+  ASSERT_EQ(objects.size(), s.tracks.size());
+  for (const KittiTrack& t : s.tracks) {
+    const ObjectTruth& truth = objects.at(ObjectId(t.track_id));
+    EXPECT_EQ(truth.label, t.type);
+    EXPECT_NEAR((truth.center - t.center_in_world).norm(), 0.0, 1e-9);
+  }
 }
 
 }  // namespace

@@ -235,6 +235,31 @@ TEST(PolygonMiner, MinIouAndFrameGapFilter) {
   }
 }
 
+TEST(PolygonMiner, FloorBelowBodyFollowsEachFrameOnASlope) {
+  const Episode e = twoViews();
+  const auto level = PolygonMiner({}).mineEpisode(e);
+  ASSERT_FALSE(level.empty());
+  // Each frame on its own piece of road: frame i raised by 0.4 i m.
+  std::vector<Frame> frames = e.frames();
+  for (std::size_t i = 0; i < frames.size(); ++i) {
+    frames[i].world_from_body.translation().z() += 0.4 * static_cast<double>(i);
+  }
+  const Episode slope("e", e.camera(), frames, e.detections());
+  PolygonMinerOptions o;
+  o.floor_below_body = true;
+  const auto followed = PolygonMiner(o).mineEpisode(slope);
+  ASSERT_EQ(followed.size(), level.size());
+  for (std::size_t i = 0; i < level.size(); ++i) {
+    EXPECT_EQ(followed[i].anchor, level[i].anchor);
+    EXPECT_EQ(followed[i].positive, level[i].positive);
+    EXPECT_NEAR(followed[i].score, level[i].score, 1e-12);
+  }
+  // Against the world floor the raised frames see a different floor: the pairs change.
+  const auto world_floor = PolygonMiner({}).mineEpisode(slope);
+  EXPECT_TRUE(world_floor.size() != level.size() ||
+              std::abs(world_floor.front().score - level.front().score) > 1e-6);
+}
+
 TEST(PolygonMinerOptions, ValidateNamesTheField) {
   PolygonMinerOptions o;
   o.max_depth_m = 0;

@@ -193,6 +193,33 @@ TEST(VoxelMiner, SlabLimitsTheVoxelsEnumerated) {
   EXPECT_GT(without.incidences, with.incidences);
 }
 
+// The same episode with every body pose raised by dz (a road climbing out of the world
+// frame's level).
+Episode lifted(const Episode& e, double dz) {
+  std::vector<Frame> frames = e.frames();
+  for (Frame& f : frames) f.world_from_body.translation().z() += dz;
+  return Episode(e.id(), e.camera(), frames, e.detections());
+}
+
+TEST(VoxelMiner, FloorBelowBodyFollowsTheVehicle) {
+  const Episode e = crossing(true);
+  VoxelMinerOptions o = options(false);
+  const auto level = VoxelMiner(o).mineEpisode(e);
+  ASSERT_FALSE(level.empty());
+  const Episode raised = lifted(e, 1.3);
+  // The world floor at z = 0 lies 1.3 m below the slab the cameras now look at: nothing.
+  EXPECT_TRUE(VoxelMiner(o).mineEpisode(raised).empty());
+  // Measured from the body, the floor rises with the vehicle: the very same pairs.
+  o.floor_below_body = true;
+  const auto followed = VoxelMiner(o).mineEpisode(raised);
+  ASSERT_EQ(followed.size(), level.size());
+  for (std::size_t i = 0; i < level.size(); ++i) {
+    EXPECT_EQ(followed[i].anchor, level[i].anchor);
+    EXPECT_EQ(followed[i].positive, level[i].positive);
+    EXPECT_DOUBLE_EQ(followed[i].score, level[i].score);
+  }
+}
+
 TEST(VoxelMiner, VoxelsBeyondOctoMapsKeyRangeAreAnOptionError) {
   // 1 mm voxels reach only 32.8 m from the origin; a camera 40 m out is beyond it.
   std::vector<View> views = {{bodyAt(40, 0, 0), {{{41, 0}, 0}}}};
