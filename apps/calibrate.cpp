@@ -41,6 +41,7 @@ struct CalibrateArgs {
   int rounds = 3;
   calib::CheckOptions tolerances;
   double tolerance_cm = 2.0;
+  std::string axes = "roll,pitch,yaw,x,y,z";
   int threads = 0;
   bool force = false;
   io::ReadOptions read;
@@ -70,6 +71,7 @@ int runCalibrate(const CalibrateArgs& args) {
   if (args.rounds < 1) throw OptionError("--rounds", "must be >= 1", std::to_string(args.rounds));
   calib::CheckOptions tolerances = args.tolerances;
   tolerances.tolerance_m = args.tolerance_cm / 100.0;
+  tolerances.axes = calib::parseAxes(args.axes, "--axes");
   tolerances.validate();
   calib::RefinerOptions refiner;
   if (args.loss == "huber") {
@@ -243,6 +245,10 @@ void registerCalibrate(CLI::App& app, Runner& runner) {
                   "check: rotation tolerance per axis, degrees")
       ->capture_default_str();
   sub->add_option("--tolerance-cm", args->tolerance_cm, "check: translation tolerance per axis, cm")
+      ->capture_default_str();
+  sub->add_option("--axes", args->axes,
+                  "check: the axes the verdict covers (roll,pitch,yaw,x,y,z; rotation, "
+                  "translation); the others are reported as not checked")
       ->capture_default_str();
   sub->add_option("--max-footprint-radius", args->max_footprint_radius,
                   "largest distance from an object's centre to its nearest floor contact, m "

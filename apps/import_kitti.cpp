@@ -1,14 +1,18 @@
 // voxmatch import-kitti ROOT --out DATASET: KITTI tracking sequences to session folders.
 
 #include <algorithm>
+#include <cmath>
 #include <iostream>
 #include <map>
 #include <memory>
+#include <tuple>
 
 #include "commands.hpp"
 #include "voxmatch/core/error.hpp"
 #include "voxmatch/io/kitti.hpp"
 #include "voxmatch/io/session.hpp"
+#include "voxmatch/io/text.hpp"
+#include "voxmatch/sim/simulator.hpp"
 
 namespace voxmatch::cli {
 namespace {
@@ -22,6 +26,8 @@ struct ImportArgs {
   std::string poses = "oxts";
   fs::path calibration;
   std::string image_size = "1242x375";
+  std::vector<double> perturb_rotation;
+  std::vector<double> perturb_translation;
   bool static_only = false;
   double static_radius = 1.0;
   bool force = false;
@@ -85,6 +91,27 @@ int runImportKitti(const ImportArgs& args) {
       args.sequences.empty() ? findSequences(args.root) : args.sequences;
   const std::string pose_folder = args.poses == "oxts" ? "oxts_tum" : "orbslam3";
 
+  // A deliberately wrong logged extrinsic (to exercise calibration checks): the published one
+  // perturbed about the body axes, as `simulate --perturb-*` perturbs the true one.
+  sim::ExtrinsicPerturbation perturbation;
+  for (const auto& [values, option, limit, target] :
+       {std::tuple{&args.perturb_rotation, "--perturb-rotation", 45.0, &perturbation.rotation_deg},
+        std::tuple{&args.perturb_translation, "--perturb-translation", 0.5,
+                   &perturbation.translation_m}}) {
+    if (values->empty()) continue;
+    if (values->size() != 3) {
+      throw OptionError(option, "expects three comma-separated numbers",
+                        std::to_string(values->size()) + " given");
+    }
+    for (double v : *values) {
+      if (!std::isfinite(v) || std::abs(v) > limit) {
+        throw OptionError(option, "each value must be within ±" + io::formatDouble(limit),
+                          io::formatDouble(v));
+      }
+    }
+    *target = Eigen::Vector3d((*values)[0], (*values)[1], (*values)[2]);
+  }
+
   // Convert everything first, so that a bad sequence leaves no output at all.
   std::vector<io::KittiSequence> converted;
   for (const std::string& sequence : sequences) {
@@ -94,7 +121,13 @@ int runImportKitti(const ImportArgs& args) {
     if (args.static_only) options.reference_poses = args.root / "oxts_tum" / (sequence + ".txt");
     const std::string name = "kitti_" + sequence +
                              (options.pose_source == io::KittiPoseSource::kOxts ? "" : "_orbslam3");
-    converted.push_back(io::importKittiSequence(options, name));
+    io::KittiSequence s = io::importKittiSequence(options, name);
+    if (!perturbation.isZero()) {
+      Camera logged = s.episode.camera();
+      logged.body_from_camera = perturbation.apply(logged.body_from_camera);
+      s.episode = Episode(s.episode.id(), logged, s.episode.frames(), s.episode.detections());
+    }
+    converted.push_back(std::move(s));
   }
   for (const auto& s : converted) {
     if (!args.force && fs::exists(args.out / s.episode.id())) {
@@ -148,6 +181,13 @@ void registerImportKitti(CLI::App& app, Runner& runner) {
                   "static: largest horizontal distance of a track's labelled positions from their "
                   "mean, m")
       ->capture_default_str();
+  sub->add_option("--perturb-rotation", args->perturb_rotation,
+                  "log a wrong extrinsic: rotate the published one by roll,pitch,yaw degrees "
+                  "(body axes) in camera.yaml, to test calibration checks")
+      ->delimiter(',');
+  sub->add_option("--perturb-translation", args->perturb_translation,
+                  "log a wrong extrinsic: shift the published one by x,y,z metres (body axes)")
+      ->delimiter(',');
   sub->add_flag("--force", args->force, "replace existing session folders");
   sub->callback([args, &runner] { runner = [args] { return runImportKitti(*args); }; });
 }

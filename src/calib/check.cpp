@@ -1,5 +1,6 @@
 #include "voxmatch/calib/check.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 #include "voxmatch/core/error.hpp"
@@ -14,6 +15,31 @@ void CheckOptions::validate() const {
   if (!std::isfinite(tolerance_m) || !(tolerance_m > 0.0)) {
     throw OptionError("tolerance_m", "must be positive", io::formatDouble(tolerance_m));
   }
+  if (std::none_of(axes.begin(), axes.end(), [](bool b) { return b; })) {
+    throw OptionError("axes", "check at least one axis");
+  }
+}
+
+std::array<bool, 6> parseAxes(const std::string& text, const std::string& option) {
+  std::array<bool, 6> axes{};
+  std::size_t begin = 0;
+  while (begin <= text.size()) {
+    const auto end = std::min(text.find(',', begin), text.size());
+    const std::string name = text.substr(begin, end - begin);
+    bool known = false;
+    for (std::size_t i = 0; i < 6; ++i) {
+      if (name == kAxisNames[i] || (name == "rotation" && i < 3) ||
+          (name == "translation" && i >= 3)) {
+        axes[i] = true;
+        known = true;
+      }
+    }
+    if (!known) {
+      throw OptionError(option, "axes are roll, pitch, yaw, x, y, z, rotation, translation", name);
+    }
+    begin = end + 1;
+  }
+  return axes;
 }
 
 const char* toString(Verdict v) {
@@ -38,6 +64,8 @@ const char* toString(AxisStatus s) {
       return "uncertain";
     case AxisStatus::kUnobservable:
       return "unobservable";
+    case AxisStatus::kNotChecked:
+      return "not checked";
   }
   return "uncertain";
 }
@@ -46,14 +74,18 @@ CheckResult checkCalibration(const RefinementResult& r, const CheckOptions& o) {
   o.validate();
   CheckResult c;
   if (!r.ok()) {
-    c.axes.fill(AxisStatus::kUncertain);
-    for (const char* name : kAxisNames) c.undetermined_axes.emplace_back(name);
+    for (std::size_t i = 0; i < 6; ++i) {
+      c.axes[i] = o.axes[i] ? AxisStatus::kUncertain : AxisStatus::kNotChecked;
+      if (o.axes[i]) c.undetermined_axes.emplace_back(kAxisNames[i]);
+    }
     c.reason = "no estimate: " + r.failure;
     return c;
   }
   for (std::size_t i = 0; i < 6; ++i) {
     const double tolerance = i < 3 ? o.tolerance_deg : o.tolerance_m;
-    if (r.held[i] || !r.delta[i]) {
+    if (!o.axes[i]) {
+      c.axes[i] = AxisStatus::kNotChecked;
+    } else if (r.held[i] || !r.delta[i]) {
       c.axes[i] = AxisStatus::kUnobservable;
     } else if (!r.sigma[i] || *r.sigma[i] > tolerance) {
       c.axes[i] = AxisStatus::kUncertain;
@@ -80,7 +112,9 @@ CheckResult checkCalibration(const RefinementResult& r, const CheckOptions& o) {
     c.reason = "within tolerance where observable; cannot determine " + join(c.undetermined_axes);
   } else {
     c.verdict = Verdict::kPass;
-    c.reason = "every axis within tolerance";
+    c.reason = std::all_of(o.axes.begin(), o.axes.end(), [](bool b) { return b; })
+                   ? "every axis within tolerance"
+                   : "every checked axis within tolerance";
   }
   return c;
 }

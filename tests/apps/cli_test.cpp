@@ -467,6 +467,37 @@ TEST(Cli, MineMethodFlagOverridesTheConfig) {
   EXPECT_THAT(r.out, ::testing::HasSubstr("with voxel matching"));
 }
 
+TEST(Cli, KittiCalibrationPassesAsPublishedAndFailsWithOneDegreeOfYaw) {
+  const auto root = test::sharedKitti();
+  if (root.empty()) GTEST_SKIP() << "shared KITTI data not present";
+  TempDir dir;
+  const std::string config =
+      (std::filesystem::path(VOXMATCH_SOURCE_DIR) / "configs" / "kitti_calibration.yaml").string();
+  const std::string check =
+      " --config " + config + " --max-depth 30 --no-floor-residual --check --axes rotation --json";
+  for (const auto& [perturbation, verdict] : std::vector<std::pair<std::string, std::string>>{
+           {"", "PASS"}, {" --perturb-rotation 0,0,1", "FAIL"}}) {
+    const auto data = dir / (verdict == "PASS" ? "published" : "yawed");
+    ASSERT_EQ(run("import-kitti " + root.string() + " --sequence 0001 --static-only --out " +
+                      data.string() + perturbation,
+                  dir)
+                  .exit_code,
+              0);
+    const Result r = run("calibrate " + (data / "kitti_0001").string() + check, dir);
+    ASSERT_EQ(r.exit_code, verdict == "PASS" ? 0 : 3) << r.out << r.err;
+    const auto j = nlohmann::json::parse(r.out);
+    EXPECT_EQ(j["verdict"], verdict);
+    EXPECT_EQ(j["axes"][3]["status"], "not checked");
+    const double yaw = j["axes"][2]["delta"].get<double>();
+    if (verdict == "PASS") {
+      EXPECT_LT(std::abs(yaw), 0.5);
+    } else {
+      // The refinement finds the published yaw again: about 1° back from the logged one.
+      EXPECT_NEAR(yaw, -1.0, 0.4);
+    }
+  }
+}
+
 TEST(Cli, BadOptionsAreRejected) {
   TempDir dir;
   EXPECT_EQ(run("info", dir).exit_code, 2);

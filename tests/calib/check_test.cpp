@@ -54,6 +54,44 @@ TEST(Check, HeldOrUncertainAxesAreInconclusiveUnlessAnotherFails) {
   EXPECT_EQ(c.failed_axes, (std::vector<std::string>{"yaw"}));
 }
 
+TEST(Check, AxesLeftOutAreNotCheckedAndDoNotMakeItInconclusive) {
+  RefinementResult r = estimated();
+  for (std::size_t i = 3; i < 6; ++i) {  // translation held, as on a road rig
+    r.held[i] = true;
+    r.delta[i].reset();
+    r.sigma[i].reset();
+  }
+  EXPECT_EQ(checkCalibration(r, {}).verdict, Verdict::kInconclusive);
+  CheckOptions rotation;
+  rotation.axes = parseAxes("rotation", "--axes");
+  CheckResult c = checkCalibration(r, rotation);
+  EXPECT_EQ(c.verdict, Verdict::kPass);
+  EXPECT_EQ(c.reason, "every checked axis within tolerance");
+  EXPECT_EQ(c.axes[4], AxisStatus::kNotChecked);
+  EXPECT_STREQ(toString(c.axes[4]), "not checked");
+  EXPECT_TRUE(c.undetermined_axes.empty());
+  r.delta[2] = 1.0;  // yaw
+  c = checkCalibration(r, rotation);
+  EXPECT_EQ(c.verdict, Verdict::kFail);
+  // A failing axis that is not checked does not fail the check.
+  rotation.axes = parseAxes("roll,pitch", "--axes");
+  EXPECT_EQ(checkCalibration(r, rotation).verdict, Verdict::kPass);
+}
+
+TEST(Check, ParseAxesNamesAxesAndGroups) {
+  EXPECT_EQ(parseAxes("roll,pitch,yaw,x,y,z", "a"),
+            (std::array<bool, 6>{true, true, true, true, true, true}));
+  EXPECT_EQ(parseAxes("translation", "a"),
+            (std::array<bool, 6>{false, false, false, true, true, true}));
+  EXPECT_EQ(parseAxes("yaw,z", "a"), (std::array<bool, 6>{false, false, true, false, false, true}));
+  for (const char* bad : {"", "heading", "roll,", "roll,,yaw"}) {
+    EXPECT_THROW((void)parseAxes(bad, "--axes"), OptionError) << bad;
+  }
+  CheckOptions none;
+  none.axes.fill(false);
+  EXPECT_THROW(none.validate(), OptionError);
+}
+
 TEST(Check, NoEstimateIsInconclusive) {
   RefinementResult r;
   r.failure = "too few objects: 1 landmarks";
