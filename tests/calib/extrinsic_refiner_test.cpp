@@ -4,10 +4,12 @@
 #include <ceres/manifold.h>
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <random>
 
 #include "../../src/calib/residuals.hpp"
+#include "voxmatch/calib/check.hpp"
 #include "voxmatch/core/error.hpp"
 #include "voxmatch/core/transform.hpp"
 #include "voxmatch/sim/simulator.hpp"
@@ -187,6 +189,20 @@ TEST(ExtrinsicRefiner, AStraightDriveHoldsTheAxesItCannotSee) {
   }
   // Held axes stay at their nominal values.
   EXPECT_NEAR(r.refined.translation().x(), nominal.translation().x(), 1e-12);
+}
+
+TEST(ExtrinsicRefiner, AStraightDriveMakesTheCheckInconclusiveOnTheUnseenAxes) {
+  // A correctly mounted camera driven straight: nothing fails, but x cannot be seen, so the
+  // verdict is INCONCLUSIVE naming it rather than PASS.
+  const Scene s = makeScene(vacuum().body_from_camera, true, 4);
+  const RefinementResult r = refine(s);
+  ASSERT_TRUE(r.ok()) << r.failure;
+  const CheckResult c = checkCalibration(r, {});
+  EXPECT_EQ(c.verdict, Verdict::kInconclusive) << c.reason;
+  EXPECT_TRUE(c.failed_axes.empty()) << c.reason;
+  EXPECT_NE(std::find(c.undetermined_axes.begin(), c.undetermined_axes.end(), "x"),
+            c.undetermined_axes.end());
+  EXPECT_EQ(c.axes[3], AxisStatus::kUnobservable);
 }
 
 TEST(ExtrinsicRefiner, WithoutTheFloorResidualTheHeightIsUnobservable) {
