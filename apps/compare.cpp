@@ -302,15 +302,23 @@ int runCompare(const CompareArgs& args) {
   staged.commit();
   std::ostringstream out;
   out << markdown << "\nwrote " << (args.out / "comparison.md").string()
-      << ", comparison.csv, comparison.json and " << chart_files.size() << " chart"
-      << (chart_files.size() == 1 ? "" : "s") << ":";
-  for (const auto& f : chart_files) out << " " << f;
-  out << "\nmined pairs, positives and groups of each run: "
-      << (args.out / "runs" / "RUN_ID").string() << "/ (logs: runs/RUN_ID.log)";
-  bool simulated = false;
-  for (const auto& d : study.datasets) simulated = simulated || !d.preset.empty();
-  if (simulated) out << "; simulated datasets: " << (args.out / "data").string() << "/";
+      << ", comparison.csv, comparison.json\ncharts:";
+  for (const auto& f : chart_files) out << " " << (args.out / f).string();
   out << "\n";
+  for (const auto& d : study.datasets) {
+    if (d.preset.empty()) continue;
+    out << "simulated " << d.name << ": " << (args.out / "data" / d.name).string()
+        << "/ (bird's-eye plot of each home: HOME/home.png)\n";
+  }
+  out << "runs (pairs.csv, positives.jsonl for SSL data loaders, groups.csv; log beside each as "
+         "RUN.log):\n";
+  for (const auto& r : results) {
+    out << "  " << (args.out / "runs" / r.setting.id()).string() << "/";
+    if (args.maps && r.setting.method == "voxel") {
+      out << " (maps/EPISODE/map.bt for octovis, voxels.ply, voxels.png)";
+    }
+    out << "\n";
+  }
   std::cout << out.str();
   return kExitOk;
 }
