@@ -45,7 +45,9 @@ TEST(Chart, RendersAValidPngOfTheRequestedSizeWithEachSeriesColour) {
   EXPECT_TRUE(hasColour(image, 255, 255, 255));
 }
 
-TEST(Chart, IsDeterministic) { EXPECT_EQ(renderChartPng(twoCurves()), renderChartPng(twoCurves())); }
+TEST(Chart, IsDeterministic) {
+  EXPECT_EQ(renderChartPng(twoCurves()), renderChartPng(twoCurves()));
+}
 
 TEST(Chart, WritesAtomicallyAndRefusesAMissingFolder) {
   test::TempDir dir;

@@ -47,7 +47,8 @@ struct HomeOptions {
 /// free floor, including under tables and chairs, never overlapping furniture legs, solid
 /// furniture, walls, doorways or each other, mostly along walls and beside furniture.
 /// Neither furniture (0.35 m) nor clutter (0.3 m) comes near the straight way from a doorway
-/// to the middle of each of its rooms, so the robot can reach every room. Object ids are 0, 1, 2, … in placement order.
+/// to the middle of each of its rooms, so the robot can reach every room. Object ids are 0, 1, 2, …
+/// in placement order.
 [[nodiscard]] Scene generateHome(const HomeOptions& options, Rng& rng);
 
 }  // namespace voxmatch::sim
