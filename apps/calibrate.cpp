@@ -24,6 +24,7 @@ namespace {
 
 inline constexpr int kExitCheckFail = 3;
 inline constexpr int kExitInconclusive = 4;
+inline constexpr double kCalibrationMinScore = 0.7;
 
 struct CalibrateArgs {
   std::string dataset;
@@ -85,6 +86,9 @@ int runCalibrate(const CalibrateArgs& args) {
   std::string method = "voxel";
   mining::PolygonMinerOptions polygon;
   mining::VoxelMinerOptions voxel;
+  // Stricter pairs than mining's default (0.3): the refinement wants few, clean objects, and a
+  // group that joins two objects pulls the estimate (a config may set its own).
+  voxel.min_score = kCalibrationMinScore;
   if (args.config) readConfig(*args.config, method, polygon, voxel);
   if (args.method) method = *args.method;  // the command line overrides the config
   if (method != "polygon" && method != "voxel") {

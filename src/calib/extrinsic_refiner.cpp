@@ -82,6 +82,8 @@ struct Observation {
   std::size_t landmark = 0;
   ObservationModel centre;
   ObservationModel bottom;
+  ObservationModel top;    ///< the box's top centre
+  double top_side = -1.0;  ///< −1: the top edge in view is the near one (camera below the top)
   double floor_z_m = 0.0;  ///< the floor under the object, as seen from this frame
 };
 
@@ -181,10 +183,15 @@ Data collect(std::span<const Associations> associations, const Camera& camera,
         Observation obs;
         obs.landmark = index;
         obs.centre = makeObservationModel(camera, world_from_body, det.box_px.center(), sigma);
+        obs.top = makeObservationModel(
+            camera, world_from_body,
+            Eigen::Vector2d(0.5 * (det.box_px.x_min + det.box_px.x_max), det.box_px.y_min), sigma);
         obs.bottom = makeObservationModel(
             camera, world_from_body,
             Eigen::Vector2d(0.5 * (det.box_px.x_min + det.box_px.x_max), det.box_px.y_max), sigma);
         obs.floor_z_m = floorOf(e.frame(det.frame_id));
+        const double eye_z = e.worldFromCamera(e.frame(det.frame_id)).translation().z();
+        obs.top_side = eye_z < 2.0 * landmark->z() - obs.floor_z_m ? -1.0 : 1.0;
         data.observations.push_back(obs);
       }
     }
@@ -227,10 +234,14 @@ Solution solve(const Data& data, const RefinerOptions& o, Eigen::Quaterniond q0,
   double* t = s.t.data();
   for (const Observation& obs : data.observations) {
     double* l = s.landmarks[obs.landmark].data();
-    problem.AddResidualBlock(makeCentreCost(obs.centre), loss.get(), q, t, l);
     if (o.floor_residual) {
+      // An object on the floor: its box spans its top edge to its nearest floor contact.
+      problem.AddResidualBlock(makeTopEdgeCost(obs.top, obs.floor_z_m, obs.top_side), loss.get(), q,
+                               t, l);
       problem.AddResidualBlock(makeFloorContactCost(obs.bottom, obs.floor_z_m), loss.get(), q, t,
                                l);
+    } else {
+      problem.AddResidualBlock(makeCentreCost(obs.centre), loss.get(), q, t, l);
     }
   }
   for (auto& l : s.landmarks) {
@@ -266,6 +277,12 @@ Solution solve(const Data& data, const RefinerOptions& o, Eigen::Quaterniond q0,
   ordering->AddElementToGroup(t, 1);
   options.linear_solver_ordering = ordering;
   options.max_num_iterations = o.max_iterations;
+  // Started from the landmarks' best fit to the nominal extrinsic, the first steps change the
+  // cost little: Ceres' default tolerances (1e-6 relative) stop there, before the extrinsic
+  // has moved.
+  options.function_tolerance = 1e-12;
+  options.gradient_tolerance = 1e-14;
+  options.parameter_tolerance = 1e-12;
   options.num_threads = 1;
   options.logging_type = ceres::SILENT;
   ceres::Solver::Summary summary;
@@ -400,19 +417,26 @@ std::array<bool, 6> unobservableAxes(const Eigen::Matrix<double, 6, 6>& informat
   return held;
 }
 
-double rmsCentrePx(const Data& data, const Eigen::Quaterniond& q, const Eigen::Vector3d& t,
-                   const std::vector<Eigen::Vector4d>& landmarks) {
+// RMS pixel error of the residuals the refinement uses: top edge and floor contact with the
+// floor residual, box centre without it.
+double rmsPx(const Data& data, const RefinerOptions& o, const Eigen::Quaterniond& q,
+             const Eigen::Vector3d& t, const std::vector<Eigen::Vector4d>& landmarks) {
   double sum = 0.0;
   std::size_t count = 0;
-  for (const Observation& obs : data.observations) {
-    double pixel[2];
-    if (!projectWorldPoint(obs.centre, q.coeffs().data(), t.data(), landmarks[obs.landmark].data(),
-                           pixel)) {
-      continue;
-    }
-    sum += std::pow(pixel[0] - obs.centre.observed_px.x(), 2) +
-           std::pow(pixel[1] - obs.centre.observed_px.y(), 2);
+  const auto add = [&](const auto& functor, const ObservationModel& m, const double* landmark) {
+    double r[2];
+    if (!functor(q.coeffs().data(), t.data(), landmark, r)) return;
+    sum += (r[0] * r[0] + r[1] * r[1]) * m.sigma_px * m.sigma_px;
     ++count;
+  };
+  for (const Observation& obs : data.observations) {
+    const double* l = landmarks[obs.landmark].data();
+    if (o.floor_residual) {
+      add(TopEdgeResidual{obs.top, obs.floor_z_m, obs.top_side}, obs.top, l);
+      add(FloorContactResidual{obs.bottom, obs.floor_z_m}, obs.bottom, l);
+    } else {
+      add(CentreResidual{obs.centre}, obs.centre, l);
+    }
   }
   return count > 0 ? std::sqrt(sum / static_cast<double>(count)) : 0.0;
 }
@@ -497,7 +521,7 @@ RefinementResult refineExtrinsic(std::span<const Associations> associations,
   // The nominal extrinsic's best fit (landmarks only), then everything free.
   const Solution before =
       solve(data, options, q_nominal, t_nominal, data.landmarks, {}, true, false);
-  result.rms_before_px = rmsCentrePx(data, q_nominal, t_nominal, before.landmarks);
+  result.rms_before_px = rmsPx(data, options, q_nominal, t_nominal, before.landmarks);
   const Solution all_free =
       solve(data, options, q_nominal, t_nominal, before.landmarks, {}, false, false);
   result.held = unobservableAxes(all_free.reduced_information, options);
@@ -515,7 +539,7 @@ RefinementResult refineExtrinsic(std::span<const Associations> associations,
   result.refined = Eigen::Isometry3d::Identity();
   result.refined.linear() = s.q.toRotationMatrix();
   result.refined.translation() = s.t;
-  result.rms_after_px = rmsCentrePx(data, s.q, s.t, s.landmarks);
+  result.rms_after_px = rmsPx(data, options, s.q, s.t, s.landmarks);
   const Eigen::Vector3d rotation = rotationDeltaBody(result.nominal, result.refined);
   const Eigen::Vector3d translation = s.t - t_nominal;
   for (int i = 0; i < 6; ++i) {

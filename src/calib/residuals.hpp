@@ -102,8 +102,47 @@ struct FloorContactResidual {
   }
 };
 
+/// The object's top edge projects to the box's top centre. The landmark centre is at half the
+/// object's height, so its top is at 2 z − floor_z; seen from below the top (a floor robot's
+/// camera under a taller object) the top edge in view is the near one, the footprint radius r
+/// towards the camera (`side` −1), and seen from above it is the far one, r away (`side` +1).
+/// The side is fixed per observation when the problem is built (from the initial landmark
+/// and the nominal extrinsic), so the cost is smooth; near the switch both edges project
+/// close to the horizon, so a wrong side costs little. Without this
+/// the box centre would be read as the projection of the object's centre, which it is not for a
+/// low camera: on simulated homes that read cost 0.6° of pitch and 1 cm of height even with
+/// true associations and poses. 2 residuals, whitened like CentreResidual.
+struct TopEdgeResidual {
+  ObservationModel model;
+  double floor_z_m = 0.0;
+  double side = -1.0;
+  template <typename T>
+  bool operator()(const T* q, const T* t, const T* landmark, T* residual) const {
+    using Vec3 = Eigen::Matrix<T, 3, 1>;
+    const Vec3 eye =
+        model.body_from_world_rotation.transpose().template cast<T>() * Eigen::Map<const Vec3>(t) +
+        model.world_from_body_translation.cast<T>();
+    const T dx = landmark[0] - eye.x(), dy = landmark[1] - eye.y();
+    const T horizontal = sqrt(dx * dx + dy * dy + T(1e-12));
+    const T top_z = T(2) * landmark[2] - T(floor_z_m);
+    const T top_edge[3] = {landmark[0] + T(side) * landmark[3] * dx / horizontal,
+                           landmark[1] + T(side) * landmark[3] * dy / horizontal, top_z};
+    T pixel[2];
+    if (!projectWorldPoint(model, q, t, top_edge, pixel)) return false;
+    residual[0] = (pixel[0] - T(model.observed_px.x())) / T(model.sigma_px);
+    residual[1] = (pixel[1] - T(model.observed_px.y())) / T(model.sigma_px);
+    return true;
+  }
+};
+
 [[nodiscard]] inline ceres::CostFunction* makeCentreCost(const ObservationModel& model) {
   return new ceres::AutoDiffCostFunction<CentreResidual, 2, 4, 3, 4>(new CentreResidual{model});
+}
+
+[[nodiscard]] inline ceres::CostFunction* makeTopEdgeCost(const ObservationModel& model,
+                                                          double floor_z_m, double side) {
+  return new ceres::AutoDiffCostFunction<TopEdgeResidual, 2, 4, 3, 4>(
+      new TopEdgeResidual{model, floor_z_m, side});
 }
 
 [[nodiscard]] inline ceres::CostFunction* makeFloorContactCost(const ObservationModel& model,

@@ -35,10 +35,11 @@ Eigen::Isometry3d perturbed(const Eigen::Isometry3d& nominal, const Eigen::Vecto
   return out;
 }
 
-// A scene that follows the refiner's model exactly: each box is centred on the projection of
-// its landmark (5 cm above the floor) and its bottom edge passes through the projection of
-// the landmark's floor point, both through the *true* mounting, with pixel noise. The episode
-// logs the nominal one.
+// A scene that follows the refiner's model exactly: objects 10 cm tall with a point footprint
+// (r = 0, centre 5 cm above the floor); each box is centred horizontally on the projection of
+// the centre, its top edge passes through the projection of the top and its bottom edge
+// through that of the floor point, all through the *true* mounting, with pixel noise. The
+// episode logs the nominal one.
 struct Scene {
   Episode episode;
   std::vector<std::size_t> group;
@@ -83,13 +84,16 @@ Scene makeScene(const Eigen::Isometry3d& true_mounting, bool straight, std::uint
       const Eigen::Vector3d pc = camera_from_world * landmarks[l];
       const Eigen::Vector3d floor_c =
           camera_from_world * Eigen::Vector3d(landmarks[l].x(), landmarks[l].y(), 0.0);
+      const Eigen::Vector3d top_c =
+          camera_from_world * Eigen::Vector3d(landmarks[l].x(), landmarks[l].y(), 0.1);
       if (pc.z() < 0.2 || pc.z() > 1.5 || u(rng) > 0.3) continue;
       const auto centre = truth.project(pc);
       const auto bottom = truth.project(floor_c);
-      if (!centre || !bottom) continue;
+      const auto top = truth.project(top_c);
+      if (!centre || !bottom || !top) continue;
       const double half_w = 320 * 0.05 / pc.z();
-      const double cu = centre->x() + n(rng), cv = centre->y() + n(rng), bv = bottom->y() + n(rng);
-      Box box{cu - half_w, 2 * cv - bv, cu + half_w, bv};
+      const double cu = centre->x() + n(rng), tv = top->y() + n(rng), bv = bottom->y() + n(rng);
+      Box box{cu - half_w, tv, cu + half_w, bv};
       if (box.x_min < 5 || box.x_max > 635 || box.y_min < 5 || box.y_max > 475) continue;
       Detection d;
       d.id = DetectionId(static_cast<std::int64_t>(dets.size()));
@@ -124,14 +128,19 @@ TEST(Residuals, DerivativesMatchNumericOnes) {
   Eigen::Quaterniond q_off =
       Eigen::Quaterniond(Eigen::AngleAxisd(0.02, Eigen::Vector3d(1, 2, 3).normalized())) * q;
   const Eigen::Vector3d t(0.15, 0.01, 0.09);
-  const Eigen::Vector3d centre = world_from_body * Eigen::Vector3d(0.9, 0.1, 0.05);
-  const Eigen::Vector4d landmark(centre.x(), centre.y(), centre.z(), 0.04);
-  const double* parameters[3] = {q_off.coeffs().data(), t.data(), landmark.data()};
-  for (ceres::CostFunction* cost : {makeCentreCost(m), makeFloorContactCost(m, 0.0)}) {
-    std::unique_ptr<ceres::CostFunction> owned(cost);
-    ceres::GradientChecker checker(owned.get(), &manifolds, numeric);
-    ceres::GradientChecker::ProbeResults results;
-    EXPECT_TRUE(checker.Probe(parameters, 1e-7, &results)) << results.error_log;
+  // The eye is 9 cm up: the top edge of the first object (16 cm) is seen from below (near
+  // side), that of the second (4 cm) from above (far side).
+  for (const double centre_z : {0.08, 0.02}) {
+    const Eigen::Vector3d centre = world_from_body * Eigen::Vector3d(0.9, 0.1, centre_z);
+    const Eigen::Vector4d landmark(centre.x(), centre.y(), centre.z(), 0.04);
+    const double* parameters[3] = {q_off.coeffs().data(), t.data(), landmark.data()};
+    for (ceres::CostFunction* cost : {makeCentreCost(m), makeFloorContactCost(m, 0.0),
+                                      makeTopEdgeCost(m, 0.0, centre_z > 0.045 ? -1.0 : 1.0)}) {
+      std::unique_ptr<ceres::CostFunction> owned(cost);
+      ceres::GradientChecker checker(owned.get(), &manifolds, numeric);
+      ceres::GradientChecker::ProbeResults results;
+      EXPECT_TRUE(checker.Probe(parameters, 1e-7, &results)) << results.error_log;
+    }
   }
 }
 

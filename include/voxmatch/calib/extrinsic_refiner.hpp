@@ -4,14 +4,16 @@
 //
 // Each group of associated detections (a static object, e.g. a group of mined positives) gets
 // one landmark — a centre, initialised by triangulating its detections' box-centre rays, and
-// a footprint radius r ∈ [0, 0.5] m (5 cm to start). Residuals, whitened by a per-detection σ
-// that grows with the box's size:
-//  - the landmark's centre projects to the box centre;
-//  - (floor robots, on by default) the object rests on the floor: its contact point nearest
-//    the camera — the centre's floor point (x, y, floor_z) moved r towards the camera — projects
-//    to the box's bottom centre, which makes the camera's height observable. (With r = 0 the
-//    bottom edge of every box would be read as the floor under the object's centre, which
-//    biased pitch by about 1° and height by 3 cm on simulated homes.)
+// a footprint radius r ∈ [0, max_footprint_radius_m] (5 cm to start). Residuals, whitened by a
+// per-detection σ that grows with the box's size:
+//  - (floor robots, on by default) the object rests on the floor and its box spans it from
+//    its top edge to its nearest floor contact: the contact — the centre's floor point
+//    (x, y, floor_z) moved r towards the camera — projects to the box's bottom centre, which
+//    makes the camera's height observable; and the top edge — at 2 z − floor_z, r nearer
+//    when the camera is below it, r farther when above — projects to the box's top centre.
+//    (Reading the box centre as the projection of the centre instead biased pitch by 0.6° and
+//    height by 1 cm on simulated homes, even with true associations and poses.)
+//  - without the floor residual: the landmark's centre projects to the box centre.
 // Boxes touching the image border (truncated) are left out. A robust loss (Cauchy or Huber,
 // scale in whitened units) limits wrong associations. Robot poses are constants; the
 // linear solver is Schur-type with the landmarks eliminated.
@@ -83,8 +85,10 @@ struct RefinementResult {
   std::size_t landmarks = 0;
   std::size_t observations = 0;  ///< detections used
   std::size_t residual_blocks = 0;
-  double rms_before_px = 0.0;  ///< RMS pixel error of the centre residuals, nominal extrinsic
-  double rms_after_px = 0.0;   ///< … refined
+  /// RMS pixel error of the residuals used (box top and bottom with the floor residual, box
+  /// centre without), nominal extrinsic
+  double rms_before_px = 0.0;
+  double rms_after_px = 0.0;  ///< … refined
   int iterations = 0;
   bool converged = false;
   bool covariance_ok = false;
