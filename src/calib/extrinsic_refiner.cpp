@@ -127,9 +127,9 @@ Data collect(std::span<const Associations> associations, const Camera& camera,
     // Usable detections by group, in detection order (deterministic).
     std::map<std::size_t, std::vector<std::size_t>> by_group;
     for (std::size_t d = 0; d < e.detections().size(); ++d) {
-      const Detection& det = e.detections()[d];
-      if (det.object_id && det.object_id->value() < 0) continue;  // labelled false positive
-      if (truncated(det.box_px, camera, o.border_px)) continue;
+      // (Ground truth, where a dataset has it, is not looked at: the refinement sees what a
+      // fleet sees.)
+      if (truncated(e.detections()[d].box_px, camera, o.border_px)) continue;
       by_group[a.group[d]].push_back(d);
     }
     for (const auto& [group, members] : by_group) {
