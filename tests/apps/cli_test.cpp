@@ -436,6 +436,13 @@ TEST(Cli, CompareRejectsBadStudiesWithOneLineAndNoOutput) {
   test::writeText(dir / "bad.yaml", "datasets: [{preset: tiny}]\nmax_depths: [0.5]\n");
   test::writeText(dir / "twice.yaml", "datasets: [{preset: tiny}]\nmethods: [voxel, voxel]\n");
   test::writeText(dir / "badmine.yaml", "voxel:\n  voxel_size: 0.02\n");
+  // A session without ground truth cannot be compared.
+  test::SessionFiles files = test::validSessionFiles();
+  files.detections_csv =
+      "detection_id,frame_id,x_min,y_min,x_max,y_max,score,label\n"
+      "0,0,100,200,150,260,0.9,sock\n"
+      "1,1,110,205,165,270,0.8,sock\n";
+  test::writeSessionFiles(dir / "no_truth", files);
   for (const auto& [args, message] : std::vector<std::pair<std::string, std::string>>{
            {"tiny --max-depths 0.5,abc", "option --max-depths: malformed number (abc)"},
            {"tiny --max-depths 1:0:0.1", "stop is below its start"},
@@ -446,6 +453,7 @@ TEST(Cli, CompareRejectsBadStudiesWithOneLineAndNoOutput) {
            {"--config " + (dir / "bad.yaml").string(), "bad.yaml:2: unknown key"},
            {"--config " + (dir / "twice.yaml").string(), "listed twice"},
            {"tiny --mine-config " + (dir / "badmine.yaml").string(), "badmine.yaml:2: unknown"},
+           {(dir / "no_truth").string(), "no ground truth to compare against"},
            {"", "name a dataset"}}) {
     const Result r = run("compare " + args + " --out " + out.string(), dir);
     EXPECT_EQ(r.exit_code, 1) << args << r.err;
