@@ -162,14 +162,12 @@ Data collect(std::span<const Associations> associations, const Camera& camera,
       if (!in_front) continue;
       // Every observation must be evaluable at the start (Ceres stops when the first
       // evaluation fails): the centre and its floor point well in front of each camera.
-      const auto floorOf = [&](const Frame& f) {
-        return o.floor_z_m + (o.floor_below_body ? f.world_from_body.translation().z() : 0.0);
-      };
       for (const std::size_t d : used) {
         const Detection& det = e.detections()[d];
         const Frame& f = e.frame(det.frame_id);
         const Eigen::Isometry3d camera_from_world = e.worldFromCamera(f).inverse();
-        const Eigen::Vector3d floor_point(landmark->x(), landmark->y(), floorOf(f));
+        const Eigen::Vector3d floor_point(landmark->x(), landmark->y(),
+                                          f.floorZ(o.floor_z_m, o.floor_below_body));
         in_front = in_front && (camera_from_world * *landmark).z() > 0.05 &&
                    (camera_from_world * floor_point).z() > 0.05;
       }
@@ -178,7 +176,8 @@ Data collect(std::span<const Associations> associations, const Camera& camera,
       data.landmarks.emplace_back(landmark->x(), landmark->y(), landmark->z(), kInitialRadiusM);
       for (const std::size_t d : used) {
         const Detection& det = e.detections()[d];
-        const Eigen::Isometry3d& world_from_body = e.frame(det.frame_id).world_from_body;
+        const Frame& frame = e.frame(det.frame_id);
+        const Eigen::Isometry3d& world_from_body = frame.world_from_body;
         const double sigma = sigmaOf(det.box_px, o);
         Observation obs;
         obs.landmark = index;
@@ -189,8 +188,8 @@ Data collect(std::span<const Associations> associations, const Camera& camera,
         obs.bottom = makeObservationModel(
             camera, world_from_body,
             Eigen::Vector2d(0.5 * (det.box_px.x_min + det.box_px.x_max), det.box_px.y_max), sigma);
-        obs.floor_z_m = floorOf(e.frame(det.frame_id));
-        const double eye_z = e.worldFromCamera(e.frame(det.frame_id)).translation().z();
+        obs.floor_z_m = frame.floorZ(o.floor_z_m, o.floor_below_body);
+        const double eye_z = e.worldFromCamera(frame).translation().z();
         obs.top_side = eye_z < 2.0 * landmark->z() - obs.floor_z_m ? -1.0 : 1.0;
         data.observations.push_back(obs);
       }

@@ -61,6 +61,34 @@ bool projectWorldPoint(const ObservationModel& m, const T* q_body_from_camera,
   return true;
 }
 
+/// (projection − observed pixel) / σ: the 2 whitened residuals of every cost below.
+template <typename T>
+void whiten(const ObservationModel& m, const T* pixel, T* residual) {
+  residual[0] = (pixel[0] - T(m.observed_px.x())) / T(m.sigma_px);
+  residual[1] = (pixel[1] - T(m.observed_px.y())) / T(m.sigma_px);
+}
+
+/// A point of the object's outline projects to the model's observed pixel: the landmark's
+/// (x, y) moved horizontally by `side` × its footprint radius r along the direction from the
+/// camera (−1: towards the camera, +1: away from it), at height z. 2 whitened residuals.
+template <typename T>
+bool outlinePointResidual(const ObservationModel& m, const T* q, const T* t, const T* landmark,
+                          double side, const T& z, T* residual) {
+  // The camera centre in the world: world_from_body · t.
+  using Vec3 = Eigen::Matrix<T, 3, 1>;
+  const Vec3 eye =
+      m.body_from_world_rotation.transpose().template cast<T>() * Eigen::Map<const Vec3>(t) +
+      m.world_from_body_translation.cast<T>();
+  const T dx = landmark[0] - eye.x(), dy = landmark[1] - eye.y();
+  const T horizontal = sqrt(dx * dx + dy * dy + T(1e-12));
+  const T point[3] = {landmark[0] + T(side) * landmark[3] * dx / horizontal,
+                      landmark[1] + T(side) * landmark[3] * dy / horizontal, z};
+  T pixel[2];
+  if (!projectWorldPoint(m, q, t, point, pixel)) return false;
+  whiten(m, pixel, residual);
+  return true;
+}
+
 /// The landmark projects to the box centre: 2 residuals, (projection − centre) / σ.
 struct CentreResidual {
   ObservationModel model;
@@ -68,8 +96,7 @@ struct CentreResidual {
   bool operator()(const T* q, const T* t, const T* landmark, T* residual) const {
     T pixel[2];
     if (!projectWorldPoint(model, q, t, landmark, pixel)) return false;
-    residual[0] = (pixel[0] - T(model.observed_px.x())) / T(model.sigma_px);
-    residual[1] = (pixel[1] - T(model.observed_px.y())) / T(model.sigma_px);
+    whiten(model, pixel, residual);
     return true;
   }
 };
@@ -83,22 +110,7 @@ struct FloorContactResidual {
   double floor_z_m = 0.0;
   template <typename T>
   bool operator()(const T* q, const T* t, const T* landmark, T* residual) const {
-    // The camera centre in the world: world_from_body · t.
-    using Vec3 = Eigen::Matrix<T, 3, 1>;
-    const Vec3 eye = m_world_from_body_rotation().template cast<T>() * Eigen::Map<const Vec3>(t) +
-                     model.world_from_body_translation.cast<T>();
-    const T dx = landmark[0] - eye.x(), dy = landmark[1] - eye.y();
-    const T horizontal = sqrt(dx * dx + dy * dy + T(1e-12));
-    const T floor_point[3] = {landmark[0] - landmark[3] * dx / horizontal,
-                              landmark[1] - landmark[3] * dy / horizontal, T(floor_z_m)};
-    T pixel[2];
-    if (!projectWorldPoint(model, q, t, floor_point, pixel)) return false;
-    residual[0] = (pixel[0] - T(model.observed_px.x())) / T(model.sigma_px);
-    residual[1] = (pixel[1] - T(model.observed_px.y())) / T(model.sigma_px);
-    return true;
-  }
-  [[nodiscard]] Eigen::Matrix3d m_world_from_body_rotation() const {
-    return model.body_from_world_rotation.transpose();
+    return outlinePointResidual(model, q, t, landmark, -1.0, T(floor_z_m), residual);
   }
 };
 
@@ -108,30 +120,18 @@ struct FloorContactResidual {
 /// towards the camera (`side` −1), and seen from above it is the far one, r away (`side` +1).
 /// The side is fixed per observation when the problem is built (from the initial landmark
 /// and the nominal extrinsic), so the cost is smooth; near the switch both edges project
-/// close to the horizon, so a wrong side costs little. Without this
-/// the box centre would be read as the projection of the object's centre, which it is not for a
-/// low camera: on simulated homes that read cost 0.6° of pitch and 1 cm of height even with
-/// true associations and poses. 2 residuals, whitened like CentreResidual.
+/// close to the horizon, so a wrong side costs little. Without this the box centre would be
+/// read as the projection of the object's centre, which it is not for a low camera: on
+/// simulated homes that read cost 0.6° of pitch and 1 cm of height even with true
+/// associations and poses. 2 residuals, whitened like CentreResidual.
 struct TopEdgeResidual {
   ObservationModel model;
   double floor_z_m = 0.0;
   double side = -1.0;
   template <typename T>
   bool operator()(const T* q, const T* t, const T* landmark, T* residual) const {
-    using Vec3 = Eigen::Matrix<T, 3, 1>;
-    const Vec3 eye =
-        model.body_from_world_rotation.transpose().template cast<T>() * Eigen::Map<const Vec3>(t) +
-        model.world_from_body_translation.cast<T>();
-    const T dx = landmark[0] - eye.x(), dy = landmark[1] - eye.y();
-    const T horizontal = sqrt(dx * dx + dy * dy + T(1e-12));
-    const T top_z = T(2) * landmark[2] - T(floor_z_m);
-    const T top_edge[3] = {landmark[0] + T(side) * landmark[3] * dx / horizontal,
-                           landmark[1] + T(side) * landmark[3] * dy / horizontal, top_z};
-    T pixel[2];
-    if (!projectWorldPoint(model, q, t, top_edge, pixel)) return false;
-    residual[0] = (pixel[0] - T(model.observed_px.x())) / T(model.sigma_px);
-    residual[1] = (pixel[1] - T(model.observed_px.y())) / T(model.sigma_px);
-    return true;
+    return outlinePointResidual(model, q, t, landmark, side, T(2) * landmark[2] - T(floor_z_m),
+                                residual);
   }
 };
 

@@ -130,7 +130,7 @@ std::vector<Pair> PolygonMiner::mineEpisode(const Episode& episode) const {
     const std::size_t frame = *episode.frameIndex(d.frame_id);
     const Frame& f = episode.frames()[frame];
     PolygonMinerOptions options = options_;
-    if (options_.floor_below_body) options.floor_z_m += f.world_from_body.translation().z();
+    options.floor_z_m = f.floorZ(options_.floor_z_m, options_.floor_below_body);
     auto polygon = floorPolygon(episode.camera(), episode.worldFromCamera(f), d.box_px, options);
     if (!polygon) continue;
     polygons.push_back(std::move(*polygon));

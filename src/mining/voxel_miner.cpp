@@ -144,7 +144,7 @@ VoxelIncidences enumerateIncidences(const Episode& episode, const VoxelMinerOpti
     out.frame_of[d] = static_cast<std::uint32_t>(*episode.frameIndex(dets[d].frame_id));
     const Frame& frame = episode.frames()[out.frame_of[d]];
     FrustumBounds bounds = base_bounds;
-    if (o.floor_below_body) bounds.floor_z_m += frame.world_from_body.translation().z();
+    bounds.floor_z_m = frame.floorZ(o.floor_z_m, o.floor_below_body);
     Frustum frustum = makeFrustum(episode.camera(), episode.worldFromCamera(frame), dets[d].box_px);
     if (o.floor_contact) {
       // A box cut by the image's bottom border hides its contact: bound only the far side.

@@ -37,6 +37,13 @@ struct Frame {
   Eigen::Isometry3d world_from_body = Eigen::Isometry3d::Identity();
   /// Image file, relative to the session folder; std::nullopt when none was logged.
   std::optional<std::filesystem::path> image;
+
+  /// The floor's height (world z) as seen from this frame: `floor_z_m` itself, or with
+  /// `below_body` `floor_z_m` measured from the body origin, z(world_from_body) + floor_z_m —
+  /// the road below a vehicle whose world frame is not level with the road over a drive.
+  [[nodiscard]] double floorZ(double floor_z_m, bool below_body) const {
+    return below_body ? floor_z_m + world_from_body.translation().z() : floor_z_m;
+  }
 };
 
 struct Detection {
