@@ -22,11 +22,11 @@
 #include <sstream>
 
 #include "commands.hpp"
+#include "ground_truth.hpp"
 #include "mine_config.hpp"
 #include "voxmatch/core/error.hpp"
 #include "voxmatch/eval/comparison.hpp"
 #include "voxmatch/io/atomic_file.hpp"
-#include "voxmatch/io/objects_csv.hpp"
 #include "voxmatch/io/session.hpp"
 #include "voxmatch/io/text.hpp"
 #include "voxmatch/mining/pair_io.hpp"
@@ -202,29 +202,6 @@ ChildResult runChild(const std::vector<std::string>& args, const fs::path& log) 
   return r;
 }
 
-struct DatasetData {
-  std::vector<Episode> episodes;
-  std::vector<std::map<ObjectId, io::ObjectTruth>> objects;
-};
-
-DatasetData readForEvaluation(const fs::path& folder) {
-  DatasetData d;
-  std::vector<io::SessionReport> reports;
-  d.episodes = io::readDataset(folder, {}, &reports);
-  for (std::size_t i = 0; i < d.episodes.size(); ++i) {
-    if (!d.episodes[i].hasGroundTruth()) {
-      throw DataError(reports[i].folder / "detections.csv", 1, "no ground truth to compare against",
-                      "object_id column missing");
-    }
-  }
-  d.objects.resize(d.episodes.size());
-  for (std::size_t i = 0; i < d.episodes.size(); ++i) {
-    const auto file = reports[i].folder / "objects.csv";
-    if (fs::exists(file)) d.objects[i] = io::readObjectsCsv(file);
-  }
-  return d;
-}
-
 int runCompare(const CompareArgs& args) {
   const eval::StudyConfig study = buildStudy(args);
   std::vector<std::vector<eval::RunSetting>> runs;
@@ -254,7 +231,7 @@ int runCompare(const CompareArgs& args) {
       std::cerr << "simulating " << d.name << " (" << d.preset << ")\n";
       runChild(sim, root / "data" / (d.name + ".log"));
     }
-    const DatasetData data = readForEvaluation(folder);
+    const GroundTruthDataset data = readGroundTruthDataset(folder, {}, "compare");
     for (const eval::RunSetting& setting : runs[di]) {
       const std::string id = setting.id();
       std::vector<std::string> mine = {

@@ -13,10 +13,10 @@
 #include <sstream>
 
 #include "commands.hpp"
+#include "ground_truth.hpp"
 #include "voxmatch/core/error.hpp"
 #include "voxmatch/eval/metrics.hpp"
 #include "voxmatch/eval/plot.hpp"
-#include "voxmatch/io/objects_csv.hpp"
 #include "voxmatch/io/session.hpp"
 #include "voxmatch/io/text.hpp"
 #include "voxmatch/mining/pair_io.hpp"
@@ -180,19 +180,9 @@ int runEvaluate(const EvaluateArgs& args) {
   if (args.pr_png && args.pr_png->extension() != ".png") {
     throw OptionError("--pr-png", "must name a .png file", args.pr_png->string());
   }
-  std::vector<io::SessionReport> reports;
-  const std::vector<Episode> episodes = io::readDataset(args.dataset, args.read, &reports);
-  for (std::size_t i = 0; i < episodes.size(); ++i) {
-    if (!episodes[i].hasGroundTruth()) {
-      throw DataError(reports[i].folder / "detections.csv", 1,
-                      "no ground truth to evaluate against", "object_id column missing");
-    }
-  }
-  std::vector<std::map<ObjectId, io::ObjectTruth>> objects(episodes.size());
-  for (std::size_t i = 0; i < episodes.size(); ++i) {
-    const auto file = reports[i].folder / "objects.csv";
-    if (std::filesystem::exists(file)) objects[i] = io::readObjectsCsv(file);
-  }
+  const GroundTruthDataset data = readGroundTruthDataset(args.dataset, args.read, "evaluate");
+  const std::vector<Episode>& episodes = data.episodes;
+  const auto& objects = data.objects;
   // Read every pairs file before evaluating any, so a bad one fails before any output.
   std::vector<mining::PairSet> pair_sets;
   for (const auto& file : args.pairs) pair_sets.push_back(mining::readPairsCsv(file, episodes));

@@ -38,7 +38,9 @@ add_executable(voxmatch_tests
   sim/scene_test.cpp
   sim/simulator_test.cpp
   apps/cli_test.cpp
+  apps/ground_truth_test.cpp
   apps/map_output_test.cpp
+  ../apps/ground_truth.cpp
   ../apps/map_output.cpp
 )
 target_compile_options(voxmatch_tests PRIVATE ${VOXMATCH_WARNINGS})
