@@ -1,18 +1,15 @@
 // voxmatch import-kitti ROOT --out DATASET: KITTI tracking sequences to session folders.
 
 #include <algorithm>
-#include <cmath>
 #include <iostream>
 #include <map>
 #include <memory>
-#include <tuple>
 
 #include "commands.hpp"
+#include "perturbation_options.hpp"
 #include "voxmatch/core/error.hpp"
 #include "voxmatch/io/kitti.hpp"
 #include "voxmatch/io/session.hpp"
-#include "voxmatch/io/text.hpp"
-#include "voxmatch/sim/simulator.hpp"
 
 namespace voxmatch::cli {
 namespace {
@@ -93,24 +90,8 @@ int runImportKitti(const ImportArgs& args) {
 
   // A deliberately wrong logged extrinsic (to exercise calibration checks): the published one
   // perturbed about the body axes, as `simulate --perturb-*` perturbs the true one.
-  sim::ExtrinsicPerturbation perturbation;
-  for (const auto& [values, option, limit, target] :
-       {std::tuple{&args.perturb_rotation, "--perturb-rotation", 45.0, &perturbation.rotation_deg},
-        std::tuple{&args.perturb_translation, "--perturb-translation", 0.5,
-                   &perturbation.translation_m}}) {
-    if (values->empty()) continue;
-    if (values->size() != 3) {
-      throw OptionError(option, "expects three comma-separated numbers",
-                        std::to_string(values->size()) + " given");
-    }
-    for (double v : *values) {
-      if (!std::isfinite(v) || std::abs(v) > limit) {
-        throw OptionError(option, "each value must be within ±" + io::formatDouble(limit),
-                          io::formatDouble(v));
-      }
-    }
-    *target = Eigen::Vector3d((*values)[0], (*values)[1], (*values)[2]);
-  }
+  const sim::ExtrinsicPerturbation perturbation =
+      perturbationFromOptions(args.perturb_rotation, args.perturb_translation);
 
   // Convert everything first, so that a bad sequence leaves no output at all.
   std::vector<io::KittiSequence> converted;

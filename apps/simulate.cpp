@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "commands.hpp"
+#include "perturbation_options.hpp"
 #include "voxmatch/core/error.hpp"
 #include "voxmatch/io/camera_yaml.hpp"
 #include "voxmatch/sim/simulator.hpp"
@@ -34,14 +35,6 @@ struct SimulateArgs {
   bool force = false;
   bool no_plot = false;
 };
-
-Eigen::Vector3d triple(const std::vector<double>& v, const char* option) {
-  if (v.size() != 3) {
-    throw OptionError(option, "expects three comma-separated numbers",
-                      std::to_string(v.size()) + " given");
-  }
-  return {v[0], v[1], v[2]};
-}
 
 sim::SimulatorOptions buildOptions(const SimulateArgs& a) {
   const auto preset = sim::parsePreset(a.preset);
@@ -70,12 +63,7 @@ sim::SimulatorOptions buildOptions(const SimulateArgs& a) {
   if (a.jitter_yaw) o.pose_noise.jitter_yaw_deg = *a.jitter_yaw;
   if (a.frame_rate) o.frame_rate_hz = *a.frame_rate;
   if (a.camera) o.camera = io::readCamera(*a.camera);
-  if (!a.perturb_rotation.empty()) {
-    o.perturbation.rotation_deg = triple(a.perturb_rotation, "--perturb-rotation");
-  }
-  if (!a.perturb_translation.empty()) {
-    o.perturbation.translation_m = triple(a.perturb_translation, "--perturb-translation");
-  }
+  o.perturbation = perturbationFromOptions(a.perturb_rotation, a.perturb_translation);
   if (a.threads < 0)
     throw OptionError("--threads", "must be >= 0 (0: every core)", std::to_string(a.threads));
   o.validate();

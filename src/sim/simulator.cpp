@@ -65,6 +65,15 @@ Eigen::Isometry3d ExtrinsicPerturbation::apply(const Eigen::Isometry3d& body_fro
   return out;
 }
 
+void ExtrinsicPerturbation::validate() const {
+  if (!rotation_deg.allFinite() || rotation_deg.cwiseAbs().maxCoeff() > 45.0) {
+    throw OptionError("perturbation.rotation_deg", "each angle must be within ±45°");
+  }
+  if (!translation_m.allFinite() || translation_m.cwiseAbs().maxCoeff() > 0.5) {
+    throw OptionError("perturbation.translation_m", "each offset must be within ±0.5 m");
+  }
+}
+
 Camera vacuumCamera() {
   Camera c;
   c.width_px = 640;
@@ -120,14 +129,7 @@ void SimulatorOptions::validate() const {
   } catch (const std::invalid_argument& e) {
     throw OptionError("camera", "invalid camera", e.what());
   }
-  if (!perturbation.rotation_deg.allFinite() ||
-      perturbation.rotation_deg.cwiseAbs().maxCoeff() > 45.0) {
-    throw OptionError("perturbation.rotation_deg", "each angle must be within ±45°");
-  }
-  if (!perturbation.translation_m.allFinite() ||
-      perturbation.translation_m.cwiseAbs().maxCoeff() > 0.5) {
-    throw OptionError("perturbation.translation_m", "each offset must be within ±0.5 m");
-  }
+  perturbation.validate();
   home.validate();
   coverage.validate();
   detector.validate();

@@ -285,6 +285,32 @@ TEST(Cli, BadImportLeavesNoOutput) {
   EXPECT_FALSE(std::filesystem::exists(dir / "out"));
 }
 
+TEST(Cli, ImportKittiPerturbsTheLoggedExtrinsicWithinBounds) {
+  TempDir dir;
+  const std::string base = "import-kitti " + test::kittiExample().string() + " --out ";
+  for (const auto& [args, message] : std::vector<std::pair<std::string, std::string>>{
+           {" --perturb-rotation 1,2", "option --perturb-rotation: expects three"},
+           {" --perturb-rotation 0,60,0", "within ±45°"},
+           {" --perturb-translation 0,0,0.7", "within ±0.5 m"}}) {
+    const Result r = run(base + (dir / "bad").string() + args, dir);
+    EXPECT_EQ(r.exit_code, 1) << args;
+    EXPECT_EQ(lines(r.err), 1u) << r.err;
+    EXPECT_THAT(r.err, ::testing::HasSubstr(message)) << args;
+    EXPECT_FALSE(std::filesystem::exists(dir / "bad"));
+  }
+  ASSERT_EQ(run(base + (dir / "published").string(), dir).exit_code, 0);
+  ASSERT_EQ(run(base + (dir / "yawed").string() + " --perturb-rotation 0,0,1", dir).exit_code, 0);
+  const Camera published = io::readCamera(dir / "published" / "kitti_0000" / "camera.yaml");
+  const Camera yawed = io::readCamera(dir / "yawed" / "kitti_0000" / "camera.yaml");
+  // Logged = the published mounting turned by 1° about the body's z axis.
+  const Eigen::AngleAxisd turn(yawed.body_from_camera.linear() *
+                               published.body_from_camera.linear().transpose());
+  EXPECT_NEAR(turn.angle(), M_PI / 180.0, 1e-9);
+  EXPECT_NEAR(std::abs(turn.axis().z()), 1.0, 1e-9);
+  EXPECT_TRUE(yawed.body_from_camera.translation().isApprox(
+      published.body_from_camera.translation(), 1e-12));
+}
+
 TEST(Cli, EmptyDatasetIsAnError) {
   TempDir dir;
   std::filesystem::create_directories(dir / "empty");

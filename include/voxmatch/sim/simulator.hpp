@@ -42,6 +42,9 @@ struct ExtrinsicPerturbation {
   }
   /// The true body_from_camera for a nominal one.
   [[nodiscard]] Eigen::Isometry3d apply(const Eigen::Isometry3d& body_from_camera) const;
+  /// Throws OptionError naming the field: an angle beyond ±45° or an offset beyond ±0.5 m (or
+  /// not finite).
+  void validate() const;
 };
 
 /// The forward camera of a robot vacuum: 640×480, ~90° horizontal field of view (fx = 320),
