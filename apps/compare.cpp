@@ -58,12 +58,8 @@ struct CompareArgs {
 };
 
 std::vector<std::string> splitList(const std::string& text) {
-  std::vector<std::string> items;
-  std::stringstream in(text);
-  std::string item;
-  while (std::getline(in, item, ',')) items.push_back(item);
-  if (!text.empty() && text.back() == ',') items.emplace_back();
-  return items;
+  const auto items = io::splitCommas(text);
+  return {items.begin(), items.end()};
 }
 
 // The study: from --config, or one dataset named on the command line; flags override the grid.

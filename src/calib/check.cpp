@@ -22,10 +22,8 @@ void CheckOptions::validate() const {
 
 std::array<bool, 6> parseAxes(const std::string& text, const std::string& option) {
   std::array<bool, 6> axes{};
-  std::size_t begin = 0;
-  while (begin <= text.size()) {
-    const auto end = std::min(text.find(',', begin), text.size());
-    const std::string name = text.substr(begin, end - begin);
+  for (const std::string_view name_view : io::splitCommas(text)) {
+    const std::string name(name_view);
     bool known = false;
     for (std::size_t i = 0; i < 6; ++i) {
       if (name == kAxisNames[i] || (name == "rotation" && i < 3) ||
@@ -37,7 +35,6 @@ std::array<bool, 6> parseAxes(const std::string& text, const std::string& option
     if (!known) {
       throw OptionError(option, "axes are roll, pitch, yaw, x, y, z, rotation, translation", name);
     }
-    begin = end + 1;
   }
   return axes;
 }

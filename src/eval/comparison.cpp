@@ -258,15 +258,11 @@ std::vector<double> parseNumberList(std::string_view text, const std::string& op
     }
     return out;
   }
-  std::size_t begin = 0;
-  while (begin <= text.size()) {
-    const auto end = std::min(text.find(',', begin), text.size());
-    const std::string_view item = text.substr(begin, end - begin);
+  for (const std::string_view item : io::splitCommas(text)) {
     if (item.find_first_not_of(" \t") == std::string_view::npos) {
       throw OptionError(option, "empty item in a list of numbers", std::string(text));
     }
     out.push_back(parse(item));
-    begin = end + 1;
   }
   return out;
 }

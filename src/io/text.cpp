@@ -69,6 +69,17 @@ std::vector<std::string_view> splitWhitespace(std::string_view text) {
   return tokens;
 }
 
+std::vector<std::string_view> splitCommas(std::string_view text) {
+  std::vector<std::string_view> items;
+  std::size_t begin = 0;
+  while (true) {
+    const std::size_t end = std::min(text.find(',', begin), text.size());
+    items.push_back(text.substr(begin, end - begin));
+    if (end == text.size()) return items;
+    begin = end + 1;
+  }
+}
+
 double parseDouble(std::string_view text, const std::filesystem::path& file, std::size_t line,
                    std::string_view what) {
   const std::string_view t = trim(text);

@@ -52,5 +52,14 @@ TEST(Text, SplitsOnWhitespaceRuns) {
   EXPECT_TRUE(splitWhitespace("   ").empty());
 }
 
+TEST(Text, SplitsCommaListsKeepingEmptyItems) {
+  using V = std::vector<std::string_view>;
+  EXPECT_EQ(splitCommas("a,b,c"), (V{"a", "b", "c"}));
+  EXPECT_EQ(splitCommas("a"), (V{"a"}));
+  EXPECT_EQ(splitCommas(""), (V{""}));
+  EXPECT_EQ(splitCommas("a,"), (V{"a", ""}));
+  EXPECT_EQ(splitCommas(",a,,b"), (V{"", "a", "", "b"}));
+}
+
 }  // namespace
 }  // namespace voxmatch::io

@@ -27,6 +27,10 @@ struct TextLine {
 /// Splits on runs of spaces and tabs.
 [[nodiscard]] std::vector<std::string_view> splitWhitespace(std::string_view text);
 
+/// Splits a comma-separated list, keeping empty items ("" is one empty item, "a," two items)
+/// so that callers can reject them.
+[[nodiscard]] std::vector<std::string_view> splitCommas(std::string_view text);
+
 /// Parses the whole of `text` as a finite double (surrounding blanks allowed). Throws
 /// DataError(file, line, "<what>: malformed number" | "<what>: not finite", text).
 [[nodiscard]] double parseDouble(std::string_view text, const std::filesystem::path& file,
