@@ -202,12 +202,13 @@ KittiSequence importKittiSequence(const KittiImportOptions& options, std::string
   }
 
   // Tracks in the world: centres with the episode's poses, spread with the reference poses.
-  std::vector<Eigen::Isometry3d> reference = world_from_body;
   const std::filesystem::path reference_file =
       options.reference_poses.empty() ? options.poses : options.reference_poses;
-  if (!options.reference_poses.empty()) {
-    reference = readTumTrajectory(options.reference_poses).poses();
-  }
+  const std::vector<Eigen::Isometry3d> reference_read =
+      options.reference_poses.empty() ? std::vector<Eigen::Isometry3d>{}
+                                      : readTumTrajectory(options.reference_poses).poses();
+  const std::vector<Eigen::Isometry3d>& reference =
+      options.reference_poses.empty() ? world_from_body : reference_read;
   const Eigen::Isometry3d imu_from_rect0 = rect0_from_imu.inverse();
   struct Sums {
     KittiTrack track;
