@@ -192,22 +192,12 @@ int runEvaluate(const EvaluateArgs& args) {
   }
   const std::vector<std::string> names = columnNames(evaluations, args.pairs);
   if (args.pr_png) {
-    eval::Chart chart;
-    chart.title = "Precision-recall over the pair score";
-    chart.x_label = "pair recall";
-    chart.y_label = "pair precision";
-    // Axes fitted to the curves in steps of 0.1: recall from 0, precision up to 1.
-    double max_recall = 0.1, min_precision = 0.9;
+    std::vector<eval::Series> curves;
     for (std::size_t i = 0; i < evaluations.size(); ++i) {
-      chart.series.push_back(eval::prSeries(evaluations[i], names[i]));
-      for (const auto& p : evaluations[i].pr_curve) {
-        max_recall = std::max(max_recall, p.recall);
-        min_precision = std::min(min_precision, p.precision);
-      }
+      curves.push_back(eval::prSeries(evaluations[i], names[i]));
     }
-    chart.x_max = std::min(1.0, std::ceil(max_recall * 10.0 + 1e-9) / 10.0);
-    chart.y_min = std::max(0.0, std::floor(min_precision * 10.0 - 1e-9) / 10.0);
-    eval::writeChartPng(*args.pr_png, chart);
+    eval::writeChartPng(*args.pr_png,
+                        eval::prChart("Precision-recall over the pair score", std::move(curves)));
   }
   std::ostringstream out;
   if (args.json) {

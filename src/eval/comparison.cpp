@@ -514,22 +514,15 @@ std::vector<std::pair<std::string, Chart>> comparisonCharts(std::span<const RunR
   for (const auto& [dataset, runs] : byDataset(results)) {
     const std::vector<double> depths = depthsOf(runs);
     for (double depth : depths) {
-      Chart chart;
-      chart.title = dataset + ": precision-recall at " + io::formatDouble(depth) + " m";
-      chart.x_label = "pair recall";
-      chart.y_label = "pair precision";
-      double max_recall = 0.1, min_precision = 0.9;
+      std::vector<Series> curves;
       for (const RunResult* r : runs) {
-        if (r->setting.max_depth_m != depth || chart.series.size() == 10) continue;
-        chart.series.push_back(prSeries(r->evaluation, r->setting.variant()));
-        for (const auto& p : r->evaluation.pr_curve) {
-          max_recall = std::max(max_recall, p.recall);
-          min_precision = std::min(min_precision, p.precision);
-        }
+        if (r->setting.max_depth_m != depth || curves.size() == 10) continue;
+        curves.push_back(prSeries(r->evaluation, r->setting.variant()));
       }
-      chart.x_max = std::min(1.0, std::ceil(max_recall * 10.0 + 1e-9) / 10.0);
-      chart.y_min = std::max(0.0, std::floor(min_precision * 10.0 - 1e-9) / 10.0);
-      charts.emplace_back("pr_" + dataset + "_d" + fixed(depth, 2) + ".png", chart);
+      charts.emplace_back(
+          "pr_" + dataset + "_d" + fixed(depth, 2) + ".png",
+          prChart(dataset + ": precision-recall at " + io::formatDouble(depth) + " m",
+                  std::move(curves)));
     }
     if (depths.size() < 2) continue;
     const double lo = *std::min_element(depths.begin(), depths.end());

@@ -4,6 +4,7 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <fstream>
@@ -161,6 +162,24 @@ Series prSeries(const Evaluation& evaluation, const std::string& label) {
     s.y.push_back(p.precision);
   }
   return s;
+}
+
+Chart prChart(std::string title, std::vector<Series> curves) {
+  Chart chart;
+  chart.title = std::move(title);
+  chart.x_label = "pair recall";
+  chart.y_label = "pair precision";
+  double max_recall = 0.1, min_precision = 0.9;
+  for (const Series& s : curves) {
+    for (std::size_t i = 0; i < s.x.size(); ++i) {
+      max_recall = std::max(max_recall, s.x[i]);
+      min_precision = std::min(min_precision, s.y[i]);
+    }
+  }
+  chart.x_max = std::min(1.0, std::ceil(max_recall * 10.0 + 1e-9) / 10.0);
+  chart.y_min = std::max(0.0, std::floor(min_precision * 10.0 - 1e-9) / 10.0);
+  chart.series = std::move(curves);
+  return chart;
 }
 
 }  // namespace voxmatch::eval

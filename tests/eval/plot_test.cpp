@@ -86,5 +86,28 @@ TEST(Chart, PrSeriesTakesRecallAsXAndPrecisionAsY) {
   EXPECT_EQ(s.y, (std::vector<double>{1.0, 0.8}));
 }
 
+TEST(Chart, PrChartFitsItsAxesToTheCurvesInTenths) {
+  Evaluation a, b;
+  a.pr_curve = {{0.9, 1.0, 0.05}, {0.5, 0.84, 0.31}};
+  b.pr_curve = {{0.9, 0.97, 0.1}, {0.2, 0.78, 0.42}};
+  const Chart c = prChart("PR", {prSeries(a, "polygon"), prSeries(b, "voxel")});
+  EXPECT_EQ(c.title, "PR");
+  EXPECT_EQ(c.x_label, "pair recall");
+  EXPECT_EQ(c.y_label, "pair precision");
+  ASSERT_EQ(c.series.size(), 2u);
+  EXPECT_DOUBLE_EQ(c.x_min, 0.0);
+  EXPECT_DOUBLE_EQ(c.x_max, 0.5);  // recall up to 0.42
+  EXPECT_DOUBLE_EQ(c.y_min, 0.7);  // precision down to 0.78
+  EXPECT_DOUBLE_EQ(c.y_max, 1.0);
+  // Curves that stay high and short: the axes start from recall 0.1 and precision 0.9, and a
+  // value on a tenth gets one more step of margin.
+  Evaluation tight;
+  tight.pr_curve = {{0.9, 1.0, 0.02}, {0.5, 0.99, 0.04}};
+  const Chart t = prChart("PR", {prSeries(tight, "voxel")});
+  EXPECT_DOUBLE_EQ(t.x_max, 0.2);
+  EXPECT_DOUBLE_EQ(t.y_min, 0.8);
+  EXPECT_NO_THROW(t.validate());
+}
+
 }  // namespace
 }  // namespace voxmatch::eval

@@ -46,4 +46,9 @@ void writeChartPng(const std::filesystem::path& file, const Chart& chart);
 /// The precision–recall curve of an evaluation as a series (recall on x), named `label`.
 [[nodiscard]] Series prSeries(const Evaluation& evaluation, const std::string& label);
 
+/// A precision–recall chart of `curves` (prSeries): pair recall on x from 0, pair precision
+/// on y up to 1, the other ends fitted to the curves in steps of 0.1: from recall 0.1 and
+/// precision 0.9 outwards, a value on a tenth getting one more step of margin.
+[[nodiscard]] Chart prChart(std::string title, std::vector<Series> curves);
+
 }  // namespace voxmatch::eval
