@@ -9,6 +9,7 @@
 #include <nlohmann/json.hpp>
 #include <set>
 #include <sstream>
+#include <type_traits>
 
 #include "voxmatch/core/error.hpp"
 #include "voxmatch/io/text.hpp"
@@ -70,23 +71,23 @@ std::vector<std::pair<std::string, std::vector<const RunResult*>>> byDataset(
   return groups;
 }
 
-std::vector<double> depthsOf(const std::vector<const RunResult*>& runs) {
-  std::vector<double> depths;
+// The distinct values of `key` over the runs, in first-seen order.
+template <typename Key>
+auto distinct(const std::vector<const RunResult*>& runs, Key key) {
+  std::vector<std::decay_t<decltype(key(*runs.front()))>> values;
   for (const RunResult* r : runs) {
-    if (std::find(depths.begin(), depths.end(), r->setting.max_depth_m) == depths.end()) {
-      depths.push_back(r->setting.max_depth_m);
-    }
+    auto v = key(*r);
+    if (std::find(values.begin(), values.end(), v) == values.end()) values.push_back(v);
   }
-  return depths;
+  return values;
+}
+
+std::vector<double> depthsOf(const std::vector<const RunResult*>& runs) {
+  return distinct(runs, [](const RunResult& r) { return r.setting.max_depth_m; });
 }
 
 std::vector<std::string> variantsOf(const std::vector<const RunResult*>& runs) {
-  std::vector<std::string> variants;
-  for (const RunResult* r : runs) {
-    const std::string v = r->setting.variant();
-    if (std::find(variants.begin(), variants.end(), v) == variants.end()) variants.push_back(v);
-  }
-  return variants;
+  return distinct(runs, [](const RunResult& r) { return r.setting.variant(); });
 }
 
 // YAML helpers: every error names the file and the line of the offending node.
