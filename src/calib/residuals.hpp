@@ -121,9 +121,8 @@ struct FloorContactResidual {
 /// The side is fixed per observation when the problem is built (from the initial landmark
 /// and the nominal extrinsic), so the cost is smooth; near the switch both edges project
 /// close to the horizon, so a wrong side costs little. Without this the box centre would be
-/// read as the projection of the object's centre, which it is not for a low camera: on
-/// simulated homes that read cost 0.6° of pitch and 1 cm of height even with true
-/// associations and poses. 2 residuals, whitened like CentreResidual.
+/// read as the projection of the object's centre, which it is not for a low camera (the
+/// pitch and height it cost: docs/calibration.md). 2 residuals, whitened like CentreResidual.
 struct TopEdgeResidual {
   ObservationModel model;
   double floor_z_m = 0.0;

@@ -11,8 +11,8 @@
 //    (x, y, floor_z) moved r towards the camera — projects to the box's bottom centre, which
 //    makes the camera's height observable; and the top edge — at 2 z − floor_z, r nearer
 //    when the camera is below it, r farther when above — projects to the box's top centre.
-//    (Reading the box centre as the projection of the centre instead biased pitch by 0.6° and
-//    height by 1 cm on simulated homes, even with true associations and poses.)
+//    (Reading the box centre as the projection of the centre instead biased pitch and
+//    height on simulated homes: docs/calibration.md.)
 //  - without the floor residual: the landmark's centre projects to the box centre.
 // Boxes touching the image border (truncated) are left out. A robust loss (Cauchy or Huber,
 // scale in whitened units) limits wrong associations. Robot poses are constants; the
