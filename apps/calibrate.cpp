@@ -16,6 +16,7 @@
 #include "voxmatch/core/error.hpp"
 #include "voxmatch/io/camera_yaml.hpp"
 #include "voxmatch/io/session.hpp"
+#include "voxmatch/io/text.hpp"
 #include "voxmatch/mining/miner.hpp"
 #include "voxmatch/mining/pair_set.hpp"
 
@@ -36,6 +37,9 @@ struct CalibrateArgs {
   bool check = false;
   bool json = false;
   bool no_floor_residual = false;
+  bool no_drift_model = false;
+  std::optional<double> drift_interval;
+  int guided_rounds = 1;
   std::string loss = "cauchy";
   std::optional<double> loss_scale;
   std::optional<double> max_footprint_radius;
@@ -70,6 +74,13 @@ std::string formatAxis(std::size_t i, const std::optional<double>& v) {
 
 int runCalibrate(const CalibrateArgs& args) {
   if (args.rounds < 1) throw OptionError("--rounds", "must be >= 1", std::to_string(args.rounds));
+  if (args.guided_rounds < 0) {
+    throw OptionError("--guided-rounds", "must be >= 0", std::to_string(args.guided_rounds));
+  }
+  if (args.drift_interval && !(std::isfinite(*args.drift_interval) && *args.drift_interval > 0)) {
+    throw OptionError("--drift-knot-interval", "must be a positive number of seconds",
+                      io::formatDouble(*args.drift_interval));
+  }
   calib::CheckOptions tolerances = args.tolerances;
   tolerances.tolerance_m = args.tolerance_cm / 100.0;
   tolerances.axes = calib::parseAxes(args.axes, "--axes");
@@ -83,6 +94,9 @@ int runCalibrate(const CalibrateArgs& args) {
   if (args.loss_scale) refiner.loss_scale = *args.loss_scale;
   if (args.max_footprint_radius) refiner.max_footprint_radius_m = *args.max_footprint_radius;
   refiner.floor_residual = !args.no_floor_residual;
+  refiner.model_drift = !args.no_drift_model;
+  if (args.drift_interval) refiner.drift_knot_interval_s = *args.drift_interval;
+  refiner.guided_rounds = args.guided_rounds;
   std::string method = "voxel";
   mining::PolygonMinerOptions polygon;
   mining::VoxelMinerOptions voxel;
@@ -163,6 +177,10 @@ int runCalibrate(const CalibrateArgs& args) {
     j["covariance"] = result.covariance_ok;
     j["rms_before_px"] = result.rms_before_px;
     j["rms_after_px"] = result.rms_after_px;
+    j["guided_rounds"] = result.guided_rounds;
+    j["drift_knots"] = result.drift_knots;
+    j["max_drift_m"] = result.max_drift_m;
+    j["max_drift_deg"] = result.max_drift_deg;
     j["axes"] = nlohmann::json::array();
     for (std::size_t i = 0; i < 6; ++i) {
       nlohmann::json axis{{"axis", calib::kAxisNames[i]},
@@ -196,11 +214,20 @@ int runCalibrate(const CalibrateArgs& args) {
     } else {
       char line[160];
       std::snprintf(line, sizeof(line),
-                    "residual RMS %.2f px with the logged extrinsic, %.2f px refined%s%s\n\n",
+                    "residual RMS %.2f px with the logged extrinsic, %.2f px refined%s%s\n",
                     result.rms_before_px, result.rms_after_px,
                     result.converged ? "" : " (solver did not converge)",
                     result.covariance_ok ? "" : " (no covariance)");
-      out << line << "  axis    change from logged      1 sigma     status\n";
+      out << line;
+      if (result.drift_knots > 0) {
+        std::snprintf(line, sizeof(line),
+                      "trajectory drift model: %zu knots, largest correction %.1f cm, %.2f deg\n",
+                      result.drift_knots, result.max_drift_m * 100.0, result.max_drift_deg);
+        out << line;
+      }
+      out << "guided matching: " << result.guided_rounds << " round"
+          << (result.guided_rounds == 1 ? "" : "s") << "\n\n";
+      out << "  axis    change from logged      1 sigma     status\n";
       for (std::size_t i = 0; i < 6; ++i) {
         std::snprintf(
             line, sizeof(line), "  %-6s %19s %12s     %s\n", calib::kAxisNames[i],
@@ -268,6 +295,13 @@ void registerCalibrate(CLI::App& app, Runner& runner) {
       ->capture_default_str();
   sub->add_flag("--no-floor-residual", args->no_floor_residual,
                 "leave out the floor-contact residual (the camera height becomes unobservable)");
+  sub->add_flag("--no-drift-model", args->no_drift_model,
+                "take the logged trajectory as exact (no drift correction between revisits)");
+  sub->add_option("--drift-knot-interval", args->drift_interval,
+                  "drift model: seconds between trajectory knots (10)");
+  sub->add_option("--guided-rounds", args->guided_rounds,
+                  "rounds of guided matching after the first solve (0: only the mined groups)")
+      ->capture_default_str();
   sub->add_option("--loss", args->loss, "robust loss: cauchy or huber")->capture_default_str();
   sub->add_option("--loss-scale", args->loss_scale, "robust loss scale, whitened units (2)");
   sub->add_option("--threads", args->threads, "mining threads (0: every core)")

@@ -32,7 +32,7 @@ for poses in oxts orbslam3; do
       [ "$sequences" = all ] || target=$(ls -d "$data"/kitti_"$sequences"*)
       set +e
       json=$("$voxmatch" calibrate "$target" --config "$config" --max-depth 30 \
-        --no-floor-residual --check --axes rotation --json)
+        --no-floor-residual --no-drift-model --guided-rounds 0 --check --axes rotation --json)
       set -e
       echo "$json" | awk -v poses="$poses" -v seqs="$([ "$sequences" = all ] && echo 0000-0005 || echo "$sequences")" -v logged="$logged" '
         /"landmarks":/ {gsub(/[^0-9]/, ""); objects = $0}

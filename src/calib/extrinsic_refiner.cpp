@@ -8,6 +8,7 @@
 #include <map>
 #include <memory>
 #include <stdexcept>
+#include <tuple>
 
 #include "residuals.hpp"
 #include "voxmatch/core/error.hpp"
@@ -85,13 +86,111 @@ struct Observation {
   ObservationModel top;    ///< the box's top centre
   double top_side = -1.0;  ///< −1: the top edge in view is the near one (camera below the top)
   double floor_z_m = 0.0;  ///< the floor under the object, as seen from this frame
+  // Drift model: the knots the frame lies between (global indices) and where.
+  std::size_t knot_a = 0, knot_b = 0;
+  DriftInterpolation drift;
+};
+
+// An episode's trajectory knots (drift model): count knots from index `first`, evenly spaced
+// in time from t0_s by step_s.
+struct EpisodeKnots {
+  std::size_t first = 0;
+  std::size_t count = 0;
+  double t0_s = 0.0;
+  double step_s = 1.0;
+};
+
+struct KnotPrior {
+  std::size_t a = 0, b = 0;
+  DriftPrior cost;
 };
 
 struct Data {
   // Initial landmarks: centre triangulated with the nominal extrinsic, footprint radius 5 cm.
   std::vector<Eigen::Vector4d> landmarks;
+  std::vector<std::size_t> landmark_episode;
   std::vector<Observation> observations;
+  // Drift model (empty without it): knots of every episode, their anchors, the priors
+  // between consecutive knots. Each episode's first knot is held at zero (the gauge).
+  std::vector<EpisodeKnots> episode_knots;
+  std::vector<Eigen::Vector2d> knot_anchors;
+  std::vector<bool> knot_held;
+  std::vector<KnotPrior> priors;
 };
+
+double yawOf(const Eigen::Isometry3d& pose) {
+  return std::atan2(pose.linear()(1, 0), pose.linear()(0, 0));
+}
+
+double wrapAngle(double a) { return std::remainder(a, 2.0 * M_PI); }
+
+// Knots every drift_knot_interval_s (at least two per episode) and the priors between them.
+void buildKnots(std::span<const Associations> associations, const RefinerOptions& o, Data& data) {
+  for (const Associations& a : associations) {
+    const Episode& e = *a.episode;
+    EpisodeKnots k;
+    k.first = data.knot_anchors.size();
+    const double t0 = e.frames().empty() ? 0.0 : e.frames().front().timestamp_s;
+    const double t1 = e.frames().empty() ? 0.0 : e.frames().back().timestamp_s;
+    const auto intervals = std::max<std::size_t>(
+        1, static_cast<std::size_t>(std::ceil((t1 - t0) / o.drift_knot_interval_s)));
+    k.count = intervals + 1;
+    k.t0_s = t0;
+    k.step_s = t1 > t0 ? (t1 - t0) / static_cast<double>(intervals) : 1.0;
+    data.episode_knots.push_back(k);
+    // Anchor: the logged body position of the last frame at or before the knot.
+    std::size_t frame = 0;
+    std::vector<double> travelled(k.count, 0.0), turned(k.count, 0.0);
+    for (std::size_t i = 0; i < k.count; ++i) {
+      const double time = t0 + static_cast<double>(i) * k.step_s;
+      while (frame + 1 < e.frames().size() && e.frames()[frame + 1].timestamp_s <= time + 1e-9) {
+        ++frame;
+      }
+      const Eigen::Vector3d p =
+          e.frames().empty() ? Eigen::Vector3d(Eigen::Vector3d::Zero())
+                             : Eigen::Vector3d(e.frames()[frame].world_from_body.translation());
+      data.knot_anchors.emplace_back(p.x(), p.y());
+      data.knot_held.push_back(i == 0);
+    }
+    // Motion between consecutive knots.
+    for (std::size_t f = 1; f < e.frames().size(); ++f) {
+      const Frame& previous = e.frames()[f - 1];
+      const Frame& current = e.frames()[f];
+      const double mid = 0.5 * (previous.timestamp_s + current.timestamp_s);
+      const auto interval = std::min<std::size_t>(
+          k.count - 2, static_cast<std::size_t>(std::max(0.0, std::floor((mid - t0) / k.step_s))));
+      travelled[interval] +=
+          (current.world_from_body.translation() - previous.world_from_body.translation())
+              .head<2>()
+              .norm();
+      turned[interval] +=
+          std::abs(wrapAngle(yawOf(current.world_from_body) - yawOf(previous.world_from_body)));
+    }
+    for (std::size_t i = 0; i + 1 < k.count; ++i) {
+      KnotPrior prior;
+      prior.a = k.first + i;
+      prior.b = k.first + i + 1;
+      prior.cost.anchor_a = data.knot_anchors[prior.a];
+      prior.cost.anchor_b = data.knot_anchors[prior.b];
+      prior.cost.sigma_m = o.drift_position_fraction * travelled[i] + 0.001;
+      prior.cost.sigma_rad = o.drift_heading_deg_per_m * kDeg * travelled[i] +
+                             o.drift_turn_fraction * turned[i] + 0.01 * kDeg;
+      data.priors.push_back(prior);
+    }
+  }
+}
+
+// The knots a frame of episode `episode` at time_s lies between.
+void placeOnKnots(const Data& data, std::size_t episode, double time_s, Observation& obs) {
+  const EpisodeKnots& k = data.episode_knots[episode];
+  const double u = std::clamp((time_s - k.t0_s) / k.step_s, 0.0, static_cast<double>(k.count - 1));
+  const auto i = std::min<std::size_t>(k.count - 2, static_cast<std::size_t>(std::floor(u)));
+  obs.knot_a = k.first + i;
+  obs.knot_b = k.first + i + 1;
+  obs.drift.alpha = std::clamp(u - static_cast<double>(i), 0.0, 1.0);
+  obs.drift.anchor_a = data.knot_anchors[obs.knot_a];
+  obs.drift.anchor_b = data.knot_anchors[obs.knot_b];
+}
 
 double sigmaOf(const Box& box, const RefinerOptions& o) {
   return o.sigma_px + o.sigma_box_fraction * std::hypot(box.width(), box.height());
@@ -121,8 +220,10 @@ std::optional<Eigen::Vector3d> triangulate(const std::vector<Eigen::Vector3d>& c
 Data collect(std::span<const Associations> associations, const Camera& camera,
              const RefinerOptions& o) {
   Data data;
+  if (o.model_drift) buildKnots(associations, o, data);
   const Eigen::Matrix3d k_inverse = camera.K.inverse();
-  for (const Associations& a : associations) {
+  for (std::size_t episode_index = 0; episode_index < associations.size(); ++episode_index) {
+    const Associations& a = associations[episode_index];
     const Episode& e = *a.episode;
     // Usable detections by group, in detection order (deterministic).
     std::map<std::size_t, std::vector<std::size_t>> by_group;
@@ -174,6 +275,7 @@ Data collect(std::span<const Associations> associations, const Camera& camera,
       if (!in_front) continue;
       const std::size_t index = data.landmarks.size();
       data.landmarks.emplace_back(landmark->x(), landmark->y(), landmark->z(), kInitialRadiusM);
+      data.landmark_episode.push_back(episode_index);
       for (const std::size_t d : used) {
         const Detection& det = e.detections()[d];
         const Frame& frame = e.frame(det.frame_id);
@@ -191,6 +293,7 @@ Data collect(std::span<const Associations> associations, const Camera& camera,
         obs.floor_z_m = frame.floorZ(o.floor_z_m, o.floor_below_body);
         const double eye_z = e.worldFromCamera(frame).translation().z();
         obs.top_side = eye_z < 2.0 * landmark->z() - obs.floor_z_m ? -1.0 : 1.0;
+        if (o.model_drift) placeOnKnots(data, episode_index, frame.timestamp_s, obs);
         data.observations.push_back(obs);
       }
     }
@@ -202,6 +305,7 @@ struct Solution {
   Eigen::Quaterniond q;
   Eigen::Vector3d t;
   std::vector<Eigen::Vector4d> landmarks;
+  std::vector<Eigen::Vector3d> knots;  ///< drift corrections [dx, dy, θ]
   int iterations = 0;
   bool converged = false;
   bool covariance_ok = false;
@@ -209,16 +313,100 @@ struct Solution {
   Eigen::Matrix<double, 6, 6> reduced_information = Eigen::Matrix<double, 6, 6>::Zero();
 };
 
+// The reduced information of the six extrinsic axes (tangent units: half-angle rotation,
+// metres): the Gauss–Newton information with every landmark and drift knot eliminated. Columns
+// of `crs` are the extrinsic's 6, then the free knots' (3 each, in `knot_columns` order), then
+// the landmarks' (landmark_size each). Landmarks are eliminated one by one, then each episode's
+// knots together (they couple only through the extrinsic once its landmarks are gone).
+Eigen::Matrix<double, 6, 6> reducedInformation(const ceres::CRSMatrix& crs, const Data& data,
+                                               const std::vector<std::size_t>& knot_columns,
+                                               int landmark_size) {
+  const std::size_t episodes = std::max<std::size_t>(1, data.episode_knots.size());
+  // Column → (kind, owner, local index).
+  enum Kind { kExtrinsic, kKnot, kLandmark };
+  struct Column {
+    Kind kind;
+    std::size_t owner;  // episode (knot) or landmark
+    int local;          // within the episode's knot columns, or the landmark's
+  };
+  std::vector<Column> columns;
+  for (int i = 0; i < 6; ++i) columns.push_back({kExtrinsic, 0, i});
+  std::vector<int> knots_of_episode(episodes, 0);
+  for (const std::size_t knot : knot_columns) {
+    std::size_t episode = 0;
+    while (episode + 1 < data.episode_knots.size() &&
+           data.episode_knots[episode + 1].first <= knot) {
+      ++episode;
+    }
+    for (int c = 0; c < 3; ++c) columns.push_back({kKnot, episode, knots_of_episode[episode]++});
+  }
+  for (std::size_t l = 0; l < data.landmarks.size(); ++l) {
+    for (int c = 0; c < landmark_size; ++c) columns.push_back({kLandmark, l, c});
+  }
+  Eigen::Matrix<double, 6, 6> hee = Eigen::Matrix<double, 6, 6>::Zero();
+  std::vector<Eigen::MatrixXd> hek(episodes), hkk(episodes);
+  for (std::size_t e = 0; e < episodes; ++e) {
+    hek[e] = Eigen::MatrixXd::Zero(6, knots_of_episode[e]);
+    hkk[e] = Eigen::MatrixXd::Zero(knots_of_episode[e], knots_of_episode[e]);
+  }
+  const std::size_t n = data.landmarks.size();
+  std::vector<Eigen::MatrixXd> hel(n), hkl(n), hll(n);
+  const auto episode_of = [&](std::size_t landmark) {
+    return data.episode_knots.empty() ? 0 : data.landmark_episode[landmark];
+  };
+  for (std::size_t l = 0; l < n; ++l) {
+    hel[l] = Eigen::MatrixXd::Zero(6, landmark_size);
+    hkl[l] = Eigen::MatrixXd::Zero(knots_of_episode[episode_of(l)], landmark_size);
+    hll[l] = Eigen::MatrixXd::Zero(landmark_size, landmark_size);
+  }
+  for (int r = 0; r < crs.num_rows; ++r) {
+    for (int a = crs.rows[r]; a < crs.rows[r + 1]; ++a) {
+      const Column& ca = columns[static_cast<std::size_t>(crs.cols[a])];
+      for (int b = crs.rows[r]; b < crs.rows[r + 1]; ++b) {
+        const Column& cb = columns[static_cast<std::size_t>(crs.cols[b])];
+        const double v = crs.values[a] * crs.values[b];
+        if (ca.kind == kExtrinsic && cb.kind == kExtrinsic) {
+          hee(ca.local, cb.local) += v;
+        } else if (ca.kind == kExtrinsic && cb.kind == kKnot) {
+          hek[cb.owner](ca.local, cb.local) += v;
+        } else if (ca.kind == kKnot && cb.kind == kKnot) {
+          hkk[ca.owner](ca.local, cb.local) += v;
+        } else if (ca.kind == kExtrinsic && cb.kind == kLandmark) {
+          hel[cb.owner](ca.local, cb.local) += v;
+        } else if (ca.kind == kKnot && cb.kind == kLandmark) {
+          hkl[cb.owner](ca.local, cb.local) += v;
+        } else if (ca.kind == kLandmark && cb.kind == kLandmark) {
+          hll[ca.owner](ca.local, cb.local) += v;
+        }
+      }
+    }
+  }
+  for (std::size_t l = 0; l < n; ++l) {
+    const Eigen::MatrixXd inverse = hll[l].completeOrthogonalDecomposition().pseudoInverse();
+    const std::size_t e = episode_of(l);
+    hee -= hel[l] * inverse * hel[l].transpose();
+    hek[e] -= hel[l] * inverse * hkl[l].transpose();
+    hkk[e] -= hkl[l] * inverse * hkl[l].transpose();
+  }
+  for (std::size_t e = 0; e < episodes; ++e) {
+    if (hkk[e].rows() == 0) continue;
+    hee -= hek[e] * hkk[e].completeOrthogonalDecomposition().pseudoInverse() * hek[e].transpose();
+  }
+  return hee;
+}
+
 // Solves with the axes in `held` fixed at the values in q, t. `fix_extrinsic` holds all six
-// (landmarks only). Fills the reduced information of the extrinsic (angles in radians) when
-// nothing is held, and the covariance of the free axes.
+// and the drift (landmarks only). Fills the reduced information of the extrinsic (angles in
+// radians) when nothing is held, and the covariance of the free axes.
 Solution solve(const Data& data, const RefinerOptions& o, Eigen::Quaterniond q0, Eigen::Vector3d t0,
-               std::vector<Eigen::Vector4d> landmarks0, const std::array<bool, 6>& held,
-               bool fix_extrinsic, bool want_covariance) {
+               std::vector<Eigen::Vector4d> landmarks0, std::vector<Eigen::Vector3d> knots0,
+               const std::array<bool, 6>& held, bool fix_extrinsic, bool want_covariance) {
   Solution s;
   s.q = q0.normalized();
   s.t = t0;
   s.landmarks = std::move(landmarks0);
+  s.knots = std::move(knots0);
+  s.knots.resize(data.knot_anchors.size(), Eigen::Vector3d::Zero());
   ceres::Problem::Options problem_options;
   problem_options.loss_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
   problem_options.manifold_ownership = ceres::TAKE_OWNERSHIP;
@@ -231,16 +419,39 @@ Solution solve(const Data& data, const RefinerOptions& o, Eigen::Quaterniond q0,
   }
   double* q = s.q.coeffs().data();
   double* t = s.t.data();
+  const bool drift = !data.knot_anchors.empty();
   for (const Observation& obs : data.observations) {
     double* l = s.landmarks[obs.landmark].data();
+    const auto add = [&](const auto& residual) {
+      using Residual = std::decay_t<decltype(residual)>;
+      if (drift) {
+        problem.AddResidualBlock(makeDriftingCost(residual, obs.drift), loss.get(), q, t, l,
+                                 s.knots[obs.knot_a].data(), s.knots[obs.knot_b].data());
+      } else {
+        problem.AddResidualBlock(
+            new ceres::AutoDiffCostFunction<Residual, 2, 4, 3, 4>(new Residual(residual)),
+            loss.get(), q, t, l);
+      }
+    };
     if (o.floor_residual) {
       // An object on the floor: its box spans its top edge to its nearest floor contact.
-      problem.AddResidualBlock(makeTopEdgeCost(obs.top, obs.floor_z_m, obs.top_side), loss.get(), q,
-                               t, l);
-      problem.AddResidualBlock(makeFloorContactCost(obs.bottom, obs.floor_z_m), loss.get(), q, t,
-                               l);
+      add(TopEdgeResidual{obs.top, obs.floor_z_m, obs.top_side});
+      add(FloorContactResidual{obs.bottom, obs.floor_z_m});
     } else {
-      problem.AddResidualBlock(makeCentreCost(obs.centre), loss.get(), q, t, l);
+      add(CentreResidual{obs.centre});
+    }
+  }
+  for (const KnotPrior& prior : data.priors) {
+    problem.AddResidualBlock(makeDriftPriorCost(prior.cost), nullptr, s.knots[prior.a].data(),
+                             s.knots[prior.b].data());
+  }
+  std::vector<std::size_t> free_knots;
+  for (std::size_t k = 0; k < s.knots.size(); ++k) {
+    if (!problem.HasParameterBlock(s.knots[k].data())) continue;
+    if (data.knot_held[k] || fix_extrinsic) {
+      problem.SetParameterBlockConstant(s.knots[k].data());
+    } else {
+      free_knots.push_back(k);
     }
   }
   for (auto& l : s.landmarks) {
@@ -274,6 +485,9 @@ Solution solve(const Data& data, const RefinerOptions& o, Eigen::Quaterniond q0,
   for (auto& l : s.landmarks) ordering->AddElementToGroup(l.data(), 0);
   ordering->AddElementToGroup(q, 1);
   ordering->AddElementToGroup(t, 1);
+  for (auto& k : s.knots) {
+    if (problem.HasParameterBlock(k.data())) ordering->AddElementToGroup(k.data(), 1);
+  }
   options.linear_solver_ordering = ordering;
   options.max_num_iterations = o.max_iterations;
   // Started from the landmarks' best fit to the nominal extrinsic, the first steps change the
@@ -291,42 +505,16 @@ Solution solve(const Data& data, const RefinerOptions& o, Eigen::Quaterniond q0,
   s.q.normalize();
   if (fix_extrinsic) return s;
 
-  // Reduced information of the six axes (landmarks eliminated) when all are free.
+  // Reduced information of the six axes (landmarks and drift eliminated) when all are free.
   if (free_rotation.size() == 3 && held_translation.empty()) {
     ceres::Problem::EvaluateOptions eval;
     eval.parameter_blocks = {q, t};
+    for (const std::size_t k : free_knots) eval.parameter_blocks.push_back(s.knots[k].data());
     for (auto& l : s.landmarks) eval.parameter_blocks.push_back(l.data());
     ceres::CRSMatrix crs;
     problem.Evaluate(eval, nullptr, nullptr, nullptr, &crs);
-    const std::size_t n = s.landmarks.size();
-    Eigen::Matrix<double, 6, 6> hee = Eigen::Matrix<double, 6, 6>::Zero();
-    const int landmark_size = o.floor_residual ? 4 : 3;  // tangent size of a landmark
-    std::vector<Eigen::MatrixXd> hel(n, Eigen::MatrixXd::Zero(6, landmark_size));
-    std::vector<Eigen::MatrixXd> hll(n, Eigen::MatrixXd::Zero(landmark_size, landmark_size));
-    for (int r = 0; r < crs.num_rows; ++r) {
-      Eigen::Matrix<double, 6, 1> je = Eigen::Matrix<double, 6, 1>::Zero();
-      int landmark = -1;
-      Eigen::VectorXd jl = Eigen::VectorXd::Zero(landmark_size);
-      for (int k = crs.rows[r]; k < crs.rows[r + 1]; ++k) {
-        const int c = crs.cols[k];
-        if (c < 6) {
-          je(c) = crs.values[k];
-        } else {
-          landmark = (c - 6) / landmark_size;
-          jl((c - 6) % landmark_size) = crs.values[k];
-        }
-      }
-      hee += je * je.transpose();
-      if (landmark >= 0) {
-        hel[landmark] += je * jl.transpose();
-        hll[landmark] += jl * jl.transpose();
-      }
-    }
-    Eigen::Matrix<double, 6, 6> reduced = hee;
-    for (std::size_t g = 0; g < n; ++g) {
-      const Eigen::MatrixXd inverse = hll[g].completeOrthogonalDecomposition().pseudoInverse();
-      reduced -= hel[g] * inverse * hel[g].transpose();
-    }
+    const Eigen::Matrix<double, 6, 6> reduced =
+        reducedInformation(crs, data, free_knots, o.floor_residual ? 4 : 3);
     // Tangent rotation δ is half the angle: information per radian is a quarter.
     Eigen::Matrix<double, 6, 1> scale;
     scale << 0.5, 0.5, 0.5, 1, 1, 1;
@@ -416,28 +604,151 @@ std::array<bool, 6> unobservableAxes(const Eigen::Matrix<double, 6, 6>& informat
   return held;
 }
 
+// Evaluates one residual of an observation on its frame's pose — drift-corrected by the
+// solution's knots when the drift model is on.
+template <typename Residual>
+bool evaluateOn(const Residual& residual, const Observation& obs, const Solution& s,
+                const double* landmark, double* out) {
+  const double* q = s.q.coeffs().data();
+  const double* t = s.t.data();
+  if (s.knots.empty()) return residual(q, t, landmark, out);
+  return Drifting<Residual>{residual, obs.drift}(q, t, landmark, s.knots[obs.knot_a].data(),
+                                                 s.knots[obs.knot_b].data(), out);
+}
+
 // RMS pixel error of the residuals the refinement uses: top edge and floor contact with the
 // floor residual, box centre without it.
-double rmsPx(const Data& data, const RefinerOptions& o, const Eigen::Quaterniond& q,
-             const Eigen::Vector3d& t, const std::vector<Eigen::Vector4d>& landmarks) {
+double rmsPx(const Data& data, const RefinerOptions& o, const Solution& s) {
   double sum = 0.0;
   std::size_t count = 0;
-  const auto add = [&](const auto& functor, const ObservationModel& m, const double* landmark) {
+  const auto add = [&](const auto& residual, const Observation& obs, const double* landmark) {
     double r[2];
-    if (!functor(q.coeffs().data(), t.data(), landmark, r)) return;
-    sum += (r[0] * r[0] + r[1] * r[1]) * m.sigma_px * m.sigma_px;
+    if (!evaluateOn(residual, obs, s, landmark, r)) return;
+    sum += (r[0] * r[0] + r[1] * r[1]) * residual.model.sigma_px * residual.model.sigma_px;
     ++count;
   };
   for (const Observation& obs : data.observations) {
-    const double* l = landmarks[obs.landmark].data();
+    const double* l = s.landmarks[obs.landmark].data();
     if (o.floor_residual) {
-      add(TopEdgeResidual{obs.top, obs.floor_z_m, obs.top_side}, obs.top, l);
-      add(FloorContactResidual{obs.bottom, obs.floor_z_m}, obs.bottom, l);
+      add(TopEdgeResidual{obs.top, obs.floor_z_m, obs.top_side}, obs, l);
+      add(FloorContactResidual{obs.bottom, obs.floor_z_m}, obs, l);
     } else {
-      add(CentreResidual{obs.centre}, obs.centre, l);
+      add(CentreResidual{obs.centre}, obs, l);
     }
   }
   return count > 0 ? std::sqrt(sum / static_cast<double>(count)) : 0.0;
+}
+
+// Leaves out the landmarks with an observation that cannot be evaluated at `state` (its
+// extrinsic and drift, the data's own initial landmarks): Ceres stops when the first
+// evaluation fails. collect() checks this for the logged extrinsic; a rebuilt problem starts
+// from a solution.
+void dropUnevaluable(Data& data, const RefinerOptions& o, Solution state) {
+  state.landmarks = data.landmarks;
+  std::vector<bool> keep(data.landmarks.size(), true);
+  for (const Observation& obs : data.observations) {
+    const double* l = data.landmarks[obs.landmark].data();
+    double r[2];
+    const bool ok =
+        o.floor_residual
+            ? evaluateOn(TopEdgeResidual{obs.top, obs.floor_z_m, obs.top_side}, obs, state, l, r) &&
+                  evaluateOn(FloorContactResidual{obs.bottom, obs.floor_z_m}, obs, state, l, r)
+            : evaluateOn(CentreResidual{obs.centre}, obs, state, l, r);
+    if (!ok) keep[obs.landmark] = false;
+  }
+  std::vector<std::size_t> index(data.landmarks.size(), 0);
+  std::vector<Eigen::Vector4d> landmarks;
+  std::vector<std::size_t> landmark_episode;
+  for (std::size_t l = 0; l < data.landmarks.size(); ++l) {
+    if (!keep[l]) continue;
+    index[l] = landmarks.size();
+    landmarks.push_back(data.landmarks[l]);
+    landmark_episode.push_back(data.landmark_episode[l]);
+  }
+  std::vector<Observation> observations;
+  for (Observation obs : data.observations) {
+    if (!keep[obs.landmark]) continue;
+    obs.landmark = index[obs.landmark];
+    observations.push_back(obs);
+  }
+  data.landmarks = std::move(landmarks);
+  data.landmark_episode = std::move(landmark_episode);
+  data.observations = std::move(observations);
+}
+
+// Guided matching: the detections (untruncated) whose box matches a landmark's prediction in
+// its frame — the top and bottom centres with the floor residual, the centre without, within
+// guided_gate in whitened RMS — become that landmark's group, each detection and landmark
+// taking its best match in a frame; the others become groups of one. Returns one group list
+// per episode, for collect().
+std::vector<std::vector<std::size_t>> guidedGroups(std::span<const Associations> associations,
+                                                   const Camera& camera, const RefinerOptions& o,
+                                                   const Data& data, const Solution& s) {
+  std::vector<std::vector<std::size_t>> groups;
+  std::size_t next = s.landmarks.size();  // group ids of unmatched detections
+  for (std::size_t episode = 0; episode < associations.size(); ++episode) {
+    const Episode& e = *associations[episode].episode;
+    std::vector<std::size_t> group(e.detections().size());
+    std::vector<std::vector<std::size_t>> by_frame(e.frames().size());
+    for (std::size_t d = 0; d < e.detections().size(); ++d) {
+      group[d] = next++;
+      by_frame[*e.frameIndex(e.detections()[d].frame_id)].push_back(d);
+    }
+    std::vector<std::size_t> landmarks;
+    for (std::size_t l = 0; l < s.landmarks.size(); ++l) {
+      if (data.landmark_episode[l] == episode) landmarks.push_back(l);
+    }
+    for (std::size_t f = 0; f < e.frames().size(); ++f) {
+      const Frame& frame = e.frames()[f];
+      const double floor_z = frame.floorZ(o.floor_z_m, o.floor_below_body);
+      std::vector<std::tuple<double, std::size_t, std::size_t>> candidates;  // rms, d, l
+      for (const std::size_t d : by_frame[f]) {
+        const Box& box = e.detections()[d].box_px;
+        if (truncated(box, camera, o.border_px)) continue;
+        Observation obs;
+        const double sigma = sigmaOf(box, o);
+        const double u = 0.5 * (box.x_min + box.x_max);
+        obs.centre = makeObservationModel(camera, frame.world_from_body, box.center(), sigma);
+        obs.top = makeObservationModel(camera, frame.world_from_body, {u, box.y_min}, sigma);
+        obs.bottom = makeObservationModel(camera, frame.world_from_body, {u, box.y_max}, sigma);
+        if (!s.knots.empty()) placeOnKnots(data, episode, frame.timestamp_s, obs);
+        const Eigen::Vector3d eye = frame.world_from_body * s.t;
+        for (const std::size_t l : landmarks) {
+          const Eigen::Vector4d& landmark = s.landmarks[l];
+          double r[4];
+          bool ok = false;
+          if (o.floor_residual) {
+            const double side = eye.z() < 2.0 * landmark.z() - floor_z ? -1.0 : 1.0;
+            ok = evaluateOn(TopEdgeResidual{obs.top, floor_z, side}, obs, s, landmark.data(), r) &&
+                 evaluateOn(FloorContactResidual{obs.bottom, floor_z}, obs, s, landmark.data(),
+                            r + 2);
+          } else {
+            ok = evaluateOn(CentreResidual{obs.centre}, obs, s, landmark.data(), r);
+            r[2] = r[0];
+            r[3] = r[1];
+          }
+          if (!ok) continue;
+          const double rms =
+              std::sqrt(0.25 * (r[0] * r[0] + r[1] * r[1] + r[2] * r[2] + r[3] * r[3]));
+          if (rms < o.guided_gate) candidates.emplace_back(rms, d, l);
+        }
+      }
+      std::sort(candidates.begin(), candidates.end());
+      std::vector<std::size_t> taken_detections, taken_landmarks;
+      for (const auto& [rms, d, l] : candidates) {
+        if (std::find(taken_detections.begin(), taken_detections.end(), d) !=
+                taken_detections.end() ||
+            std::find(taken_landmarks.begin(), taken_landmarks.end(), l) != taken_landmarks.end()) {
+          continue;
+        }
+        taken_detections.push_back(d);
+        taken_landmarks.push_back(l);
+        group[d] = l;
+      }
+    }
+    groups.push_back(std::move(group));
+  }
+  return groups;
 }
 
 }  // namespace
@@ -481,6 +792,24 @@ void RefinerOptions::validate() const {
   if (max_iterations < 1) {
     throw OptionError("max_iterations", "must be >= 1", std::to_string(max_iterations));
   }
+  if (!std::isfinite(drift_knot_interval_s) || !(drift_knot_interval_s > 0.0)) {
+    throw OptionError("drift_knot_interval_s", "must be positive", fmt(drift_knot_interval_s));
+  }
+  if (!std::isfinite(drift_position_fraction) || !(drift_position_fraction > 0.0)) {
+    throw OptionError("drift_position_fraction", "must be positive", fmt(drift_position_fraction));
+  }
+  if (!std::isfinite(drift_heading_deg_per_m) || !(drift_heading_deg_per_m > 0.0)) {
+    throw OptionError("drift_heading_deg_per_m", "must be positive", fmt(drift_heading_deg_per_m));
+  }
+  if (!std::isfinite(drift_turn_fraction) || !(drift_turn_fraction > 0.0)) {
+    throw OptionError("drift_turn_fraction", "must be positive", fmt(drift_turn_fraction));
+  }
+  if (guided_rounds < 0) {
+    throw OptionError("guided_rounds", "must be >= 0", std::to_string(guided_rounds));
+  }
+  if (!std::isfinite(guided_gate) || !(guided_gate > 0.0)) {
+    throw OptionError("guided_gate", "must be positive", fmt(guided_gate));
+  }
 }
 
 Eigen::Vector3d rotationDeltaBody(const Eigen::Isometry3d& nominal,
@@ -505,11 +834,13 @@ RefinementResult refineExtrinsic(std::span<const Associations> associations,
   const Camera& camera = associations.front().episode->camera();
   result.nominal = camera.body_from_camera;
   result.refined = camera.body_from_camera;
-  const Data data = collect(associations, camera, options);
-  result.landmarks = data.landmarks.size();
-  result.observations = data.observations.size();
-  result.residual_blocks = data.observations.size() * (options.floor_residual ? 2 : 1);
-  if (static_cast<int>(data.landmarks.size()) < options.min_landmarks) {
+  Data data = collect(associations, camera, options);
+  const auto too_few = [&](const Data& d) {
+    return static_cast<int>(d.landmarks.size()) < options.min_landmarks;
+  };
+  if (too_few(data)) {
+    result.landmarks = data.landmarks.size();
+    result.observations = data.observations.size();
     result.failure = "too few objects: " + std::to_string(data.landmarks.size()) +
                      " landmarks with >= " + std::to_string(options.min_observations) +
                      " untruncated views (" + std::to_string(options.min_landmarks) + " needed)";
@@ -517,28 +848,62 @@ RefinementResult refineExtrinsic(std::span<const Associations> associations,
   }
   const Eigen::Quaterniond q_nominal(camera.body_from_camera.linear());
   const Eigen::Vector3d t_nominal = camera.body_from_camera.translation();
-  // The nominal extrinsic's best fit (landmarks only), then everything free.
-  const Solution before =
-      solve(data, options, q_nominal, t_nominal, data.landmarks, {}, true, false);
-  result.rms_before_px = rmsPx(data, options, q_nominal, t_nominal, before.landmarks);
-  const Solution all_free =
-      solve(data, options, q_nominal, t_nominal, before.landmarks, {}, false, false);
+  // The nominal extrinsic's best fit (landmarks only, the logged trajectory), then everything
+  // free.
+  Solution before = solve(data, options, q_nominal, t_nominal, data.landmarks, {}, {}, true, false);
+  Solution all_free =
+      solve(data, options, q_nominal, t_nominal, before.landmarks, {}, {}, false, false);
+  int iterations = all_free.iterations;
+  // Guided matching: every detection that matches a landmark's prediction joins it, and the
+  // problem is rebuilt from those groups (the given ones only seeded the landmarks).
+  for (int round = 0; round < options.guided_rounds; ++round) {
+    const std::vector<std::vector<std::size_t>> groups =
+        guidedGroups(associations, camera, options, data, all_free);
+    std::vector<Associations> guided;
+    for (std::size_t e = 0; e < associations.size(); ++e) {
+      guided.push_back({associations[e].episode, groups[e]});
+    }
+    Data rebuilt = collect(guided, camera, options);
+    dropUnevaluable(rebuilt, options, all_free);
+    dropUnevaluable(rebuilt, options, before);  // the logged extrinsic and trajectory
+    if (too_few(rebuilt)) break;
+    const Solution fit = solve(rebuilt, options, all_free.q, all_free.t, rebuilt.landmarks,
+                               all_free.knots, {}, true, false);
+    all_free = solve(rebuilt, options, all_free.q, all_free.t, fit.landmarks, all_free.knots, {},
+                     false, false);
+    iterations += all_free.iterations;
+    data = std::move(rebuilt);
+    ++result.guided_rounds;
+  }
+  if (result.guided_rounds > 0) {
+    before = solve(data, options, q_nominal, t_nominal, data.landmarks, {}, {}, true, false);
+  }
+  result.landmarks = data.landmarks.size();
+  result.observations = data.observations.size();
+  result.residual_blocks = data.observations.size() * (options.floor_residual ? 2 : 1);
+  result.drift_knots = data.knot_anchors.size();
+  result.rms_before_px = rmsPx(data, options, before);
   result.held = unobservableAxes(all_free.reduced_information, options);
   // Again with the unobservable axes held at nominal (or, when none is, from the first
   // solution), now with the covariance.
   const bool any_held =
       std::any_of(result.held.begin(), result.held.end(), [](bool h) { return h; });
-  const Solution s = any_held ? solve(data, options, q_nominal, t_nominal, before.landmarks,
+  const Solution s = any_held ? solve(data, options, q_nominal, t_nominal, before.landmarks, {},
                                       result.held, false, true)
                               : solve(data, options, all_free.q, all_free.t, all_free.landmarks,
-                                      result.held, false, true);
-  result.iterations = all_free.iterations + (any_held ? s.iterations : 0);
+                                      all_free.knots, result.held, false, true);
+  result.iterations = iterations + (any_held ? s.iterations : 0);
   result.converged = s.converged;
   result.covariance_ok = s.covariance_ok;
   result.refined = Eigen::Isometry3d::Identity();
   result.refined.linear() = s.q.toRotationMatrix();
   result.refined.translation() = s.t;
-  result.rms_after_px = rmsPx(data, options, s.q, s.t, s.landmarks);
+  result.rms_after_px = rmsPx(data, options, s);
+  // The largest drift correction, evaluated where the robot was at each knot.
+  for (std::size_t k = 0; k < s.knots.size(); ++k) {
+    result.max_drift_m = std::max(result.max_drift_m, s.knots[k].head<2>().norm());
+    result.max_drift_deg = std::max(result.max_drift_deg, std::abs(s.knots[k].z()) / kDeg);
+  }
   const Eigen::Vector3d rotation = rotationDeltaBody(result.nominal, result.refined);
   const Eigen::Vector3d translation = s.t - t_nominal;
   for (int i = 0; i < 6; ++i) {

@@ -4,7 +4,8 @@
 //
 // Parameter blocks, in this order: the rotation of body_from_camera as a quaternion (x y z w,
 // Eigen's storage order, on ceres::EigenQuaternionManifold), its translation (m, body frame),
-// and the landmark: its centre (m, world frame) and its footprint radius r (m). Robot poses
+// and the landmark: its centre (m, world frame) and its footprint radius r (m); with the drift
+// model, two trajectory knots' corrections [dx, dy, θ] follow. The logged robot poses
 // (world_from_body) are constants.
 
 #include <ceres/autodiff_cost_function.h>
@@ -34,17 +35,65 @@ struct ObservationModel {
                                                     const Eigen::Vector2d& observed_px,
                                                     double sigma_px);
 
+/// A robot pose as the residuals see it: body_from_world rotation and the body position.
+template <typename T>
+struct BodyPose {
+  Eigen::Matrix<T, 3, 3> body_from_world;
+  Eigen::Matrix<T, 3, 1> position;
+};
+
+/// The logged pose of the model's frame, as a constant.
+template <typename T>
+BodyPose<T> loggedPose(const ObservationModel& m) {
+  return {m.body_from_world_rotation.cast<T>(), m.world_from_body_translation.cast<T>()};
+}
+
+/// Where a frame lies between two trajectory knots (drift model). A knot's correction is
+/// [dx, dy, θ]: the logged poses near the knot map to corrected ones by a rotation θ about
+/// the vertical through the knot's anchor (the logged body position at the knot) followed by
+/// a horizontal shift (dx, dy) — a rigid motion of the world, so a correction shared by every
+/// knot moves the landmarks with it and changes nothing. Between knots, θ, the shift and the
+/// anchor are interpolated linearly (alpha 0 at knot a, 1 at knot b).
+struct DriftInterpolation {
+  double alpha = 0.0;
+  Eigen::Vector2d anchor_a = Eigen::Vector2d::Zero();
+  Eigen::Vector2d anchor_b = Eigen::Vector2d::Zero();
+};
+
+/// Applies the correction interpolated between two knots to the logged pose: world_from_body
+/// becomes C ∘ world_from_body.
+template <typename T>
+BodyPose<T> correctedPose(const ObservationModel& m, const DriftInterpolation& d, const T* knot_a,
+                          const T* knot_b) {
+  using Vec3 = Eigen::Matrix<T, 3, 1>;
+  const T wa = T(1.0 - d.alpha), wb = T(d.alpha);
+  const T theta = wa * knot_a[2] + wb * knot_b[2];
+  const T shift_x = wa * knot_a[0] + wb * knot_b[0];
+  const T shift_y = wa * knot_a[1] + wb * knot_b[1];
+  const Eigen::Vector2d anchor = (1.0 - d.alpha) * d.anchor_a + d.alpha * d.anchor_b;
+  const T c = cos(theta), s = sin(theta);
+  Eigen::Matrix<T, 3, 3> rz;
+  rz << c, -s, T(0), s, c, T(0), T(0), T(0), T(1);
+  const Vec3 p = m.world_from_body_translation.cast<T>();
+  const T rx = p.x() - T(anchor.x()), ry = p.y() - T(anchor.y());
+  BodyPose<T> pose;
+  pose.position = Vec3(T(anchor.x()) + c * rx - s * ry + shift_x,
+                       T(anchor.y()) + s * rx + c * ry + shift_y, p.z());
+  pose.body_from_world = m.body_from_world_rotation.cast<T>() * rz.transpose();
+  return pose;
+}
+
 /// Projects a world point through the body pose and the candidate extrinsic with the
 /// camera's closed-form plumb_bob model; false when the point is behind the camera.
 template <typename T>
-bool projectWorldPoint(const ObservationModel& m, const T* q_body_from_camera,
-                       const T* t_body_from_camera, const T* p_world, T* pixel) {
+bool projectWorldPoint(const ObservationModel& m, const BodyPose<T>& pose,
+                       const T* q_body_from_camera, const T* t_body_from_camera, const T* p_world,
+                       T* pixel) {
   using Vec3 = Eigen::Matrix<T, 3, 1>;
   const Eigen::Map<const Eigen::Quaternion<T>> q(q_body_from_camera);
   const Eigen::Map<const Vec3> t(t_body_from_camera);
   const Eigen::Map<const Vec3> p(p_world);
-  const Vec3 p_body =
-      m.body_from_world_rotation.cast<T>() * (p - m.world_from_body_translation.cast<T>());
+  const Vec3 p_body = pose.body_from_world * (p - pose.position);
   const Vec3 p_camera = q.conjugate() * (p_body - t);
   if (!(p_camera.z() > T(1e-6))) return false;
   const T x = p_camera.x() / p_camera.z();
@@ -61,6 +110,14 @@ bool projectWorldPoint(const ObservationModel& m, const T* q_body_from_camera,
   return true;
 }
 
+/// As above, through the logged pose.
+template <typename T>
+bool projectWorldPoint(const ObservationModel& m, const T* q_body_from_camera,
+                       const T* t_body_from_camera, const T* p_world, T* pixel) {
+  return projectWorldPoint(m, loggedPose<T>(m), q_body_from_camera, t_body_from_camera, p_world,
+                           pixel);
+}
+
 /// (projection − observed pixel) / σ: the 2 whitened residuals of every cost below.
 template <typename T>
 void whiten(const ObservationModel& m, const T* pixel, T* residual) {
@@ -72,32 +129,39 @@ void whiten(const ObservationModel& m, const T* pixel, T* residual) {
 /// (x, y) moved horizontally by `side` × its footprint radius r along the direction from the
 /// camera (−1: towards the camera, +1: away from it), at height z. 2 whitened residuals.
 template <typename T>
-bool outlinePointResidual(const ObservationModel& m, const T* q, const T* t, const T* landmark,
-                          double side, const T& z, T* residual) {
+bool outlinePointResidual(const ObservationModel& m, const BodyPose<T>& pose, const T* q,
+                          const T* t, const T* landmark, double side, const T& z, T* residual) {
   // The camera centre in the world: world_from_body · t.
   using Vec3 = Eigen::Matrix<T, 3, 1>;
-  const Vec3 eye =
-      m.body_from_world_rotation.transpose().template cast<T>() * Eigen::Map<const Vec3>(t) +
-      m.world_from_body_translation.cast<T>();
+  const Vec3 eye = pose.body_from_world.transpose() * Eigen::Map<const Vec3>(t) + pose.position;
   const T dx = landmark[0] - eye.x(), dy = landmark[1] - eye.y();
   const T horizontal = sqrt(dx * dx + dy * dy + T(1e-12));
   const T point[3] = {landmark[0] + T(side) * landmark[3] * dx / horizontal,
                       landmark[1] + T(side) * landmark[3] * dy / horizontal, z};
   T pixel[2];
-  if (!projectWorldPoint(m, q, t, point, pixel)) return false;
+  if (!projectWorldPoint(m, pose, q, t, point, pixel)) return false;
   whiten(m, pixel, residual);
   return true;
 }
+
+// Each residual below evaluates on a given pose (`evaluate`) and, as a functor of
+// (q, t, landmark), on the logged pose; Drifting<Residual> is the same residual on the pose
+// corrected by the drift model, a functor of (q, t, landmark, knot a, knot b).
 
 /// The landmark projects to the box centre: 2 residuals, (projection − centre) / σ.
 struct CentreResidual {
   ObservationModel model;
   template <typename T>
-  bool operator()(const T* q, const T* t, const T* landmark, T* residual) const {
+  bool evaluate(const BodyPose<T>& pose, const T* q, const T* t, const T* landmark,
+                T* residual) const {
     T pixel[2];
-    if (!projectWorldPoint(model, q, t, landmark, pixel)) return false;
+    if (!projectWorldPoint(model, pose, q, t, landmark, pixel)) return false;
     whiten(model, pixel, residual);
     return true;
+  }
+  template <typename T>
+  bool operator()(const T* q, const T* t, const T* landmark, T* residual) const {
+    return evaluate(loggedPose<T>(model), q, t, landmark, residual);
   }
 };
 
@@ -109,8 +173,13 @@ struct FloorContactResidual {
   ObservationModel model;
   double floor_z_m = 0.0;
   template <typename T>
+  bool evaluate(const BodyPose<T>& pose, const T* q, const T* t, const T* landmark,
+                T* residual) const {
+    return outlinePointResidual(model, pose, q, t, landmark, -1.0, T(floor_z_m), residual);
+  }
+  template <typename T>
   bool operator()(const T* q, const T* t, const T* landmark, T* residual) const {
-    return outlinePointResidual(model, q, t, landmark, -1.0, T(floor_z_m), residual);
+    return evaluate(loggedPose<T>(model), q, t, landmark, residual);
   }
 };
 
@@ -128,9 +197,49 @@ struct TopEdgeResidual {
   double floor_z_m = 0.0;
   double side = -1.0;
   template <typename T>
+  bool evaluate(const BodyPose<T>& pose, const T* q, const T* t, const T* landmark,
+                T* residual) const {
+    return outlinePointResidual(model, pose, q, t, landmark, side,
+                                T(2) * landmark[2] - T(floor_z_m), residual);
+  }
+  template <typename T>
   bool operator()(const T* q, const T* t, const T* landmark, T* residual) const {
-    return outlinePointResidual(model, q, t, landmark, side, T(2) * landmark[2] - T(floor_z_m),
-                                residual);
+    return evaluate(loggedPose<T>(model), q, t, landmark, residual);
+  }
+};
+
+/// A residual on the drift-corrected pose of its frame.
+template <typename Residual>
+struct Drifting {
+  Residual residual;
+  DriftInterpolation drift;
+  template <typename T>
+  bool operator()(const T* q, const T* t, const T* landmark, const T* knot_a, const T* knot_b,
+                  T* out) const {
+    return residual.evaluate(correctedPose(residual.model, drift, knot_a, knot_b), q, t, landmark,
+                             out);
+  }
+};
+
+/// The drift between two consecutive knots is small: 3 residuals, the change of θ over
+/// sigma_rad and the difference of the two corrections at knot b's anchor (where the robot
+/// is then) over sigma_m.
+struct DriftPrior {
+  Eigen::Vector2d anchor_a = Eigen::Vector2d::Zero();
+  Eigen::Vector2d anchor_b = Eigen::Vector2d::Zero();
+  double sigma_m = 1.0;
+  double sigma_rad = 1.0;
+  template <typename T>
+  bool operator()(const T* knot_a, const T* knot_b, T* residual) const {
+    const T c = cos(knot_a[2]), s = sin(knot_a[2]);
+    const T rx = T(anchor_b.x() - anchor_a.x()), ry = T(anchor_b.y() - anchor_a.y());
+    // C_a(anchor_b) − C_b(anchor_b).
+    const T ex = T(anchor_a.x()) + c * rx - s * ry + knot_a[0] - T(anchor_b.x()) - knot_b[0];
+    const T ey = T(anchor_a.y()) + s * rx + c * ry + knot_a[1] - T(anchor_b.y()) - knot_b[1];
+    residual[0] = ex / T(sigma_m);
+    residual[1] = ey / T(sigma_m);
+    residual[2] = (knot_b[2] - knot_a[2]) / T(sigma_rad);
+    return true;
   }
 };
 
@@ -148,6 +257,17 @@ struct TopEdgeResidual {
                                                                double floor_z_m) {
   return new ceres::AutoDiffCostFunction<FloorContactResidual, 2, 4, 3, 4>(
       new FloorContactResidual{model, floor_z_m});
+}
+
+template <typename Residual>
+[[nodiscard]] ceres::CostFunction* makeDriftingCost(const Residual& residual,
+                                                    const DriftInterpolation& drift) {
+  return new ceres::AutoDiffCostFunction<Drifting<Residual>, 2, 4, 3, 4, 3, 3>(
+      new Drifting<Residual>{residual, drift});
+}
+
+[[nodiscard]] inline ceres::CostFunction* makeDriftPriorCost(const DriftPrior& prior) {
+  return new ceres::AutoDiffCostFunction<DriftPrior, 3, 3, 3>(new DriftPrior(prior));
 }
 
 }  // namespace voxmatch::calib

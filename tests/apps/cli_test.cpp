@@ -374,6 +374,8 @@ TEST(Cli, CalibratesASimulatedHomeAndChecksIt) {
            {" --loss l2", "option --loss: must be cauchy or huber (l2)"},
            {" --tolerance-deg 0", "option tolerance_deg"},
            {" --rounds 0", "option --rounds"},
+           {" --guided-rounds -1", "option --guided-rounds: must be >= 0 (-1)"},
+           {" --drift-knot-interval 0", "option --drift-knot-interval: must be a positive"},
            {" --loss-scale -1", "option loss_scale"}}) {
     r = run("calibrate " + data.string() + args, dir);
     EXPECT_EQ(r.exit_code, 1) << args;
@@ -508,7 +510,9 @@ TEST(Cli, KittiCalibrationPassesAsPublishedAndFailsWithOneDegreeOfYaw) {
   const std::string config =
       (std::filesystem::path(VOXMATCH_SOURCE_DIR) / "configs" / "kitti_calibration.yaml").string();
   const std::string check =
-      " --config " + config + " --max-depth 30 --no-floor-residual --check --axes rotation --json";
+      " --config " + config +
+      " --max-depth 30 --no-floor-residual --no-drift-model --guided-rounds 0 --check --axes "
+      "rotation --json";
   for (const auto& [perturbation, verdict] : std::vector<std::pair<std::string, std::string>>{
            {"", "PASS"}, {" --perturb-rotation 0,0,1", "FAIL"}}) {
     const auto data = dir / (verdict == "PASS" ? "published" : "yawed");

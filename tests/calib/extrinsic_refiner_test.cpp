@@ -38,15 +38,17 @@ Eigen::Isometry3d perturbed(const Eigen::Isometry3d& nominal, const Eigen::Vecto
 // A scene that follows the refiner's model exactly: objects 10 cm tall with a point footprint
 // (r = 0, centre 5 cm above the floor); each box is centred horizontally on the projection of
 // the centre, its top edge passes through the projection of the top and its bottom edge
-// through that of the floor point, all through the *true* mounting, with pixel noise. The
-// episode logs the nominal one.
+// through that of the floor point, all through the *true* mounting and the true poses, with
+// pixel noise. The episode logs the nominal mounting and, with `drift_deg`, poses that drift:
+// rotated about the world's vertical axis by drift_deg × (time / duration) and shifted by
+// drift_m along x in the same proportion.
 struct Scene {
   Episode episode;
   std::vector<std::size_t> group;
 };
 
 Scene makeScene(const Eigen::Isometry3d& true_mounting, bool straight, std::uint32_t seed,
-                double noise_px = 0.5) {
+                double noise_px = 0.5, double drift_deg = 0.0, double drift_m = 0.0) {
   Camera nominal = vacuum();
   Camera truth = nominal;
   truth.body_from_camera = true_mounting;
@@ -77,8 +79,15 @@ Scene makeScene(const Eigen::Isometry3d& true_mounting, bool straight, std::uint
   std::vector<Detection> dets;
   std::vector<std::size_t> group;
   for (std::size_t f = 0; f < poses.size(); ++f) {
-    frames.push_back(
-        {FrameId(static_cast<std::int64_t>(f)), 0.1 * static_cast<double>(f), poses[f], {}});
+    const double progress = static_cast<double>(f) / static_cast<double>(poses.size());
+    const Eigen::Isometry3d drift =
+        makeRigid(Eigen::Quaterniond(
+                      Eigen::AngleAxisd(drift_deg * kDeg * progress, Eigen::Vector3d::UnitZ())),
+                  {drift_m * progress, 0, 0});
+    frames.push_back({FrameId(static_cast<std::int64_t>(f)),
+                      0.1 * static_cast<double>(f),
+                      drift * poses[f],
+                      {}});
     const Eigen::Isometry3d camera_from_world = (poses[f] * true_mounting).inverse();
     for (std::size_t l = 0; l < landmarks.size(); ++l) {
       const Eigen::Vector3d pc = camera_from_world * landmarks[l];
@@ -158,6 +167,107 @@ TEST(Residuals, ProjectionMatchesTheCamera) {
   const auto expected = *c.project((world_from_body * c.body_from_camera).inverse() * p);
   EXPECT_NEAR(pixel[0], expected.x(), 1e-9);
   EXPECT_NEAR(pixel[1], expected.y(), 1e-9);
+}
+
+TEST(Residuals, DriftingCostsAndThePriorMatchNumericDerivatives) {
+  const Camera c = vacuum();
+  const Eigen::Isometry3d world_from_body = makeRigid(
+      Eigen::Quaterniond(Eigen::AngleAxisd(0.4, Eigen::Vector3d::UnitZ())), {0.3, -0.2, 0});
+  const ObservationModel m =
+      makeObservationModel(c, world_from_body, Eigen::Vector2d(300, 260), 1.5);
+  ceres::EigenQuaternionManifold quaternion;
+  const std::vector<const ceres::Manifold*> manifolds = {&quaternion, nullptr, nullptr, nullptr,
+                                                         nullptr};
+  ceres::NumericDiffOptions numeric;
+  const Eigen::Quaterniond q =
+      Eigen::Quaterniond(Eigen::AngleAxisd(0.02, Eigen::Vector3d(1, 2, 3).normalized())) *
+      Eigen::Quaterniond(c.body_from_camera.linear());
+  const Eigen::Vector3d t(0.15, 0.01, 0.09);
+  const Eigen::Vector3d centre = world_from_body * Eigen::Vector3d(0.9, 0.1, 0.08);
+  const Eigen::Vector4d landmark(centre.x(), centre.y(), centre.z(), 0.04);
+  const Eigen::Vector3d knot_a(0.02, -0.01, 0.01), knot_b(-0.01, 0.03, -0.02);
+  const DriftInterpolation drift{0.3, {0.1, -0.3}, {0.6, 0.2}};
+  const double* parameters[5] = {q.coeffs().data(), t.data(), landmark.data(), knot_a.data(),
+                                 knot_b.data()};
+  for (ceres::CostFunction* cost : {makeDriftingCost(CentreResidual{m}, drift),
+                                    makeDriftingCost(FloorContactResidual{m, 0.0}, drift),
+                                    makeDriftingCost(TopEdgeResidual{m, 0.0, -1.0}, drift)}) {
+    std::unique_ptr<ceres::CostFunction> owned(cost);
+    ceres::GradientChecker checker(owned.get(), &manifolds, numeric);
+    ceres::GradientChecker::ProbeResults results;
+    EXPECT_TRUE(checker.Probe(parameters, 1e-7, &results)) << results.error_log;
+  }
+  std::unique_ptr<ceres::CostFunction> prior(
+      makeDriftPriorCost(DriftPrior{{0.1, -0.3}, {0.6, 0.2}, 0.05, 0.02}));
+  const std::vector<const ceres::Manifold*> no_manifolds = {nullptr, nullptr};
+  ceres::GradientChecker checker(prior.get(), &no_manifolds, numeric);
+  ceres::GradientChecker::ProbeResults results;
+  const double* knots[2] = {knot_a.data(), knot_b.data()};
+  EXPECT_TRUE(checker.Probe(knots, 1e-7, &results)) << results.error_log;
+}
+
+TEST(Residuals, ADriftCorrectionSharedByBothKnotsIsOneRigidMotionAndCostsNoPrior) {
+  const ObservationModel m = makeObservationModel(
+      vacuum(),
+      makeRigid(Eigen::Quaterniond(Eigen::AngleAxisd(0.7, Eigen::Vector3d::UnitZ())),
+                {1.5, -0.4, 0.0}),
+      {0, 0}, 1.0);
+  // The same world motion, written about two anchors: rotation θ about the vertical through
+  // the anchor, then the shift.
+  const double theta = 0.05;
+  const Eigen::Vector2d anchor_a(0.2, 0.1), anchor_b(2.0, -1.0), shift_a(0.03, -0.02);
+  const Eigen::Rotation2Dd r(theta);
+  const Eigen::Vector2d shift_b = anchor_a + r * (anchor_b - anchor_a) + shift_a - anchor_b;
+  const Eigen::Vector3d knot_a(shift_a.x(), shift_a.y(), theta),
+      knot_b(shift_b.x(), shift_b.y(), theta);
+  const Eigen::Vector2d p = m.world_from_body_translation.head<2>();
+  const Eigen::Vector2d expected = anchor_a + r * (p - anchor_a) + shift_a;
+  for (const double alpha : {0.0, 0.35, 1.0}) {
+    const BodyPose<double> pose = correctedPose(m, DriftInterpolation{alpha, anchor_a, anchor_b},
+                                                knot_a.data(), knot_b.data());
+    EXPECT_NEAR((pose.position.head<2>() - expected).norm(), 0.0, 1e-12) << alpha;
+    EXPECT_NEAR(pose.position.z(), m.world_from_body_translation.z(), 1e-12);
+    const Eigen::Matrix3d rotation =
+        Eigen::AngleAxisd(theta, Eigen::Vector3d::UnitZ()) * m.body_from_world_rotation.transpose();
+    EXPECT_TRUE(pose.body_from_world.isApprox(rotation.transpose(), 1e-12)) << alpha;
+  }
+  double residual[3];
+  DriftPrior{anchor_a, anchor_b, 0.01, 0.001}(knot_a.data(), knot_b.data(), residual);
+  for (const double r3 : residual) EXPECT_NEAR(r3, 0.0, 1e-12);
+  // Zero corrections give back the logged pose.
+  const Eigen::Vector3d zero = Eigen::Vector3d::Zero();
+  const BodyPose<double> logged =
+      correctedPose(m, DriftInterpolation{0.5, anchor_a, anchor_b}, zero.data(), zero.data());
+  EXPECT_TRUE(logged.position.isApprox(m.world_from_body_translation, 1e-12));
+  EXPECT_TRUE(logged.body_from_world.isApprox(m.body_from_world_rotation, 1e-12));
+}
+
+TEST(ExtrinsicRefiner, TheDriftModelAbsorbsADriftingTrajectory) {
+  const Eigen::Isometry3d nominal = vacuum().body_from_camera;
+  const Eigen::Isometry3d truth = perturbed(nominal, {1.0, 2.0, 1.5}, {0.03, 0, 0});
+  // The logged poses turn 4° and slide 6 cm over the minute, so the second loop sees the
+  // objects somewhere else than the first.
+  const Scene s = makeScene(truth, false, 7, 0.5, 4.0, 0.06);
+  const auto worst = [&](const RefinementResult& r) {
+    const Eigen::Vector3d rotation = rotationDeltaBody(truth, r.refined).cwiseAbs() / kDeg;
+    const Eigen::Vector3d translation = (r.refined.translation() - truth.translation()).cwiseAbs();
+    return std::pair{rotation.maxCoeff(), translation.maxCoeff()};
+  };
+  RefinerOptions exact;
+  exact.model_drift = false;
+  const RefinementResult without = refine(s, exact);
+  ASSERT_TRUE(without.ok()) << without.failure;
+  const auto [rotation_without, translation_without] = worst(without);
+  EXPECT_TRUE(rotation_without > 0.3 || translation_without > 0.015)
+      << rotation_without << " deg, " << translation_without << " m";
+  const RefinementResult with = refine(s);
+  ASSERT_TRUE(with.ok()) << with.failure;
+  EXPECT_EQ(with.drift_knots, 7u);  // 59.9 s at one knot per 10 s
+  for (const bool h : with.held) EXPECT_FALSE(h);
+  const auto [rotation_with, translation_with] = worst(with);
+  EXPECT_LT(rotation_with, 0.2);
+  EXPECT_LT(translation_with, 0.01);
+  EXPECT_GT(with.max_drift_deg, 2.0);  // it found the drift
 }
 
 TEST(ExtrinsicRefiner, RecoversAPerturbedMountingOnEveryAxis) {
@@ -253,6 +363,12 @@ TEST(RefinerOptions, ValidateRejectsBadValues) {
   rejects([](RefinerOptions& o) { o.min_landmarks = 0; }, "min_landmarks");
   rejects([](RefinerOptions& o) { o.max_observable_sigma_deg = 0; }, "max_observable_sigma_deg");
   rejects([](RefinerOptions& o) { o.floor_z_m = NAN; }, "floor_z_m");
+  rejects([](RefinerOptions& o) { o.drift_knot_interval_s = 0; }, "drift_knot_interval_s");
+  rejects([](RefinerOptions& o) { o.drift_position_fraction = -0.1; }, "drift_position_fraction");
+  rejects([](RefinerOptions& o) { o.drift_heading_deg_per_m = NAN; }, "drift_heading_deg_per_m");
+  rejects([](RefinerOptions& o) { o.drift_turn_fraction = 0; }, "drift_turn_fraction");
+  rejects([](RefinerOptions& o) { o.guided_rounds = -1; }, "guided_rounds");
+  rejects([](RefinerOptions& o) { o.guided_gate = 0; }, "guided_gate");
 }
 
 }  // namespace

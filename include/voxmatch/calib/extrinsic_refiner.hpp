@@ -15,7 +15,9 @@
 //    height on simulated homes: docs/calibration.md.)
 //  - without the floor residual: the landmark's centre projects to the box centre.
 // Boxes touching the image border (truncated) are left out. A robust loss (Cauchy or Huber,
-// scale in whitened units) limits wrong associations. Robot poses are constants; the
+// scale in whitened units) limits wrong associations. Robot poses are constants, corrected
+// (option, on by default) by a smooth planar drift model with a prior; guided matching (on by
+// default) associates every detection that matches a landmark after a first solve. The
 // linear solver is Schur-type with the landmarks eliminated.
 //
 // Axes. Rotation deltas are about the body axes (roll about x forward, pitch about y left, yaw
@@ -64,10 +66,40 @@ struct RefinerOptions {
   double max_observable_sigma_m = 0.05;
   int max_iterations = 100;
 
+  /// Drift model. A logged trajectory (VSLAM, odometry) drifts between revisits of an
+  /// object; taken as exact, that drift lands in the extrinsic (yaw and the horizontal
+  /// offsets on simulated homes: docs/calibration.md). With the model, each episode's
+  /// trajectory gets a knot every drift_knot_interval_s carrying a planar correction —
+  /// rotation θ about the vertical through the robot's logged position there and a
+  /// horizontal shift, a rigid motion of the world — interpolated linearly between knots and
+  /// applied to the logged poses, which stay constants. The first knot of each episode is
+  /// held at zero (the gauge: a correction shared by all knots is a motion of the whole
+  /// world). A prior ties consecutive knots: 1σ of the change = drift_position_fraction ×
+  /// the distance travelled between them (+1 mm) in position, and drift_heading_deg_per_m ×
+  /// the distance + drift_turn_fraction × the angle turned (+0.01°) in heading — what a
+  /// VSLAM or odometry drifts by.
+  bool model_drift = true;
+  double drift_knot_interval_s = 10.0;
+  double drift_position_fraction = 0.02;
+  double drift_heading_deg_per_m = 0.5;
+  double drift_turn_fraction = 0.01;
+
+  /// Guided matching, guided_rounds times after the first solve: every untruncated detection
+  /// whose box matches a landmark's prediction in its frame (top and bottom centres, or the
+  /// centre without the floor residual, within guided_gate in whitened RMS; each detection
+  /// and each landmark taking its best match in a frame) is associated with that landmark,
+  /// and the problem is rebuilt from those groups and solved again. The given associations
+  /// then only seed the landmarks: mined pairs cover an object's nearby views (within the
+  /// miner's max depth), chosen by their consistency with the logged extrinsic, which
+  /// pulled the estimate towards it (docs/calibration.md).
+  int guided_rounds = 1;
+  double guided_gate = 2.0;
+
   /// Throws OptionError naming the field: non-positive sigma_px, negative
   /// sigma_box_fraction, non-positive loss_scale, negative border_px, min_observations < 2,
   /// min_landmarks < 1, negative min_baseline_m, non-positive observability limits,
-  /// max_iterations < 1, a non-finite floor_z_m, max_footprint_radius_m not in (0, 10].
+  /// max_iterations < 1, a non-finite floor_z_m, max_footprint_radius_m not in (0, 10],
+  /// non-positive drift options or guided_gate, guided_rounds < 0.
   void validate() const;
 };
 
@@ -90,6 +122,10 @@ struct RefinementResult {
   double rms_before_px = 0.0;
   double rms_after_px = 0.0;  ///< … refined
   int iterations = 0;
+  int guided_rounds = 0;        ///< guided-matching rounds that rebuilt the problem
+  std::size_t drift_knots = 0;  ///< trajectory knots of the drift model (0 without it)
+  double max_drift_m = 0.0;     ///< largest drift correction at a knot: shift (m) …
+  double max_drift_deg = 0.0;   ///< … and heading (degrees)
   bool converged = false;
   bool covariance_ok = false;
   /// Why there is no estimate (too few landmarks, no usable detections); empty when there is.
