@@ -298,7 +298,7 @@ void registerCalibrate(CLI::App& app, Runner& runner) {
   sub->add_flag("--no-drift-model", args->no_drift_model,
                 "take the logged trajectory as exact (no drift correction between revisits)");
   sub->add_option("--drift-knot-interval", args->drift_interval,
-                  "drift model: seconds between trajectory knots (10)");
+                  "drift model: seconds between trajectory knots (5)");
   sub->add_option("--guided-rounds", args->guided_rounds,
                   "rounds of guided matching after the first solve (0: only the mined groups)")
       ->capture_default_str();

@@ -12,6 +12,7 @@
 
 #include "residuals.hpp"
 #include "voxmatch/core/error.hpp"
+#include "voxmatch/core/transform.hpp"
 #include "voxmatch/io/text.hpp"
 
 namespace voxmatch::calib {
@@ -217,8 +218,10 @@ std::optional<Eigen::Vector3d> triangulate(const std::vector<Eigen::Vector3d>& c
   return a.ldlt().solve(b);
 }
 
+// Landmarks are triangulated, and each observation's top-edge side decided, with the mounting
+// `body_from_camera` (the logged one at first, the current estimate when rebuilt).
 Data collect(std::span<const Associations> associations, const Camera& camera,
-             const RefinerOptions& o) {
+             const RefinerOptions& o, const Eigen::Isometry3d& body_from_camera) {
   Data data;
   if (o.model_drift) buildKnots(associations, o, data);
   const Eigen::Matrix3d k_inverse = camera.K.inverse();
@@ -246,7 +249,8 @@ Data collect(std::span<const Associations> associations, const Camera& camera,
       Eigen::AlignedBox3d spread;
       for (const std::size_t d : used) {
         const Detection& det = e.detections()[d];
-        const Eigen::Isometry3d world_from_camera = e.worldFromCamera(e.frame(det.frame_id));
+        const Eigen::Isometry3d world_from_camera =
+            e.frame(det.frame_id).world_from_body * body_from_camera;
         const Eigen::Vector2d centre = camera.undistort(det.box_px.center());
         centres.push_back(world_from_camera.translation());
         directions.push_back(
@@ -266,7 +270,8 @@ Data collect(std::span<const Associations> associations, const Camera& camera,
       for (const std::size_t d : used) {
         const Detection& det = e.detections()[d];
         const Frame& f = e.frame(det.frame_id);
-        const Eigen::Isometry3d camera_from_world = e.worldFromCamera(f).inverse();
+        const Eigen::Isometry3d camera_from_world =
+            (f.world_from_body * body_from_camera).inverse();
         const Eigen::Vector3d floor_point(landmark->x(), landmark->y(),
                                           f.floorZ(o.floor_z_m, o.floor_below_body));
         in_front = in_front && (camera_from_world * *landmark).z() > 0.05 &&
@@ -291,7 +296,7 @@ Data collect(std::span<const Associations> associations, const Camera& camera,
             camera, world_from_body,
             Eigen::Vector2d(0.5 * (det.box_px.x_min + det.box_px.x_max), det.box_px.y_max), sigma);
         obs.floor_z_m = frame.floorZ(o.floor_z_m, o.floor_below_body);
-        const double eye_z = e.worldFromCamera(frame).translation().z();
+        const double eye_z = (frame.world_from_body * body_from_camera).translation().z();
         obs.top_side = eye_z < 2.0 * landmark->z() - obs.floor_z_m ? -1.0 : 1.0;
         if (o.model_drift) placeOnKnots(data, episode_index, frame.timestamp_s, obs);
         data.observations.push_back(obs);
@@ -834,7 +839,7 @@ RefinementResult refineExtrinsic(std::span<const Associations> associations,
   const Camera& camera = associations.front().episode->camera();
   result.nominal = camera.body_from_camera;
   result.refined = camera.body_from_camera;
-  Data data = collect(associations, camera, options);
+  Data data = collect(associations, camera, options, camera.body_from_camera);
   const auto too_few = [&](const Data& d) {
     return static_cast<int>(d.landmarks.size()) < options.min_landmarks;
   };
@@ -863,7 +868,8 @@ RefinementResult refineExtrinsic(std::span<const Associations> associations,
     for (std::size_t e = 0; e < associations.size(); ++e) {
       guided.push_back({associations[e].episode, groups[e]});
     }
-    Data rebuilt = collect(guided, camera, options);
+    const Eigen::Isometry3d estimate = makeRigid(all_free.q, all_free.t);
+    Data rebuilt = collect(guided, camera, options, estimate);
     dropUnevaluable(rebuilt, options, all_free);
     dropUnevaluable(rebuilt, options, before);  // the logged extrinsic and trajectory
     if (too_few(rebuilt)) break;

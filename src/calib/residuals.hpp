@@ -35,17 +35,49 @@ struct ObservationModel {
                                                     const Eigen::Vector2d& observed_px,
                                                     double sigma_px);
 
-/// A robot pose as the residuals see it: body_from_world rotation and the body position.
+/// A robot pose as the residuals see it: the logged body_from_world rotation (a constant),
+/// turned by θ about the world's vertical (the drift correction; none for the logged pose),
+/// and the body position.
 template <typename T>
 struct BodyPose {
-  Eigen::Matrix<T, 3, 3> body_from_world;
-  Eigen::Matrix<T, 3, 1> position;
+  using Vec3 = Eigen::Matrix<T, 3, 1>;
+  Eigen::Matrix3d logged_body_from_world = Eigen::Matrix3d::Identity();
+  bool turned = false;  ///< false: θ = 0
+  T cos_theta = T(1), sin_theta = T(0);
+  Vec3 position = Vec3::Zero();
+
+  /// A world point in the body frame: body_from_world · (p − position).
+  Vec3 toBody(const Vec3& p_world) const {
+    const Vec3 d = p_world - position;
+    if (!turned) return logged_body_from_world * d;
+    // Rz(θ)ᵀ first, then the logged rotation.
+    const Vec3 unturned(cos_theta * d.x() + sin_theta * d.y(),
+                        -sin_theta * d.x() + cos_theta * d.y(), d.z());
+    return logged_body_from_world * unturned;
+  }
+  /// A body-frame point in the world: world_from_body · v.
+  Vec3 toWorld(const Vec3& v_body) const {
+    const Vec3 w = logged_body_from_world.transpose() * v_body;
+    if (!turned) return w + position;
+    return Vec3(cos_theta * w.x() - sin_theta * w.y(), sin_theta * w.x() + cos_theta * w.y(),
+                w.z()) +
+           position;
+  }
+  /// The rotation body_from_world (tests).
+  Eigen::Matrix<T, 3, 3> bodyFromWorld() const {
+    Eigen::Matrix<T, 3, 3> rz;
+    rz << cos_theta, -sin_theta, T(0), sin_theta, cos_theta, T(0), T(0), T(0), T(1);
+    return logged_body_from_world.cast<T>() * rz.transpose();
+  }
 };
 
 /// The logged pose of the model's frame, as a constant.
 template <typename T>
 BodyPose<T> loggedPose(const ObservationModel& m) {
-  return {m.body_from_world_rotation.cast<T>(), m.world_from_body_translation.cast<T>()};
+  BodyPose<T> pose;
+  pose.logged_body_from_world = m.body_from_world_rotation;
+  pose.position = m.world_from_body_translation.cast<T>();
+  return pose;
 }
 
 /// Where a frame lies between two trajectory knots (drift model). A knot's correction is
@@ -72,14 +104,15 @@ BodyPose<T> correctedPose(const ObservationModel& m, const DriftInterpolation& d
   const T shift_y = wa * knot_a[1] + wb * knot_b[1];
   const Eigen::Vector2d anchor = (1.0 - d.alpha) * d.anchor_a + d.alpha * d.anchor_b;
   const T c = cos(theta), s = sin(theta);
-  Eigen::Matrix<T, 3, 3> rz;
-  rz << c, -s, T(0), s, c, T(0), T(0), T(0), T(1);
   const Vec3 p = m.world_from_body_translation.cast<T>();
   const T rx = p.x() - T(anchor.x()), ry = p.y() - T(anchor.y());
   BodyPose<T> pose;
+  pose.logged_body_from_world = m.body_from_world_rotation;
+  pose.turned = true;
+  pose.cos_theta = c;
+  pose.sin_theta = s;
   pose.position = Vec3(T(anchor.x()) + c * rx - s * ry + shift_x,
                        T(anchor.y()) + s * rx + c * ry + shift_y, p.z());
-  pose.body_from_world = m.body_from_world_rotation.cast<T>() * rz.transpose();
   return pose;
 }
 
@@ -93,7 +126,7 @@ bool projectWorldPoint(const ObservationModel& m, const BodyPose<T>& pose,
   const Eigen::Map<const Eigen::Quaternion<T>> q(q_body_from_camera);
   const Eigen::Map<const Vec3> t(t_body_from_camera);
   const Eigen::Map<const Vec3> p(p_world);
-  const Vec3 p_body = pose.body_from_world * (p - pose.position);
+  const Vec3 p_body = pose.toBody(p);
   const Vec3 p_camera = q.conjugate() * (p_body - t);
   if (!(p_camera.z() > T(1e-6))) return false;
   const T x = p_camera.x() / p_camera.z();
@@ -133,7 +166,7 @@ bool outlinePointResidual(const ObservationModel& m, const BodyPose<T>& pose, co
                           const T* t, const T* landmark, double side, const T& z, T* residual) {
   // The camera centre in the world: world_from_body · t.
   using Vec3 = Eigen::Matrix<T, 3, 1>;
-  const Vec3 eye = pose.body_from_world.transpose() * Eigen::Map<const Vec3>(t) + pose.position;
+  const Vec3 eye = pose.toWorld(Vec3(Eigen::Map<const Vec3>(t)));
   const T dx = landmark[0] - eye.x(), dy = landmark[1] - eye.y();
   const T horizontal = sqrt(dx * dx + dy * dy + T(1e-12));
   const T point[3] = {landmark[0] + T(side) * landmark[3] * dx / horizontal,

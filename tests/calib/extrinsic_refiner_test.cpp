@@ -229,7 +229,7 @@ TEST(Residuals, ADriftCorrectionSharedByBothKnotsIsOneRigidMotionAndCostsNoPrior
     EXPECT_NEAR(pose.position.z(), m.world_from_body_translation.z(), 1e-12);
     const Eigen::Matrix3d rotation =
         Eigen::AngleAxisd(theta, Eigen::Vector3d::UnitZ()) * m.body_from_world_rotation.transpose();
-    EXPECT_TRUE(pose.body_from_world.isApprox(rotation.transpose(), 1e-12)) << alpha;
+    EXPECT_TRUE(pose.bodyFromWorld().isApprox(rotation.transpose(), 1e-12)) << alpha;
   }
   double residual[3];
   DriftPrior{anchor_a, anchor_b, 0.01, 0.001}(knot_a.data(), knot_b.data(), residual);
@@ -239,7 +239,7 @@ TEST(Residuals, ADriftCorrectionSharedByBothKnotsIsOneRigidMotionAndCostsNoPrior
   const BodyPose<double> logged =
       correctedPose(m, DriftInterpolation{0.5, anchor_a, anchor_b}, zero.data(), zero.data());
   EXPECT_TRUE(logged.position.isApprox(m.world_from_body_translation, 1e-12));
-  EXPECT_TRUE(logged.body_from_world.isApprox(m.body_from_world_rotation, 1e-12));
+  EXPECT_TRUE(logged.bodyFromWorld().isApprox(m.body_from_world_rotation, 1e-12));
 }
 
 TEST(ExtrinsicRefiner, TheDriftModelAbsorbsADriftingTrajectory) {
@@ -262,7 +262,7 @@ TEST(ExtrinsicRefiner, TheDriftModelAbsorbsADriftingTrajectory) {
       << rotation_without << " deg, " << translation_without << " m";
   const RefinementResult with = refine(s);
   ASSERT_TRUE(with.ok()) << with.failure;
-  EXPECT_EQ(with.drift_knots, 7u);  // 59.9 s at one knot per 10 s
+  EXPECT_EQ(with.drift_knots, 13u);  // 59.9 s at one knot per 5 s
   for (const bool h : with.held) EXPECT_FALSE(h);
   const auto [rotation_with, translation_with] = worst(with);
   EXPECT_LT(rotation_with, 0.2);

@@ -79,7 +79,7 @@ struct RefinerOptions {
   /// the distance + drift_turn_fraction × the angle turned (+0.01°) in heading — what a
   /// VSLAM or odometry drifts by.
   bool model_drift = true;
-  double drift_knot_interval_s = 10.0;
+  double drift_knot_interval_s = 5.0;
   double drift_position_fraction = 0.02;
   double drift_heading_deg_per_m = 0.5;
   double drift_turn_fraction = 0.01;
