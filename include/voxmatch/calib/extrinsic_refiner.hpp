@@ -81,7 +81,7 @@ struct RefinerOptions {
   bool model_drift = true;
   double drift_knot_interval_s = 5.0;
   double drift_position_fraction = 0.02;
-  double drift_heading_deg_per_m = 0.5;
+  double drift_heading_deg_per_m = 1.0;
   double drift_turn_fraction = 0.01;
 
   /// Guided matching, guided_rounds times after the first solve: every untruncated detection
