@@ -119,10 +119,6 @@ struct Data {
   std::vector<KnotPrior> priors;
 };
 
-double yawOf(const Eigen::Isometry3d& pose) {
-  return std::atan2(pose.linear()(1, 0), pose.linear()(0, 0));
-}
-
 double wrapAngle(double a) { return std::remainder(a, 2.0 * M_PI); }
 
 // Knots every drift_knot_interval_s (at least two per episode) and the priors between them.
@@ -164,8 +160,8 @@ void buildKnots(std::span<const Associations> associations, const RefinerOptions
           (current.world_from_body.translation() - previous.world_from_body.translation())
               .head<2>()
               .norm();
-      turned[interval] +=
-          std::abs(wrapAngle(yawOf(current.world_from_body) - yawOf(previous.world_from_body)));
+      turned[interval] += std::abs(
+          wrapAngle(headingOf(current.world_from_body) - headingOf(previous.world_from_body)));
     }
     for (std::size_t i = 0; i + 1 < k.count; ++i) {
       KnotPrior prior;
@@ -200,6 +196,33 @@ double sigmaOf(const Box& box, const RefinerOptions& o) {
 bool truncated(const Box& box, const Camera& camera, double border_px) {
   return box.x_min <= border_px || box.y_min <= border_px ||
          box.x_max >= camera.width_px - border_px || box.y_max >= camera.height_px - border_px;
+}
+
+// An observation of `box` in `frame` (landmark, top-edge side and knots left to the caller):
+// the box centre, its top and bottom centres, σ, the floor under the object from this frame.
+Observation observationOf(const Camera& camera, const Frame& frame, const Box& box,
+                          const RefinerOptions& o) {
+  Observation obs;
+  const double sigma = sigmaOf(box, o);
+  const double u = 0.5 * (box.x_min + box.x_max);
+  obs.centre = makeObservationModel(camera, frame.world_from_body, box.center(), sigma);
+  obs.top = makeObservationModel(camera, frame.world_from_body, {u, box.y_min}, sigma);
+  obs.bottom = makeObservationModel(camera, frame.world_from_body, {u, box.y_max}, sigma);
+  obs.floor_z_m = frame.floorZ(o.floor_z_m, o.floor_below_body);
+  return obs;
+}
+
+// The residuals the refinement uses for an observation, passed to f in order: top edge and
+// floor contact with the floor residual, box centre without it.
+template <typename F>
+void forEachResidual(const Observation& obs, bool floor_residual, F&& f) {
+  if (floor_residual) {
+    // An object on the floor: its box spans its top edge to its nearest floor contact.
+    f(TopEdgeResidual{obs.top, obs.floor_z_m, obs.top_side});
+    f(FloorContactResidual{obs.bottom, obs.floor_z_m});
+  } else {
+    f(CentreResidual{obs.centre});
+  }
 }
 
 // Least-squares point closest to the rays c + s d (d unit); std::nullopt when ill-conditioned.
@@ -284,18 +307,8 @@ Data collect(std::span<const Associations> associations, const Camera& camera,
       for (const std::size_t d : used) {
         const Detection& det = e.detections()[d];
         const Frame& frame = e.frame(det.frame_id);
-        const Eigen::Isometry3d& world_from_body = frame.world_from_body;
-        const double sigma = sigmaOf(det.box_px, o);
-        Observation obs;
+        Observation obs = observationOf(camera, frame, det.box_px, o);
         obs.landmark = index;
-        obs.centre = makeObservationModel(camera, world_from_body, det.box_px.center(), sigma);
-        obs.top = makeObservationModel(
-            camera, world_from_body,
-            Eigen::Vector2d(0.5 * (det.box_px.x_min + det.box_px.x_max), det.box_px.y_min), sigma);
-        obs.bottom = makeObservationModel(
-            camera, world_from_body,
-            Eigen::Vector2d(0.5 * (det.box_px.x_min + det.box_px.x_max), det.box_px.y_max), sigma);
-        obs.floor_z_m = frame.floorZ(o.floor_z_m, o.floor_below_body);
         const double eye_z = (frame.world_from_body * body_from_camera).translation().z();
         obs.top_side = eye_z < 2.0 * landmark->z() - obs.floor_z_m ? -1.0 : 1.0;
         if (o.model_drift) placeOnKnots(data, episode_index, frame.timestamp_s, obs);
@@ -427,24 +440,14 @@ Solution solve(const Data& data, const RefinerOptions& o, Eigen::Quaterniond q0,
   const bool drift = !data.knot_anchors.empty();
   for (const Observation& obs : data.observations) {
     double* l = s.landmarks[obs.landmark].data();
-    const auto add = [&](const auto& residual) {
-      using Residual = std::decay_t<decltype(residual)>;
+    forEachResidual(obs, o.floor_residual, [&](const auto& residual) {
       if (drift) {
         problem.AddResidualBlock(makeDriftingCost(residual, obs.drift), loss.get(), q, t, l,
                                  s.knots[obs.knot_a].data(), s.knots[obs.knot_b].data());
       } else {
-        problem.AddResidualBlock(
-            new ceres::AutoDiffCostFunction<Residual, 2, 4, 3, 4>(new Residual(residual)),
-            loss.get(), q, t, l);
+        problem.AddResidualBlock(makeCost(residual), loss.get(), q, t, l);
       }
-    };
-    if (o.floor_residual) {
-      // An object on the floor: its box spans its top edge to its nearest floor contact.
-      add(TopEdgeResidual{obs.top, obs.floor_z_m, obs.top_side});
-      add(FloorContactResidual{obs.bottom, obs.floor_z_m});
-    } else {
-      add(CentreResidual{obs.centre});
-    }
+    });
   }
   for (const KnotPrior& prior : data.priors) {
     problem.AddResidualBlock(makeDriftPriorCost(prior.cost), nullptr, s.knots[prior.a].data(),
@@ -626,20 +629,14 @@ bool evaluateOn(const Residual& residual, const Observation& obs, const Solution
 double rmsPx(const Data& data, const RefinerOptions& o, const Solution& s) {
   double sum = 0.0;
   std::size_t count = 0;
-  const auto add = [&](const auto& residual, const Observation& obs, const double* landmark) {
-    double r[2];
-    if (!evaluateOn(residual, obs, s, landmark, r)) return;
-    sum += (r[0] * r[0] + r[1] * r[1]) * residual.model.sigma_px * residual.model.sigma_px;
-    ++count;
-  };
   for (const Observation& obs : data.observations) {
     const double* l = s.landmarks[obs.landmark].data();
-    if (o.floor_residual) {
-      add(TopEdgeResidual{obs.top, obs.floor_z_m, obs.top_side}, obs, l);
-      add(FloorContactResidual{obs.bottom, obs.floor_z_m}, obs, l);
-    } else {
-      add(CentreResidual{obs.centre}, obs, l);
-    }
+    forEachResidual(obs, o.floor_residual, [&](const auto& residual) {
+      double r[2];
+      if (!evaluateOn(residual, obs, s, l, r)) return;
+      sum += (r[0] * r[0] + r[1] * r[1]) * residual.model.sigma_px * residual.model.sigma_px;
+      ++count;
+    });
   }
   return count > 0 ? std::sqrt(sum / static_cast<double>(count)) : 0.0;
 }
@@ -653,13 +650,10 @@ void dropUnevaluable(Data& data, const RefinerOptions& o, Solution state) {
   std::vector<bool> keep(data.landmarks.size(), true);
   for (const Observation& obs : data.observations) {
     const double* l = data.landmarks[obs.landmark].data();
-    double r[2];
-    const bool ok =
-        o.floor_residual
-            ? evaluateOn(TopEdgeResidual{obs.top, obs.floor_z_m, obs.top_side}, obs, state, l, r) &&
-                  evaluateOn(FloorContactResidual{obs.bottom, obs.floor_z_m}, obs, state, l, r)
-            : evaluateOn(CentreResidual{obs.centre}, obs, state, l, r);
-    if (!ok) keep[obs.landmark] = false;
+    forEachResidual(obs, o.floor_residual, [&](const auto& residual) {
+      double r[2];
+      if (!evaluateOn(residual, obs, state, l, r)) keep[obs.landmark] = false;
+    });
   }
   std::vector<std::size_t> index(data.landmarks.size(), 0);
   std::vector<Eigen::Vector4d> landmarks;
@@ -705,36 +699,31 @@ std::vector<std::vector<std::size_t>> guidedGroups(std::span<const Associations>
     }
     for (std::size_t f = 0; f < e.frames().size(); ++f) {
       const Frame& frame = e.frames()[f];
-      const double floor_z = frame.floorZ(o.floor_z_m, o.floor_below_body);
       std::vector<std::tuple<double, std::size_t, std::size_t>> candidates;  // rms, d, l
       for (const std::size_t d : by_frame[f]) {
         const Box& box = e.detections()[d].box_px;
         if (truncated(box, camera, o.border_px)) continue;
-        Observation obs;
-        const double sigma = sigmaOf(box, o);
-        const double u = 0.5 * (box.x_min + box.x_max);
-        obs.centre = makeObservationModel(camera, frame.world_from_body, box.center(), sigma);
-        obs.top = makeObservationModel(camera, frame.world_from_body, {u, box.y_min}, sigma);
-        obs.bottom = makeObservationModel(camera, frame.world_from_body, {u, box.y_max}, sigma);
+        Observation obs = observationOf(camera, frame, box, o);
         if (!s.knots.empty()) placeOnKnots(data, episode, frame.timestamp_s, obs);
         const Eigen::Vector3d eye = frame.world_from_body * s.t;
         for (const std::size_t l : landmarks) {
           const Eigen::Vector4d& landmark = s.landmarks[l];
-          double r[4];
-          bool ok = false;
-          if (o.floor_residual) {
-            const double side = eye.z() < 2.0 * landmark.z() - floor_z ? -1.0 : 1.0;
-            ok = evaluateOn(TopEdgeResidual{obs.top, floor_z, side}, obs, s, landmark.data(), r) &&
-                 evaluateOn(FloorContactResidual{obs.bottom, floor_z}, obs, s, landmark.data(),
-                            r + 2);
-          } else {
-            ok = evaluateOn(CentreResidual{obs.centre}, obs, s, landmark.data(), r);
-            r[2] = r[0];
-            r[3] = r[1];
-          }
+          obs.top_side = eye.z() < 2.0 * landmark.z() - obs.floor_z_m ? -1.0 : 1.0;
+          // RMS of the whitened residual components.
+          double squares = 0.0;
+          int components = 0;
+          bool ok = true;
+          forEachResidual(obs, o.floor_residual, [&](const auto& residual) {
+            double r[2];
+            if (!ok || !evaluateOn(residual, obs, s, landmark.data(), r)) {
+              ok = false;
+              return;
+            }
+            squares += r[0] * r[0] + r[1] * r[1];
+            components += 2;
+          });
           if (!ok) continue;
-          const double rms =
-              std::sqrt(0.25 * (r[0] * r[0] + r[1] * r[1] + r[2] * r[2] + r[3] * r[3]));
+          const double rms = std::sqrt(squares / components);
           if (rms < o.guided_gate) candidates.emplace_back(rms, d, l);
         }
       }

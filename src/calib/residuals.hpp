@@ -276,22 +276,13 @@ struct DriftPrior {
   }
 };
 
-[[nodiscard]] inline ceres::CostFunction* makeCentreCost(const ObservationModel& model) {
-  return new ceres::AutoDiffCostFunction<CentreResidual, 2, 4, 3, 4>(new CentreResidual{model});
+/// The cost of a residual on the logged pose: parameter blocks q, t, landmark.
+template <typename Residual>
+[[nodiscard]] ceres::CostFunction* makeCost(const Residual& residual) {
+  return new ceres::AutoDiffCostFunction<Residual, 2, 4, 3, 4>(new Residual(residual));
 }
 
-[[nodiscard]] inline ceres::CostFunction* makeTopEdgeCost(const ObservationModel& model,
-                                                          double floor_z_m, double side) {
-  return new ceres::AutoDiffCostFunction<TopEdgeResidual, 2, 4, 3, 4>(
-      new TopEdgeResidual{model, floor_z_m, side});
-}
-
-[[nodiscard]] inline ceres::CostFunction* makeFloorContactCost(const ObservationModel& model,
-                                                               double floor_z_m) {
-  return new ceres::AutoDiffCostFunction<FloorContactResidual, 2, 4, 3, 4>(
-      new FloorContactResidual{model, floor_z_m});
-}
-
+/// The cost of a residual on the drift-corrected pose: q, t, landmark, knot a, knot b.
 template <typename Residual>
 [[nodiscard]] ceres::CostFunction* makeDriftingCost(const Residual& residual,
                                                     const DriftInterpolation& drift) {

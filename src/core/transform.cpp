@@ -31,6 +31,10 @@ Eigen::Isometry3d interpolateRigid(const Eigen::Isometry3d& a_from_b0,
   return makeRigid(q0.slerp(alpha, q1), t);
 }
 
+double headingOf(const Eigen::Isometry3d& pose) {
+  return std::atan2(pose.linear()(1, 0), pose.linear()(0, 0));
+}
+
 double rotationAngleBetween(const Eigen::Isometry3d& a, const Eigen::Isometry3d& b) {
   const Eigen::Quaterniond qa(a.rotation());
   const Eigen::Quaterniond qb(b.rotation());

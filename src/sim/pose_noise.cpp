@@ -12,11 +12,6 @@ namespace {
 
 constexpr double kDegToRad = std::numbers::pi / 180.0;
 
-double yawOf(const Eigen::Isometry3d& pose) {
-  const Eigen::Vector3d x = pose.rotation().col(0);
-  return std::atan2(x.y(), x.x());
-}
-
 Eigen::Isometry3d planar(double x, double y, double yaw) {
   return makeRigid(Eigen::Quaterniond(Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ())),
                    Eigen::Vector3d(x, y, 0.0));
@@ -52,13 +47,13 @@ Trajectory addPoseNoise(const Trajectory& truth, const PoseNoiseOptions& o, Rng&
     if (i == 0) {
       x = pose.translation().x();
       y = pose.translation().y();
-      yaw = yawOf(pose);
+      yaw = headingOf(pose);
     } else {
       const Eigen::Isometry3d& prev = truth.poses()[i - 1];
       // True motion in the previous body frame.
       const Eigen::Isometry3d delta = prev.inverse() * pose;
       const double ds = delta.translation().head<2>().norm();
-      const double dyaw = yawOf(delta);
+      const double dyaw = headingOf(delta);
       const double dx = (1.0 + scale_error) * delta.translation().x() +
                         rng.normal(0.0, position_walk * std::sqrt(ds));
       const double dy = (1.0 + scale_error) * delta.translation().y() +

@@ -124,27 +124,37 @@ RefinementResult refine(const Scene& s, RefinerOptions o = {}) {
   return refineExtrinsic(a, o);
 }
 
-TEST(Residuals, DerivativesMatchNumericOnes) {
-  const Camera c = vacuum();
-  const Eigen::Isometry3d world_from_body = makeRigid(
+// The derivative tests' observation: a box seen from a robot pose, and an extrinsic a little
+// off the rig's.
+struct Probe {
+  Eigen::Isometry3d world_from_body = makeRigid(
       Eigen::Quaterniond(Eigen::AngleAxisd(0.4, Eigen::Vector3d::UnitZ())), {0.3, -0.2, 0});
-  const ObservationModel m =
-      makeObservationModel(c, world_from_body, Eigen::Vector2d(300, 260), 1.5);
+  ObservationModel m =
+      makeObservationModel(vacuum(), world_from_body, Eigen::Vector2d(300, 260), 1.5);
+  Eigen::Quaterniond q =
+      Eigen::Quaterniond(Eigen::AngleAxisd(0.02, Eigen::Vector3d(1, 2, 3).normalized())) *
+      Eigen::Quaterniond(vacuum().body_from_camera.linear());
+  Eigen::Vector3d t{0.15, 0.01, 0.09};
+};
+
+TEST(Residuals, DerivativesMatchNumericOnes) {
+  const Probe probe;
+  const Eigen::Isometry3d& world_from_body = probe.world_from_body;
+  const ObservationModel& m = probe.m;
   ceres::EigenQuaternionManifold quaternion;
   const std::vector<const ceres::Manifold*> manifolds = {&quaternion, nullptr, nullptr};
   ceres::NumericDiffOptions numeric;
-  const Eigen::Quaterniond q(c.body_from_camera.linear());
-  Eigen::Quaterniond q_off =
-      Eigen::Quaterniond(Eigen::AngleAxisd(0.02, Eigen::Vector3d(1, 2, 3).normalized())) * q;
-  const Eigen::Vector3d t(0.15, 0.01, 0.09);
+  const Eigen::Quaterniond& q_off = probe.q;
+  const Eigen::Vector3d& t = probe.t;
   // The eye is 9 cm up: the top edge of the first object (16 cm) is seen from below (near
   // side), that of the second (4 cm) from above (far side).
   for (const double centre_z : {0.08, 0.02}) {
     const Eigen::Vector3d centre = world_from_body * Eigen::Vector3d(0.9, 0.1, centre_z);
     const Eigen::Vector4d landmark(centre.x(), centre.y(), centre.z(), 0.04);
     const double* parameters[3] = {q_off.coeffs().data(), t.data(), landmark.data()};
-    for (ceres::CostFunction* cost : {makeCentreCost(m), makeFloorContactCost(m, 0.0),
-                                      makeTopEdgeCost(m, 0.0, centre_z > 0.045 ? -1.0 : 1.0)}) {
+    for (ceres::CostFunction* cost :
+         {makeCost(CentreResidual{m}), makeCost(FloorContactResidual{m, 0.0}),
+          makeCost(TopEdgeResidual{m, 0.0, centre_z > 0.045 ? -1.0 : 1.0})}) {
       std::unique_ptr<ceres::CostFunction> owned(cost);
       ceres::GradientChecker checker(owned.get(), &manifolds, numeric);
       ceres::GradientChecker::ProbeResults results;
@@ -170,19 +180,15 @@ TEST(Residuals, ProjectionMatchesTheCamera) {
 }
 
 TEST(Residuals, DriftingCostsAndThePriorMatchNumericDerivatives) {
-  const Camera c = vacuum();
-  const Eigen::Isometry3d world_from_body = makeRigid(
-      Eigen::Quaterniond(Eigen::AngleAxisd(0.4, Eigen::Vector3d::UnitZ())), {0.3, -0.2, 0});
-  const ObservationModel m =
-      makeObservationModel(c, world_from_body, Eigen::Vector2d(300, 260), 1.5);
+  const Probe probe;
+  const Eigen::Isometry3d& world_from_body = probe.world_from_body;
+  const ObservationModel& m = probe.m;
   ceres::EigenQuaternionManifold quaternion;
   const std::vector<const ceres::Manifold*> manifolds = {&quaternion, nullptr, nullptr, nullptr,
                                                          nullptr};
   ceres::NumericDiffOptions numeric;
-  const Eigen::Quaterniond q =
-      Eigen::Quaterniond(Eigen::AngleAxisd(0.02, Eigen::Vector3d(1, 2, 3).normalized())) *
-      Eigen::Quaterniond(c.body_from_camera.linear());
-  const Eigen::Vector3d t(0.15, 0.01, 0.09);
+  const Eigen::Quaterniond& q = probe.q;
+  const Eigen::Vector3d& t = probe.t;
   const Eigen::Vector3d centre = world_from_body * Eigen::Vector3d(0.9, 0.1, 0.08);
   const Eigen::Vector4d landmark(centre.x(), centre.y(), centre.z(), 0.04);
   const Eigen::Vector3d knot_a(0.02, -0.01, 0.01), knot_b(-0.01, 0.03, -0.02);

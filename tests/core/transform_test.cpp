@@ -31,6 +31,17 @@ TEST(Transform, SmallNormDeviationsAreNormalisedLargeOnesRejected) {
   EXPECT_FALSE(quaternionFromXyzw(0, 0, 0, std::nan("")));
 }
 
+TEST(Transform, HeadingIsTheAngleOfTheXAxisInTheFloorPlane) {
+  for (const double yaw : {0.0, 0.7, -2.0, 3.0}) {
+    const Eigen::Quaterniond turned(Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()));
+    EXPECT_NEAR(headingOf(makeRigid(turned, {1, 2, 0})), yaw, 1e-12) << yaw;
+    // Pitching about the body's own y axis tilts the x axis out of the plane but keeps its
+    // direction in it.
+    const Eigen::Quaterniond pitched = turned * Eigen::AngleAxisd(0.3, Eigen::Vector3d::UnitY());
+    EXPECT_NEAR(headingOf(makeRigid(pitched, {0, 0, 0})), yaw, 1e-12) << yaw;
+  }
+}
+
 TEST(Transform, InverseTimesTransformIsIdentity) {
   std::mt19937 rng(1);
   for (int i = 0; i < 20; ++i) {

@@ -29,6 +29,10 @@ inline constexpr double kQuaternionNormTolerance = 1e-3;
 [[nodiscard]] Eigen::Isometry3d interpolateRigid(const Eigen::Isometry3d& a_from_b0,
                                                  const Eigen::Isometry3d& a_from_b1, double alpha);
 
+/// Heading of a pose about the world's z axis: the angle (radians, (−π, π]) of its x axis
+/// projected onto the xy plane.
+[[nodiscard]] double headingOf(const Eigen::Isometry3d& pose);
+
 /// Angle in radians of the rotation that takes a's rotation to b's, in [0, π].
 [[nodiscard]] double rotationAngleBetween(const Eigen::Isometry3d& a, const Eigen::Isometry3d& b);
 
