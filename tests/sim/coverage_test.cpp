@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "voxmatch/core/error.hpp"
+#include "voxmatch/core/transform.hpp"
 #include "voxmatch/sim/home.hpp"
 
 namespace voxmatch::sim {
@@ -102,11 +103,6 @@ std::vector<OrientedBox> obstacles(const Scene& s) {
     for (const OrientedBox& part : o.parts) out.push_back(part);
   }
   return out;
-}
-
-double yawOf(const Eigen::Isometry3d& pose) {
-  const Eigen::Matrix3d r = pose.rotation();
-  return std::atan2(r(1, 0), r(0, 0));
 }
 
 // ---------------------------------------------------------------- options
@@ -346,16 +342,16 @@ TEST(Drive, HandCase) {
   }
   const auto& p = t.poses();
   EXPECT_NEAR((p[0].translation() - Eigen::Vector3d(0, 0, 0)).norm(), 0.0, 1e-12);
-  EXPECT_NEAR(yawOf(p[0]), 0.0, 1e-12);
+  EXPECT_NEAR(headingOf(p[0]), 0.0, 1e-12);
   EXPECT_NEAR((p[10].translation() - Eigen::Vector3d(0.5, 0, 0)).norm(), 0.0, 1e-12);
-  EXPECT_NEAR(yawOf(p[10]), 0.0, 1e-12);
+  EXPECT_NEAR(headingOf(p[10]), 0.0, 1e-12);
   // t = 2.5 s: half a second into the turn, at the corner.
   EXPECT_NEAR((p[25].translation() - Eigen::Vector3d(1, 0, 0)).norm(), 0.0, 1e-12);
-  EXPECT_NEAR(yawOf(p[25]), 0.5, 1e-12);
+  EXPECT_NEAR(headingOf(p[25]), 0.5, 1e-12);
   // t = 5.5 s: on the last leg, facing north.
   const double y = 0.5 * (5.5 - 2.0 - kPi / 2);
   EXPECT_NEAR((p.back().translation() - Eigen::Vector3d(1, y, 0)).norm(), 0.0, 1e-12);
-  EXPECT_NEAR(yawOf(p.back()), kPi / 2, 1e-12);
+  EXPECT_NEAR(headingOf(p.back()), kPi / 2, 1e-12);
   // Body x is forward.
   EXPECT_NEAR((p[10].rotation() * Eigen::Vector3d::UnitX() - Eigen::Vector3d::UnitX()).norm(), 0,
               1e-12);
@@ -369,11 +365,11 @@ TEST(Drive, TurnsTheShortWay) {
   const Trajectory t = driveWaypoints({{0, 0}, {1, 0}, {2, -1}}, o, 100.0);
   // 1 s, a 45° right turn (π/4 s), √2 s.
   EXPECT_NEAR(t.endTime(), std::floor((1.0 + kPi / 4 + std::sqrt(2.0)) * 100.0) / 100.0, 1e-12);
-  EXPECT_NEAR(yawOf(t.poses().back()), -kPi / 4, 1e-9);
+  EXPECT_NEAR(headingOf(t.poses().back()), -kPi / 4, 1e-9);
   // The yaw never leaves [−π/4, 0].
   for (const auto& pose : t.poses()) {
-    EXPECT_LE(yawOf(pose), 1e-12);
-    EXPECT_GE(yawOf(pose), -kPi / 4 - 1e-12);
+    EXPECT_LE(headingOf(pose), 1e-12);
+    EXPECT_GE(headingOf(pose), -kPi / 4 - 1e-12);
   }
 }
 
