@@ -119,6 +119,12 @@ struct Data {
   std::vector<KnotPrior> priors;
 };
 
+// RefinerOptions::sparse_linear_algebra, where Ceres has SuiteSparse (Debian's has).
+bool useSparse(const RefinerOptions& o) {
+  return o.sparse_linear_algebra &&
+         ceres::IsSparseLinearAlgebraLibraryTypeAvailable(ceres::SUITE_SPARSE);
+}
+
 double wrapAngle(double a) { return std::remainder(a, 2.0 * M_PI); }
 
 // Knots every drift_knot_interval_s (at least two per episode) and the priors between them.
@@ -488,7 +494,7 @@ Solution solve(const Data& data, const RefinerOptions& o, Eigen::Quaterniond q0,
     problem.SetManifold(t, new ceres::SubsetManifold(3, held_translation));
   }
   ceres::Solver::Options options;
-  options.linear_solver_type = ceres::DENSE_SCHUR;
+  options.linear_solver_type = useSparse(o) ? ceres::SPARSE_SCHUR : ceres::DENSE_SCHUR;
   auto ordering = std::make_shared<ceres::ParameterBlockOrdering>();
   for (auto& l : s.landmarks) ordering->AddElementToGroup(l.data(), 0);
   ordering->AddElementToGroup(q, 1);
@@ -531,7 +537,7 @@ Solution solve(const Data& data, const RefinerOptions& o, Eigen::Quaterniond q0,
 
   if (want_covariance) {
     ceres::Covariance::Options covariance_options;
-    covariance_options.algorithm_type = ceres::DENSE_SVD;
+    covariance_options.algorithm_type = useSparse(o) ? ceres::SPARSE_QR : ceres::DENSE_SVD;
     covariance_options.null_space_rank = 0;
     covariance_options.num_threads = 1;
     ceres::Covariance covariance(covariance_options);

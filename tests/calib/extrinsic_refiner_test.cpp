@@ -248,6 +248,25 @@ TEST(Residuals, ADriftCorrectionSharedByBothKnotsIsOneRigidMotionAndCostsNoPrior
   EXPECT_TRUE(logged.bodyFromWorld().isApprox(m.body_from_world_rotation, 1e-12));
 }
 
+TEST(ExtrinsicRefiner, SparseAndDenseLinearAlgebraGiveTheSameEstimateAndSigma) {
+  const Eigen::Isometry3d truth =
+      perturbed(vacuum().body_from_camera, {1.0, 2.0, 1.5}, {0.03, 0, 0});
+  const Scene s = makeScene(truth, false, 7, 0.5, 4.0, 0.06);
+  const RefinementResult sparse = refine(s);
+  RefinerOptions dense_options;
+  dense_options.sparse_linear_algebra = false;
+  const RefinementResult dense = refine(s, dense_options);
+  ASSERT_TRUE(sparse.ok() && dense.ok()) << sparse.failure << dense.failure;
+  ASSERT_TRUE(sparse.covariance_ok && dense.covariance_ok);
+  EXPECT_LT(rotationDeltaBody(dense.refined, sparse.refined).norm() / kDeg, 1e-6);
+  EXPECT_LT((dense.refined.translation() - sparse.refined.translation()).norm(), 1e-8);
+  for (std::size_t axis = 0; axis < 6; ++axis) {
+    ASSERT_TRUE(sparse.sigma[axis] && dense.sigma[axis]) << kAxisNames[axis];
+    EXPECT_NEAR(*sparse.sigma[axis], *dense.sigma[axis], 1e-6 * *dense.sigma[axis])
+        << kAxisNames[axis];
+  }
+}
+
 TEST(ExtrinsicRefiner, TheDriftModelAbsorbsADriftingTrajectory) {
   const Eigen::Isometry3d nominal = vacuum().body_from_camera;
   const Eigen::Isometry3d truth = perturbed(nominal, {1.0, 2.0, 1.5}, {0.03, 0, 0});

@@ -18,7 +18,7 @@
 // scale in whitened units) limits wrong associations. Robot poses are constants, corrected
 // (option, on by default) by a smooth planar drift model with a prior; guided matching (on by
 // default) associates every detection that matches a landmark after a first solve. The
-// linear solver is Schur-type with the landmarks eliminated.
+// linear solver is Schur-type with the landmarks eliminated (sparse when Ceres has SuiteSparse).
 //
 // Axes. Rotation deltas are about the body axes (roll about x forward, pitch about y left, yaw
 // about z up), translation deltas along them. A robot on a floor moves in a plane, so some
@@ -94,6 +94,12 @@ struct RefinerOptions {
   /// pulled the estimate towards it (docs/calibration.md).
   int guided_rounds = 1;
   double guided_gate = 2.0;
+  /// Sparse linear algebra (SuiteSparse): SPARSE_SCHUR for the solves and SPARSE_QR for the
+  /// covariance, instead of DENSE_SCHUR and DENSE_SVD. The drift knots stay in the reduced
+  /// system once the landmarks are eliminated, so its dense form grows with the cube of the
+  /// knots: several sessions calibrated together take minutes (docs/calibration.md). Same
+  /// estimate to rounding. Ignored (dense) when Ceres was built without SuiteSparse.
+  bool sparse_linear_algebra = true;
 
   /// Throws OptionError naming the field: non-positive sigma_px, negative
   /// sigma_box_fraction, non-positive loss_scale, negative border_px, min_observations < 2,
