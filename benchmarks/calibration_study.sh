@@ -4,10 +4,13 @@
 # ("bumped"; camera.yaml still logs the nominal mounting). Prints a Markdown table of the
 # verdict and of the error of the refined estimate on each axis (estimate − truth: degrees,
 # cm), then re-mines three bumped homes with the logged, the refined and the true extrinsic.
-# Usage: benchmarks/calibration_study.sh [BUILD_DIR] [WORK_DIR]
+# With HOMES > 1 each seed's dataset holds that many homes, calibrated together as one
+# robot's sessions would be (same camera, same mounting), and the re-mining is left out.
+# Usage: benchmarks/calibration_study.sh [BUILD_DIR] [WORK_DIR] [HOMES]
 set -euo pipefail
 build=${1:-build}
 work=${2:-$(mktemp -d)}
+homes=${3:-1}
 voxmatch="$build/bin/voxmatch"
 echo "| seed | camera | verdict | objects | roll | pitch | yaw | x (cm) | y (cm) | z (cm) |"
 echo "|---|---|---|---|---|---|---|---|---|---|"
@@ -20,7 +23,8 @@ for seed in 1 2 3 4 5 6 7 8 9 10; do
       bump=""
     fi
     # shellcheck disable=SC2086
-    "$voxmatch" simulate --preset demo --seed "$seed" $bump --no-plot --force --out "$data" \
+    "$voxmatch" simulate --preset demo --homes "$homes" --seed "$seed" $bump --no-plot --force \
+      --out "$data" \
       > /dev/null
     set +e
     "$voxmatch" calibrate "$data" --check --out "$data.yaml" --force > "$data.txt"
@@ -39,6 +43,7 @@ for seed in 1 2 3 4 5 6 7 8 9 10; do
             objects, cell[1], cell[2], cell[3], cell[4], cell[5], cell[6] }' "$data.txt"
   done
 done
+[ "$homes" = 1 ] || exit 0
 echo
 echo "| seed | extrinsic used for mining | pair precision | pair recall | B-cubed F1 |"
 echo "|---|---|---|---|---|"
