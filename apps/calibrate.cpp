@@ -25,7 +25,6 @@ namespace {
 
 inline constexpr int kExitCheckFail = 3;
 inline constexpr int kExitInconclusive = 4;
-inline constexpr double kCalibrationMinScore = 0.7;
 
 struct CalibrateArgs {
   std::string dataset;
@@ -100,9 +99,8 @@ int runCalibrate(const CalibrateArgs& args) {
   std::string method = "voxel";
   mining::PolygonMinerOptions polygon;
   mining::VoxelMinerOptions voxel;
-  // Stricter pairs than mining's default (0.3): the refinement wants few, clean objects, and a
-  // group that joins two objects pulls the estimate (a config may set its own).
-  voxel.min_score = kCalibrationMinScore;
+  // Stricter pairs than mining's default (a config may set its own).
+  voxel.min_score = calib::kAssociationMinScore;
   if (args.config) readConfig(*args.config, method, polygon, voxel);
   if (args.method) method = *args.method;  // the command line overrides the config
   if (method != "polygon" && method != "voxel") {

@@ -2,7 +2,7 @@
 // matching) on 1 and 2 simulated demo homes calibrated together, with sparse (SPARSE_SCHUR,
 // SPARSE_QR covariance) and dense (DENSE_SCHUR, DENSE_SVD) linear algebra. The associations
 // are mined once, outside the timing, as `voxmatch calibrate` mines them (voxel miner,
-// min_score 0.7). Items: observations used.
+// calib::kAssociationMinScore). Items: observations used.
 
 #include <benchmark/benchmark.h>
 
@@ -35,7 +35,7 @@ const Homes& demoHomes(int count) {
   o.perturbation.translation_m = {0.03, 0.0, 0.0};
   for (int i = 0; i < count; ++i) homes.episodes.push_back(sim::simulateHome(o, i).episode);
   mining::VoxelMinerOptions voxel;
-  voxel.min_score = 0.7;
+  voxel.min_score = calib::kAssociationMinScore;
   const mining::VoxelMiner miner(voxel);
   for (const Episode& e : homes.episodes) {
     const std::vector<mining::Pair> pairs = miner.mineEpisode(e);

@@ -109,6 +109,11 @@ struct RefinerOptions {
   void validate() const;
 };
 
+/// The voxel miner's min_score for the associations a calibration uses (mining's default is
+/// 0.3): the refinement wants few, clean objects, and a group that joins two objects pulls
+/// the estimate. `voxmatch calibrate` mines with it unless a config sets its own.
+inline constexpr double kAssociationMinScore = 0.7;
+
 /// The axes, in report order.
 inline constexpr std::array<const char*, 6> kAxisNames = {"roll", "pitch", "yaw", "x", "y", "z"};
 
