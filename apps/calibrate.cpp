@@ -38,6 +38,8 @@ struct CalibrateArgs {
   bool no_floor_residual = false;
   bool no_drift_model = false;
   std::optional<double> drift_interval;
+  std::optional<double> drift_position_fraction;
+  std::optional<double> drift_heading_deg_per_m;
   int guided_rounds = 1;
   std::string loss = "cauchy";
   std::optional<double> loss_scale;
@@ -80,6 +82,13 @@ int runCalibrate(const CalibrateArgs& args) {
     throw OptionError("--drift-knot-interval", "must be a positive number of seconds",
                       io::formatDouble(*args.drift_interval));
   }
+  const auto positive = [](const std::optional<double>& v, const char* flag, const char* what) {
+    if (v && !(std::isfinite(*v) && *v > 0)) throw OptionError(flag, what, io::formatDouble(*v));
+  };
+  positive(args.drift_position_fraction, "--drift-position-fraction",
+           "must be a positive fraction of the distance travelled");
+  positive(args.drift_heading_deg_per_m, "--drift-heading-deg-per-m",
+           "must be a positive number of degrees per metre");
   calib::CheckOptions tolerances = args.tolerances;
   tolerances.tolerance_m = args.tolerance_cm / 100.0;
   tolerances.axes = calib::parseAxes(args.axes, "--axes");
@@ -95,6 +104,12 @@ int runCalibrate(const CalibrateArgs& args) {
   refiner.floor_residual = !args.no_floor_residual;
   refiner.model_drift = !args.no_drift_model;
   if (args.drift_interval) refiner.drift_knot_interval_s = *args.drift_interval;
+  if (args.drift_position_fraction) {
+    refiner.drift_position_fraction = *args.drift_position_fraction;
+  }
+  if (args.drift_heading_deg_per_m) {
+    refiner.drift_heading_deg_per_m = *args.drift_heading_deg_per_m;
+  }
   refiner.guided_rounds = args.guided_rounds;
   std::string method = "voxel";
   mining::PolygonMinerOptions polygon;
@@ -297,6 +312,12 @@ void registerCalibrate(CLI::App& app, Runner& runner) {
                 "take the logged trajectory as exact (no drift correction between revisits)");
   sub->add_option("--drift-knot-interval", args->drift_interval,
                   "drift model: seconds between trajectory knots (5)");
+  sub->add_option("--drift-position-fraction", args->drift_position_fraction,
+                  "drift model: 1 sigma of the position drift between knots, as a fraction of "
+                  "the distance travelled (0.02)");
+  sub->add_option("--drift-heading-deg-per-m", args->drift_heading_deg_per_m,
+                  "drift model: 1 sigma of the heading drift between knots, degrees per metre "
+                  "travelled (1)");
   sub->add_option("--guided-rounds", args->guided_rounds,
                   "rounds of guided matching after the first solve (0: only the mined groups)")
       ->capture_default_str();

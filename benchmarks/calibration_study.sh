@@ -6,12 +6,20 @@
 # cm), then re-mines three bumped homes with the logged, the refined and the true extrinsic.
 # With HOMES > 1 each seed's dataset holds that many homes, calibrated together as one
 # robot's sessions would be (same camera, same mounting), and the re-mining is left out.
+# SIMULATE_ARGS and CALIBRATE_ARGS (environment) are added to every `voxmatch simulate` and
+# `voxmatch calibrate` call, for instance SIMULATE_ARGS="--drift 0.005" for a trajectory that
+# drifts less and CALIBRATE_ARGS="--drift-position-fraction 0.007 --drift-heading-deg-per-m
+# 0.33" for a drift prior to match (docs/calibration.md).
 # Usage: benchmarks/calibration_study.sh [BUILD_DIR] [WORK_DIR] [HOMES]
 set -euo pipefail
+simulate_args=${SIMULATE_ARGS:-}
+calibrate_args=${CALIBRATE_ARGS:-}
 build=${1:-build}
 work=${2:-$(mktemp -d)}
 homes=${3:-1}
 voxmatch="$build/bin/voxmatch"
+mkdir -p "$work"
+rm -f "$work/errors.txt"
 echo "| seed | camera | verdict | objects | roll | pitch | yaw | x (cm) | y (cm) | z (cm) |"
 echo "|---|---|---|---|---|---|---|---|---|---|"
 for seed in 1 2 3 4 5 6 7 8 9 10; do
@@ -23,11 +31,11 @@ for seed in 1 2 3 4 5 6 7 8 9 10; do
       bump=""
     fi
     # shellcheck disable=SC2086
-    "$voxmatch" simulate --preset demo --homes "$homes" --seed "$seed" $bump --no-plot --force \
-      --out "$data" \
-      > /dev/null
+    "$voxmatch" simulate --preset demo --homes "$homes" --seed "$seed" $bump $simulate_args \
+      --no-plot --force --out "$data" > /dev/null
     set +e
-    "$voxmatch" calibrate "$data" --check --out "$data.yaml" --force > "$data.txt"
+    # shellcheck disable=SC2086
+    "$voxmatch" calibrate "$data" --check $calibrate_args --out "$data.yaml" --force > "$data.txt"
     set -e
     awk -v seed="$seed" -v camera="$camera" '
       BEGIN { split("1 2 1.5 3 0 0", bumped, " ") }
@@ -36,13 +44,23 @@ for seed in 1 2 3 4 5 6 7 8 9 10; do
         i++; value = $2 + 0
         if ($2 == "held") { cell[i] = "held"; next }
         truth = (camera == "bumped") ? bumped[i] : 0
-        cell[i] = sprintf("%+.2f", value - truth)
+        cell[i] = sprintf("%+.2f", value - truth); sigma[i] = $4 + 0
       }
       /^check/ { verdict = $(NF - 0) ; for (k = 1; k <= NF; k++) if ($k ~ /^(PASS|FAIL|INCONCLUSIVE)$/) verdict = $k }
       END { printf "| %s | %s | %s | %s | %s | %s | %s | %s | %s | %s |\n", seed, camera, verdict,
-            objects, cell[1], cell[2], cell[3], cell[4], cell[5], cell[6] }' "$data.txt"
+            objects, cell[1], cell[2], cell[3], cell[4], cell[5], cell[6]
+            printf "%s %s %s %s %s %s %s\n", cell[1], cell[2], cell[3], cell[4], cell[5], cell[6],
+            sigma[3] >> stats }' stats="$work/errors.txt" "$data.txt"
   done
 done
+# One line over the runs: yaw's error and 1σ, and how many runs have every axis within 0.2°
+# and 1 cm of the truth (a held axis counts as outside).
+awk 'function abs(v) { return v < 0 ? -v : v }
+  { n++; yaw += abs($3); if (abs($3) > 0.2) over++; sigma += $7
+    ok = 1; for (k = 1; k <= 6; k++) if ($k == "held" || abs($k) > (k <= 3 ? 0.2 : 1)) ok = 0
+    good += ok }
+  END { printf "\nyaw: mean |error| %.3f deg, over 0.2 deg on %d of %d runs, mean 1 sigma %.3f deg; every axis within 0.2 deg and 1 cm on %d of %d\n",
+        yaw / n, over, n, sigma / n, good, n }' "$work/errors.txt"
 [ "$homes" = 1 ] || exit 0
 echo
 echo "| seed | extrinsic used for mining | pair precision | pair recall | B-cubed F1 |"

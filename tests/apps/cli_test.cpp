@@ -376,6 +376,9 @@ TEST(Cli, CalibratesASimulatedHomeAndChecksIt) {
            {" --rounds 0", "option --rounds"},
            {" --guided-rounds -1", "option --guided-rounds: must be >= 0 (-1)"},
            {" --drift-knot-interval 0", "option --drift-knot-interval: must be a positive"},
+           {" --drift-position-fraction 0", "option --drift-position-fraction: must be a positive"},
+           {" --drift-heading-deg-per-m nan",
+            "option --drift-heading-deg-per-m: must be a positive"},
            {" --loss-scale -1", "option loss_scale"}}) {
     r = run("calibrate " + data.string() + args, dir);
     EXPECT_EQ(r.exit_code, 1) << args;
@@ -383,6 +386,17 @@ TEST(Cli, CalibratesASimulatedHomeAndChecksIt) {
     EXPECT_EQ(lines(r.err), 1u) << r.err;
     EXPECT_EQ(r.out, "");
   }
+  // The drift prior reaches the refiner: a hundredfold tighter prior lets the trajectory's
+  // correction grow less than the default does on this drifting home.
+  const auto largestDrift = [&](const std::string& args) {
+    const Result d = run("calibrate --json --rounds 1 " + data.string() + args, dir);
+    EXPECT_EQ(d.exit_code, 0) << args << d.err;
+    const auto report = nlohmann::json::parse(d.out);
+    EXPECT_GT(report["drift_knots"].get<int>(), 2) << args;
+    return report["max_drift_m"].get<double>();
+  };
+  EXPECT_LT(largestDrift(" --drift-position-fraction 0.0002 --drift-heading-deg-per-m 0.01"),
+            largestDrift(""));
 }
 
 // Rows of a CSV file as header-name → value maps.
