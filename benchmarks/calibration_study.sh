@@ -38,7 +38,9 @@ for seed in 1 2 3 4 5 6 7 8 9 10; do
     "$voxmatch" calibrate "$data" --check $calibrate_args --out "$data.yaml" --force > "$data.txt"
     set -e
     awk -v seed="$seed" -v camera="$camera" '
-      BEGIN { split("1 2 1.5 3 0 0", bumped, " ") }
+      # The bump is Rz(1.5°) Ry(2°) Rx(1°) (simulate composes roll, pitch, yaw so); the report
+      # gives the rotation vector about the body axes, which for it is (0.974, 2.013, 1.482)°.
+      BEGIN { split("0.974 2.013 1.482 3 0 0", bumped, " ") }
       /^calibration of/ { objects = $7 }
       /^  (roll|pitch|yaw|x|y|z) / {
         i++; value = $2 + 0
