@@ -78,13 +78,10 @@ int runCalibrate(const CalibrateArgs& args) {
   if (args.guided_rounds < 0) {
     throw OptionError("--guided-rounds", "must be >= 0", std::to_string(args.guided_rounds));
   }
-  if (args.drift_interval && !(std::isfinite(*args.drift_interval) && *args.drift_interval > 0)) {
-    throw OptionError("--drift-knot-interval", "must be a positive number of seconds",
-                      io::formatDouble(*args.drift_interval));
-  }
   const auto positive = [](const std::optional<double>& v, const char* flag, const char* what) {
     if (v && !(std::isfinite(*v) && *v > 0)) throw OptionError(flag, what, io::formatDouble(*v));
   };
+  positive(args.drift_interval, "--drift-knot-interval", "must be a positive number of seconds");
   positive(args.drift_position_fraction, "--drift-position-fraction",
            "must be a positive fraction of the distance travelled");
   positive(args.drift_heading_deg_per_m, "--drift-heading-deg-per-m",
