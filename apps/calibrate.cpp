@@ -43,6 +43,7 @@ struct CalibrateArgs {
   int guided_rounds = 1;
   std::string loss = "cauchy";
   std::optional<double> loss_scale;
+  std::string box_model = "cuboid";
   std::optional<double> max_footprint_radius;
   int rounds = 3;
   calib::CheckOptions tolerances;
@@ -97,6 +98,11 @@ int runCalibrate(const CalibrateArgs& args) {
     throw OptionError("--loss", "must be cauchy or huber", args.loss);
   }
   if (args.loss_scale) refiner.loss_scale = *args.loss_scale;
+  if (args.box_model == "cylinder") {
+    refiner.box_model = calib::BoxModel::kCylinder;
+  } else if (args.box_model != "cuboid") {
+    throw OptionError("--box-model", "must be cuboid or cylinder", args.box_model);
+  }
   if (args.max_footprint_radius) refiner.max_footprint_radius_m = *args.max_footprint_radius;
   refiner.floor_residual = !args.no_floor_residual;
   refiner.model_drift = !args.no_drift_model;
@@ -181,6 +187,10 @@ int runCalibrate(const CalibrateArgs& args) {
     if (!result.ok()) j["failure"] = result.failure;
     j["landmarks"] = result.landmarks;
     j["observations"] = result.observations;
+    j["box_model"] = !refiner.floor_residual                         ? "centre"
+                     : refiner.box_model == calib::BoxModel::kCuboid ? "cuboid"
+                                                                     : "cylinder";
+    j["residual_blocks"] = result.residual_blocks;
     j["rounds"] = rounds;
     j["solver_iterations"] = result.iterations;
     j["converged"] = result.converged;
@@ -305,6 +315,9 @@ void registerCalibrate(CLI::App& app, Runner& runner) {
       ->capture_default_str();
   sub->add_flag("--no-floor-residual", args->no_floor_residual,
                 "leave out the floor-contact residual (the camera height becomes unobservable)");
+  sub->add_option("--box-model", args->box_model,
+                  "how an object fills its box with the floor residual: cuboid or cylinder")
+      ->capture_default_str();
   sub->add_flag("--no-drift-model", args->no_drift_model,
                 "take the logged trajectory as exact (no drift correction between revisits)");
   sub->add_option("--drift-knot-interval", args->drift_interval,

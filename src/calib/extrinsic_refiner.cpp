@@ -1,10 +1,13 @@
 #include "voxmatch/calib/extrinsic_refiner.hpp"
+#include <cstdio>
+#include <sstream>
 
 #include <ceres/ceres.h>
 
 #include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <map>
 #include <memory>
 #include <stdexcept>
@@ -38,6 +41,8 @@ namespace {
 
 constexpr double kDeg = M_PI / 180.0;
 constexpr double kInitialRadiusM = 0.05;
+constexpr int kHeadingStarts = 3;         // cuboid headings 0°, 30°, 60° (fitLandmarks)
+constexpr double kHeadingPriorRad = 2.0;  // σ of a cuboid's heading prior (FootprintPrior)
 
 // EigenQuaternionManifold with some tangent axes held at zero. Ceres' quaternion tangent is
 // the left (body-frame) rotation vector at half angle, so tangent axis i is body axis i.
@@ -84,7 +89,8 @@ struct Observation {
   std::size_t landmark = 0;
   ObservationModel centre;
   ObservationModel bottom;
-  ObservationModel top;    ///< the box's top centre
+  ObservationModel top;         ///< the box's top centre
+  std::array<double, 4> box{};  ///< x_min, x_max, y_min, y_max (cuboid model)
   double top_side = -1.0;  ///< −1: the top edge in view is the near one (camera below the top)
   double floor_z_m = 0.0;  ///< the floor under the object, as seen from this frame
   // Drift model: the knots the frame lies between (global indices) and where.
@@ -107,8 +113,9 @@ struct KnotPrior {
 };
 
 struct Data {
-  // Initial landmarks: centre triangulated with the nominal extrinsic, footprint radius 5 cm.
-  std::vector<Eigen::Vector4d> landmarks;
+  // Initial landmarks: centre triangulated with the nominal extrinsic, footprint half extents
+  // (or radius) 5 cm, heading 0.
+  std::vector<LandmarkVector> landmarks;
   std::vector<std::size_t> landmark_episode;
   std::vector<Observation> observations;
   // Drift model (empty without it): knots of every episode, their anchors, the priors
@@ -214,21 +221,32 @@ Observation observationOf(const Camera& camera, const Frame& frame, const Box& b
   obs.centre = makeObservationModel(camera, frame.world_from_body, box.center(), sigma);
   obs.top = makeObservationModel(camera, frame.world_from_body, {u, box.y_min}, sigma);
   obs.bottom = makeObservationModel(camera, frame.world_from_body, {u, box.y_max}, sigma);
+  obs.box = {box.x_min, box.x_max, box.y_min, box.y_max};
   obs.floor_z_m = frame.floorZ(o.floor_z_m, o.floor_below_body);
   return obs;
 }
 
-// The residuals the refinement uses for an observation, passed to f in order: top edge and
-// floor contact with the floor residual, box centre without it.
+// The residuals the refinement uses for an observation, passed to f in order: with the floor
+// residual, the cuboid's box (cuboid model) or the top edge and floor contact (cylinder
+// model); the box centre without it.
 template <typename F>
-void forEachResidual(const Observation& obs, bool floor_residual, F&& f) {
-  if (floor_residual) {
+void forEachResidual(const Observation& obs, const RefinerOptions& o, F&& f) {
+  if (!o.floor_residual) {
+    f(CentreResidual{obs.centre});
+  } else if (o.box_model == BoxModel::kCuboid) {
+    f(CuboidBoxResidual{obs.centre, obs.box, obs.floor_z_m});
+  } else {
     // An object on the floor: its box spans its top edge to its nearest floor contact.
     f(TopEdgeResidual{obs.top, obs.floor_z_m, obs.top_side});
     f(FloorContactResidual{obs.bottom, obs.floor_z_m});
-  } else {
-    f(CentreResidual{obs.centre});
   }
+}
+
+// The landmark's parameters that its residuals read (tangent size of its block): 3 for the
+// centre residual, 4 for the cylinder model, 6 for the cuboid.
+int landmarkSize(const RefinerOptions& o) {
+  if (!o.floor_residual) return 3;
+  return o.box_model == BoxModel::kCuboid ? 6 : 4;
 }
 
 // Least-squares point closest to the rays c + s d (d unit); std::nullopt when ill-conditioned.
@@ -249,8 +267,11 @@ std::optional<Eigen::Vector3d> triangulate(const std::vector<Eigen::Vector3d>& c
 
 // Landmarks are triangulated, and each observation's top-edge side decided, with the mounting
 // `body_from_camera` (the logged one at first, the current estimate when rebuilt).
+// A group id below `footprints.size()` takes its footprint (entries 3–5) from there (guided
+// groups are numbered by the landmark they matched); the others start at 5 cm, heading 0.
 Data collect(std::span<const Associations> associations, const Camera& camera,
-             const RefinerOptions& o, const Eigen::Isometry3d& body_from_camera) {
+             const RefinerOptions& o, const Eigen::Isometry3d& body_from_camera,
+             const std::vector<LandmarkVector>& footprints = {}) {
   Data data;
   if (o.model_drift) buildKnots(associations, o, data);
   const Eigen::Matrix3d k_inverse = camera.K.inverse();
@@ -308,7 +329,11 @@ Data collect(std::span<const Associations> associations, const Camera& camera,
       }
       if (!in_front) continue;
       const std::size_t index = data.landmarks.size();
-      data.landmarks.emplace_back(landmark->x(), landmark->y(), landmark->z(), kInitialRadiusM);
+      LandmarkVector initial;
+      initial << landmark->x(), landmark->y(), landmark->z(), kInitialRadiusM,
+          o.box_model == BoxModel::kCuboid ? kInitialRadiusM : 0.0, 0.0;
+      if (group < footprints.size()) initial.tail<3>() = footprints[group].tail<3>();
+      data.landmarks.push_back(initial);
       data.landmark_episode.push_back(episode_index);
       for (const std::size_t d : used) {
         const Detection& det = e.detections()[d];
@@ -328,7 +353,7 @@ Data collect(std::span<const Associations> associations, const Camera& camera,
 struct Solution {
   Eigen::Quaterniond q;
   Eigen::Vector3d t;
-  std::vector<Eigen::Vector4d> landmarks;
+  std::vector<LandmarkVector> landmarks;
   std::vector<Eigen::Vector3d> knots;  ///< drift corrections [dx, dy, θ]
   int iterations = 0;
   bool converged = false;
@@ -423,7 +448,7 @@ Eigen::Matrix<double, 6, 6> reducedInformation(const ceres::CRSMatrix& crs, cons
 // and the drift (landmarks only). Fills the reduced information of the extrinsic (angles in
 // radians) when nothing is held, and the covariance of the free axes.
 Solution solve(const Data& data, const RefinerOptions& o, Eigen::Quaterniond q0, Eigen::Vector3d t0,
-               std::vector<Eigen::Vector4d> landmarks0, std::vector<Eigen::Vector3d> knots0,
+               std::vector<LandmarkVector> landmarks0, std::vector<Eigen::Vector3d> knots0,
                const std::array<bool, 6>& held, bool fix_extrinsic, bool want_covariance) {
   Solution s;
   s.q = q0.normalized();
@@ -446,7 +471,7 @@ Solution solve(const Data& data, const RefinerOptions& o, Eigen::Quaterniond q0,
   const bool drift = !data.knot_anchors.empty();
   for (const Observation& obs : data.observations) {
     double* l = s.landmarks[obs.landmark].data();
-    forEachResidual(obs, o.floor_residual, [&](const auto& residual) {
+    forEachResidual(obs, o, [&](const auto& residual) {
       if (drift) {
         problem.AddResidualBlock(makeDriftingCost(residual, obs.drift), loss.get(), q, t, l,
                                  s.knots[obs.knot_a].data(), s.knots[obs.knot_b].data());
@@ -454,6 +479,15 @@ Solution solve(const Data& data, const RefinerOptions& o, Eigen::Quaterniond q0,
         problem.AddResidualBlock(makeCost(residual), loss.get(), q, t, l);
       }
     });
+  }
+  if (o.floor_residual && o.box_model == BoxModel::kCuboid) {
+    for (std::size_t l = 0; l < s.landmarks.size(); ++l) {
+      if (!problem.HasParameterBlock(s.landmarks[l].data())) continue;
+      const LandmarkVector& initial = data.landmarks[l];
+      problem.AddResidualBlock(makeFootprintPriorCost({initial(3), initial(4), initial(5),
+                                                       o.max_footprint_radius_m, kHeadingPriorRad}),
+                               nullptr, s.landmarks[l].data());
+    }
   }
   for (const KnotPrior& prior : data.priors) {
     problem.AddResidualBlock(makeDriftPriorCost(prior.cost), nullptr, s.knots[prior.a].data(),
@@ -469,11 +503,15 @@ Solution solve(const Data& data, const RefinerOptions& o, Eigen::Quaterniond q0,
     }
   }
   for (auto& l : s.landmarks) {
-    if (o.floor_residual) {
-      problem.SetParameterLowerBound(l.data(), 3, 0.0);
-      problem.SetParameterUpperBound(l.data(), 3, o.max_footprint_radius_m);
-    } else {
-      problem.SetManifold(l.data(), new ceres::SubsetManifold(4, {3}));  // no radius to fit
+    const int size = landmarkSize(o);
+    for (int i = 3; i < std::min(size, 5); ++i) {
+      problem.SetParameterLowerBound(l.data(), i, 0.0);
+      problem.SetParameterUpperBound(l.data(), i, o.max_footprint_radius_m);
+    }
+    if (size < 6) {  // entries the residuals do not read
+      std::vector<int> unused;
+      for (int i = size; i < 6; ++i) unused.push_back(i);
+      problem.SetManifold(l.data(), new ceres::SubsetManifold(6, unused));
     }
   }
   std::vector<int> free_rotation, held_translation;
@@ -510,6 +548,12 @@ Solution solve(const Data& data, const RefinerOptions& o, Eigen::Quaterniond q0,
   options.function_tolerance = 1e-12;
   options.gradient_tolerance = 1e-14;
   options.parameter_tolerance = 1e-12;
+  if (fix_extrinsic) {
+    // Landmarks only: each is a small independent fit, and a cuboid's piecewise-smooth cost
+    // (its extreme corners change) keeps taking steps too small to matter at 1e-12.
+    options.function_tolerance = 1e-8;
+    options.parameter_tolerance = 1e-8;
+  }
   options.num_threads = 1;
   options.logging_type = ceres::SILENT;
   ceres::Solver::Summary summary;
@@ -528,7 +572,7 @@ Solution solve(const Data& data, const RefinerOptions& o, Eigen::Quaterniond q0,
     ceres::CRSMatrix crs;
     problem.Evaluate(eval, nullptr, nullptr, nullptr, &crs);
     const Eigen::Matrix<double, 6, 6> reduced =
-        reducedInformation(crs, data, free_knots, o.floor_residual ? 4 : 3);
+        reducedInformation(crs, data, free_knots, landmarkSize(o));
     // Tangent rotation δ is half the angle: information per radian is a quarter.
     Eigen::Matrix<double, 6, 1> scale;
     scale << 0.5, 0.5, 0.5, 1, 1, 1;
@@ -630,6 +674,58 @@ bool evaluateOn(const Residual& residual, const Observation& obs, const Solution
                                                  s.knots[obs.knot_b].data(), out);
 }
 
+// Each landmark's robustified cost: Σ ρ(‖r‖²) over its observations (residuals in whitened
+// units, the refinement's loss), at solution `s`.
+std::vector<double> landmarkCosts(const Data& data, const RefinerOptions& o, const Solution& s) {
+  std::unique_ptr<ceres::LossFunction> loss;
+  if (o.loss == Loss::kCauchy) {
+    loss = std::make_unique<ceres::CauchyLoss>(o.loss_scale);
+  } else {
+    loss = std::make_unique<ceres::HuberLoss>(o.loss_scale);
+  }
+  std::vector<double> cost(s.landmarks.size(), 0.0);
+  for (const Observation& obs : data.observations) {
+    forEachResidual(obs, o, [&](const auto& residual) {
+      std::array<double, std::decay_t<decltype(residual)>::kSize> r;
+      if (!evaluateOn(residual, obs, s, s.landmarks[obs.landmark].data(), r.data())) {
+        cost[obs.landmark] = std::numeric_limits<double>::infinity();
+        return;
+      }
+      double squared = 0.0;
+      for (const double v : r) squared += v * v;
+      double rho[3];
+      loss->Evaluate(squared, rho);
+      cost[obs.landmark] += rho[0];
+    });
+  }
+  return cost;
+}
+
+// The landmarks' best fit with the extrinsic and the drift held (`solve` with fix_extrinsic).
+// A cuboid's heading has local minima (its box changes little as a near-square footprint
+// turns), so with the cuboid model the fit starts from kHeadingStarts headings and each
+// landmark keeps its best — the landmarks are independent once the rest is held.
+Solution fitLandmarks(const Data& data, const RefinerOptions& o, const Eigen::Quaterniond& q,
+                      const Eigen::Vector3d& t, const std::vector<LandmarkVector>& landmarks0,
+                      const std::vector<Eigen::Vector3d>& knots) {
+  Solution best = solve(data, o, q, t, landmarks0, knots, {}, true, false);
+  if (!o.floor_residual || o.box_model != BoxModel::kCuboid) return best;
+  std::vector<double> best_cost = landmarkCosts(data, o, best);
+  for (int start = 1; start < kHeadingStarts; ++start) {
+    std::vector<LandmarkVector> turned = landmarks0;
+    for (LandmarkVector& l : turned) l(5) += start * (M_PI / 2) / kHeadingStarts;
+    const Solution other = solve(data, o, q, t, turned, knots, {}, true, false);
+    const std::vector<double> cost = landmarkCosts(data, o, other);
+    for (std::size_t l = 0; l < cost.size(); ++l) {
+      if (cost[l] < best_cost[l]) {
+        best_cost[l] = cost[l];
+        best.landmarks[l] = other.landmarks[l];
+      }
+    }
+  }
+  return best;
+}
+
 // RMS pixel error of the residuals the refinement uses: top edge and floor contact with the
 // floor residual, box centre without it.
 double rmsPx(const Data& data, const RefinerOptions& o, const Solution& s) {
@@ -637,11 +733,12 @@ double rmsPx(const Data& data, const RefinerOptions& o, const Solution& s) {
   std::size_t count = 0;
   for (const Observation& obs : data.observations) {
     const double* l = s.landmarks[obs.landmark].data();
-    forEachResidual(obs, o.floor_residual, [&](const auto& residual) {
-      double r[2];
-      if (!evaluateOn(residual, obs, s, l, r)) return;
-      sum += (r[0] * r[0] + r[1] * r[1]) * residual.model.sigma_px * residual.model.sigma_px;
-      ++count;
+    forEachResidual(obs, o, [&](const auto& residual) {
+      constexpr int kSize = std::decay_t<decltype(residual)>::kSize;
+      std::array<double, kSize> r;
+      if (!evaluateOn(residual, obs, s, l, r.data())) return;
+      for (const double v : r) sum += v * v * residual.model.sigma_px * residual.model.sigma_px;
+      count += kSize / 2;  // pixels: an (x, y) pair, or two box edges
     });
   }
   return count > 0 ? std::sqrt(sum / static_cast<double>(count)) : 0.0;
@@ -656,13 +753,13 @@ void dropUnevaluable(Data& data, const RefinerOptions& o, Solution state) {
   std::vector<bool> keep(data.landmarks.size(), true);
   for (const Observation& obs : data.observations) {
     const double* l = data.landmarks[obs.landmark].data();
-    forEachResidual(obs, o.floor_residual, [&](const auto& residual) {
-      double r[2];
-      if (!evaluateOn(residual, obs, state, l, r)) keep[obs.landmark] = false;
+    forEachResidual(obs, o, [&](const auto& residual) {
+      std::array<double, std::decay_t<decltype(residual)>::kSize> r;
+      if (!evaluateOn(residual, obs, state, l, r.data())) keep[obs.landmark] = false;
     });
   }
   std::vector<std::size_t> index(data.landmarks.size(), 0);
-  std::vector<Eigen::Vector4d> landmarks;
+  std::vector<LandmarkVector> landmarks;
   std::vector<std::size_t> landmark_episode;
   for (std::size_t l = 0; l < data.landmarks.size(); ++l) {
     if (!keep[l]) continue;
@@ -713,20 +810,20 @@ std::vector<std::vector<std::size_t>> guidedGroups(std::span<const Associations>
         if (!s.knots.empty()) placeOnKnots(data, episode, frame.timestamp_s, obs);
         const Eigen::Vector3d eye = frame.world_from_body * s.t;
         for (const std::size_t l : landmarks) {
-          const Eigen::Vector4d& landmark = s.landmarks[l];
+          const LandmarkVector& landmark = s.landmarks[l];
           obs.top_side = eye.z() < 2.0 * landmark.z() - obs.floor_z_m ? -1.0 : 1.0;
           // RMS of the whitened residual components.
           double squares = 0.0;
           int components = 0;
           bool ok = true;
-          forEachResidual(obs, o.floor_residual, [&](const auto& residual) {
-            double r[2];
-            if (!ok || !evaluateOn(residual, obs, s, landmark.data(), r)) {
+          forEachResidual(obs, o, [&](const auto& residual) {
+            std::array<double, std::decay_t<decltype(residual)>::kSize> r;
+            if (!ok || !evaluateOn(residual, obs, s, landmark.data(), r.data())) {
               ok = false;
               return;
             }
-            squares += r[0] * r[0] + r[1] * r[1];
-            components += 2;
+            for (const double v : r) squares += v * v;
+            components += static_cast<int>(r.size());
           });
           if (!ok) continue;
           const double rms = std::sqrt(squares / components);
@@ -850,7 +947,7 @@ RefinementResult refineExtrinsic(std::span<const Associations> associations,
   const Eigen::Vector3d t_nominal = camera.body_from_camera.translation();
   // The nominal extrinsic's best fit (landmarks only, the logged trajectory), then everything
   // free.
-  Solution before = solve(data, options, q_nominal, t_nominal, data.landmarks, {}, {}, true, false);
+  Solution before = fitLandmarks(data, options, q_nominal, t_nominal, data.landmarks, {});
   Solution all_free =
       solve(data, options, q_nominal, t_nominal, before.landmarks, {}, {}, false, false);
   int iterations = all_free.iterations;
@@ -864,7 +961,7 @@ RefinementResult refineExtrinsic(std::span<const Associations> associations,
       guided.push_back({associations[e].episode, groups[e]});
     }
     const Eigen::Isometry3d estimate = makeRigid(all_free.q, all_free.t);
-    Data rebuilt = collect(guided, camera, options, estimate);
+    Data rebuilt = collect(guided, camera, options, estimate, all_free.landmarks);
     dropUnevaluable(rebuilt, options, all_free);
     dropUnevaluable(rebuilt, options, before);  // the logged extrinsic and trajectory
     if (too_few(rebuilt)) break;
@@ -877,11 +974,14 @@ RefinementResult refineExtrinsic(std::span<const Associations> associations,
     ++result.guided_rounds;
   }
   if (result.guided_rounds > 0) {
-    before = solve(data, options, q_nominal, t_nominal, data.landmarks, {}, {}, true, false);
+    // (From the refined landmarks: their footprints' headings are settled.)
+    before = solve(data, options, q_nominal, t_nominal, all_free.landmarks, {}, {}, true, false);
   }
   result.landmarks = data.landmarks.size();
   result.observations = data.observations.size();
-  result.residual_blocks = data.observations.size() * (options.floor_residual ? 2 : 1);
+  result.residual_blocks =
+      data.observations.size() *
+      (options.floor_residual && options.box_model == BoxModel::kCylinder ? 2 : 1);
   result.drift_knots = data.knot_anchors.size();
   result.rms_before_px = rmsPx(data, options, before);
   result.held = unobservableAxes(all_free.reduced_information, options);

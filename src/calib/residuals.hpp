@@ -4,9 +4,8 @@
 //
 // Parameter blocks, in this order: the rotation of body_from_camera as a quaternion (x y z w,
 // Eigen's storage order, on ceres::EigenQuaternionManifold), its translation (m, body frame),
-// and the landmark: its centre (m, world frame) and its footprint radius r (m); with the drift
-// model, two trajectory knots' corrections [dx, dy, θ] follow. The logged robot poses
-// (world_from_body) are constants.
+// and the landmark (LandmarkVector); with the drift model, two trajectory knots' corrections
+// [dx, dy, θ] follow. The logged robot poses (world_from_body) are constants.
 
 #include <ceres/autodiff_cost_function.h>
 #include <ceres/cost_function.h>
@@ -17,6 +16,12 @@
 #include "voxmatch/core/camera.hpp"
 
 namespace voxmatch::calib {
+
+/// A landmark: its centre (x, y, z; m, world frame, z at half the object's height), then its
+/// footprint: half extents a, b (m) along its own axes and their heading ψ (rad) about the
+/// vertical for the cuboid model (CuboidBoxResidual), the footprint radius r in entry 3 for
+/// the cylinder model (entries 4 and 5 unused), none for the centre residual.
+using LandmarkVector = Eigen::Matrix<double, 6, 1>;
 
 /// The constant parts of one observation: the robot pose of its frame, the intrinsics, the
 /// observed pixel and its σ.
@@ -116,18 +121,11 @@ BodyPose<T> correctedPose(const ObservationModel& m, const DriftInterpolation& d
   return pose;
 }
 
-/// Projects a world point through the body pose and the candidate extrinsic with the
-/// camera's closed-form plumb_bob model; false when the point is behind the camera.
+/// Projects a camera-frame point with the camera's closed-form plumb_bob model; false when
+/// the point is behind the camera.
 template <typename T>
-bool projectWorldPoint(const ObservationModel& m, const BodyPose<T>& pose,
-                       const T* q_body_from_camera, const T* t_body_from_camera, const T* p_world,
-                       T* pixel) {
-  using Vec3 = Eigen::Matrix<T, 3, 1>;
-  const Eigen::Map<const Eigen::Quaternion<T>> q(q_body_from_camera);
-  const Eigen::Map<const Vec3> t(t_body_from_camera);
-  const Eigen::Map<const Vec3> p(p_world);
-  const Vec3 p_body = pose.toBody(p);
-  const Vec3 p_camera = q.conjugate() * (p_body - t);
+bool projectCameraPoint(const ObservationModel& m, const Eigen::Matrix<T, 3, 1>& p_camera,
+                        T* pixel) {
   if (!(p_camera.z() > T(1e-6))) return false;
   const T x = p_camera.x() / p_camera.z();
   const T y = p_camera.y() / p_camera.z();
@@ -141,6 +139,39 @@ bool projectWorldPoint(const ObservationModel& m, const BodyPose<T>& pose,
   pixel[0] = T(m.fx) * xd + T(m.cx);
   pixel[1] = T(m.fy) * yd + T(m.cy);
   return true;
+}
+
+/// Projects a world point through the body pose and the candidate extrinsic with the
+/// camera's closed-form plumb_bob model; false when the point is behind the camera.
+template <typename T>
+bool projectWorldPoint(const ObservationModel& m, const BodyPose<T>& pose,
+                       const T* q_body_from_camera, const T* t_body_from_camera, const T* p_world,
+                       T* pixel) {
+  using Vec3 = Eigen::Matrix<T, 3, 1>;
+  const Eigen::Map<const Eigen::Quaternion<T>> q(q_body_from_camera);
+  const Eigen::Map<const Vec3> t(t_body_from_camera);
+  const Eigen::Map<const Vec3> p(p_world);
+  const Vec3 p_body = pose.toBody(p);
+  const Vec3 p_camera = q.conjugate() * (p_body - t);
+  return projectCameraPoint(m, p_camera, pixel);
+}
+
+/// camera_from_world through the body pose and the candidate extrinsic, as a rotation matrix
+/// and a translation (for residuals that project many points of one frame).
+template <typename T>
+void cameraFromWorld(const BodyPose<T>& pose, const T* q_body_from_camera,
+                     const T* t_body_from_camera, Eigen::Matrix<T, 3, 3>& rotation,
+                     Eigen::Matrix<T, 3, 1>& translation) {
+  using Vec3 = Eigen::Matrix<T, 3, 1>;
+  const Eigen::Map<const Eigen::Quaternion<T>> q(q_body_from_camera);
+  const Eigen::Matrix<T, 3, 3> camera_from_body = q.toRotationMatrix().transpose();
+  if (pose.turned) {
+    rotation = camera_from_body * pose.bodyFromWorld();
+  } else {
+    rotation = camera_from_body * pose.logged_body_from_world.template cast<T>();
+  }
+  translation =
+      -(rotation * pose.position) - camera_from_body * Eigen::Map<const Vec3>(t_body_from_camera);
 }
 
 /// As above, through the logged pose.
@@ -183,6 +214,7 @@ bool outlinePointResidual(const ObservationModel& m, const BodyPose<T>& pose, co
 
 /// The landmark projects to the box centre: 2 residuals, (projection − centre) / σ.
 struct CentreResidual {
+  static constexpr int kSize = 2;  ///< residuals
   ObservationModel model;
   template <typename T>
   bool evaluate(const BodyPose<T>& pose, const T* q, const T* t, const T* landmark,
@@ -203,6 +235,7 @@ struct CentreResidual {
 /// projects to the box's bottom centre (the lowest point of the object in the image). 2
 /// residuals, whitened like CentreResidual.
 struct FloorContactResidual {
+  static constexpr int kSize = 2;  ///< residuals
   ObservationModel model;
   double floor_z_m = 0.0;
   template <typename T>
@@ -226,6 +259,7 @@ struct FloorContactResidual {
 /// read as the projection of the object's centre, which it is not for a low camera (the
 /// pitch and height it cost: docs/calibration.md). 2 residuals, whitened like CentreResidual.
 struct TopEdgeResidual {
+  static constexpr int kSize = 2;  ///< residuals
   ObservationModel model;
   double floor_z_m = 0.0;
   double side = -1.0;
@@ -241,9 +275,66 @@ struct TopEdgeResidual {
   }
 };
 
+/// The object is an upright cuboid resting on the floor: footprint centre (x, y), half
+/// extents a, b along its own axes turned ψ about the vertical, from the floor (floor_z) to
+/// its top at 2 z − floor_z. Its box spans its silhouette, and the silhouette of a convex
+/// body spans the projections of its corners, so the predicted box is the bounding box of
+/// the 8 corners' projections (the corner that is extreme changes with the view: the cost is
+/// piecewise smooth). This is how a detector boxes a shoe, a box or a parked car: the
+/// cylinder model (TopEdgeResidual, FloorContactResidual) reads the box's middle column as
+/// the centre's and its bottom as a contact a fixed r nearer, which for a cuboid seen
+/// obliquely is off by a share of its size that changes with the view (the yaw it cost:
+/// docs/calibration.md). 4 residuals: the box's x_min, x_max, y_min, y_max, each
+/// (prediction − observation) / σ.
+struct CuboidBoxResidual {
+  static constexpr int kSize = 4;  ///< residuals
+  ObservationModel model;          ///< pose, intrinsics and σ (observed_px is not read)
+  std::array<double, 4> box{};     ///< observed x_min, x_max, y_min, y_max (px)
+  double floor_z_m = 0.0;
+  template <typename T>
+  bool evaluate(const BodyPose<T>& pose, const T* q, const T* t, const T* landmark,
+                T* residual) const {
+    using Vec3 = Eigen::Matrix<T, 3, 1>;
+    Eigen::Matrix<T, 3, 3> rotation;
+    Vec3 translation;
+    cameraFromWorld(pose, q, t, rotation, translation);
+    // Corners in the camera frame: the floor point under the centre, ± a along the footprint's
+    // first axis (cos ψ, sin ψ, 0), ± b along its second (−sin ψ, cos ψ, 0), + the height.
+    const T c = cos(landmark[5]), s = sin(landmark[5]);
+    const Vec3 base = rotation * Vec3(landmark[0], landmark[1], T(floor_z_m)) + translation;
+    const Vec3 along_a = rotation * Vec3(c * landmark[3], s * landmark[3], T(0));
+    const Vec3 along_b = rotation * Vec3(-s * landmark[4], c * landmark[4], T(0));
+    const Vec3 up = rotation.col(2) * (T(2) * (landmark[2] - T(floor_z_m)));
+    T lo_u(0), hi_u(0), lo_v(0), hi_v(0);
+    for (int i = 0; i < 8; ++i) {
+      Vec3 corner = base;
+      corner += (i & 1) != 0 ? Vec3(along_a) : Vec3(-along_a);
+      corner += (i & 2) != 0 ? Vec3(along_b) : Vec3(-along_b);
+      if ((i & 4) != 0) corner += up;
+      T pixel[2];
+      if (!projectCameraPoint(model, corner, pixel)) return false;
+      if (i == 0 || pixel[0] < lo_u) lo_u = pixel[0];
+      if (i == 0 || pixel[0] > hi_u) hi_u = pixel[0];
+      if (i == 0 || pixel[1] < lo_v) lo_v = pixel[1];
+      if (i == 0 || pixel[1] > hi_v) hi_v = pixel[1];
+    }
+    const T sigma(model.sigma_px);
+    residual[0] = (lo_u - T(box[0])) / sigma;
+    residual[1] = (hi_u - T(box[1])) / sigma;
+    residual[2] = (lo_v - T(box[2])) / sigma;
+    residual[3] = (hi_v - T(box[3])) / sigma;
+    return true;
+  }
+  template <typename T>
+  bool operator()(const T* q, const T* t, const T* landmark, T* residual) const {
+    return evaluate(loggedPose<T>(model), q, t, landmark, residual);
+  }
+};
+
 /// A residual on the drift-corrected pose of its frame.
 template <typename Residual>
 struct Drifting {
+  static constexpr int kSize = Residual::kSize;
   Residual residual;
   DriftInterpolation drift;
   template <typename T>
@@ -276,17 +367,41 @@ struct DriftPrior {
   }
 };
 
-/// The cost of a residual on the logged pose: parameter blocks q, t, landmark.
+/// A weak prior on a cuboid landmark's footprint: (a − a0, b − b0) / sigma_m and
+/// (ψ − ψ0) / sigma_rad. The boxes leave some footprints partly free — a side never seen
+/// (an object only ever seen end-on: moving its centre away while its far side grows changes
+/// no box), or a footprint shrunk to a point (a thin cable) whose heading is free — and
+/// ceres::Covariance cannot invert a Jacobian with a free direction. With σ as large as the
+/// largest footprint the prior changes nothing that the boxes determine. 3 residuals on the
+/// landmark block.
+struct FootprintPrior {
+  double a0_m = 0.0, b0_m = 0.0, psi0_rad = 0.0;
+  double sigma_m = 1.0, sigma_rad = 1.0;
+  template <typename T>
+  bool operator()(const T* landmark, T* residual) const {
+    residual[0] = (landmark[3] - T(a0_m)) / T(sigma_m);
+    residual[1] = (landmark[4] - T(b0_m)) / T(sigma_m);
+    residual[2] = (landmark[5] - T(psi0_rad)) / T(sigma_rad);
+    return true;
+  }
+};
+
+[[nodiscard]] inline ceres::CostFunction* makeFootprintPriorCost(const FootprintPrior& prior) {
+  return new ceres::AutoDiffCostFunction<FootprintPrior, 3, 6>(new FootprintPrior(prior));
+}
+
+/// The cost of a residual on the logged pose: parameter blocks q, t, landmark (6).
 template <typename Residual>
 [[nodiscard]] ceres::CostFunction* makeCost(const Residual& residual) {
-  return new ceres::AutoDiffCostFunction<Residual, 2, 4, 3, 4>(new Residual(residual));
+  return new ceres::AutoDiffCostFunction<Residual, Residual::kSize, 4, 3, 6>(
+      new Residual(residual));
 }
 
 /// The cost of a residual on the drift-corrected pose: q, t, landmark, knot a, knot b.
 template <typename Residual>
 [[nodiscard]] ceres::CostFunction* makeDriftingCost(const Residual& residual,
                                                     const DriftInterpolation& drift) {
-  return new ceres::AutoDiffCostFunction<Drifting<Residual>, 2, 4, 3, 4, 3, 3>(
+  return new ceres::AutoDiffCostFunction<Drifting<Residual>, Residual::kSize, 4, 3, 6, 3, 3>(
       new Drifting<Residual>{residual, drift});
 }
 

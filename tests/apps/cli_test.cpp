@@ -372,6 +372,7 @@ TEST(Cli, CalibratesASimulatedHomeAndChecksIt) {
   // Bad options: one line, exit 1.
   for (const auto& [args, message] : std::vector<std::pair<std::string, std::string>>{
            {" --loss l2", "option --loss: must be cauchy or huber (l2)"},
+           {" --box-model sphere", "option --box-model: must be cuboid or cylinder (sphere)"},
            {" --tolerance-deg 0", "option tolerance_deg"},
            {" --rounds 0", "option --rounds"},
            {" --guided-rounds -1", "option --guided-rounds: must be >= 0 (-1)"},
@@ -397,6 +398,19 @@ TEST(Cli, CalibratesASimulatedHomeAndChecksIt) {
   };
   EXPECT_LT(largestDrift(" --drift-position-fraction 0.0002 --drift-heading-deg-per-m 0.01"),
             largestDrift(""));
+  // The box model reaches the refiner: one 4-edge residual per observation for the cuboid,
+  // two 2-D ones (top edge, floor contact) for the cylinder.
+  for (const auto& [model, per_observation] :
+       std::vector<std::pair<std::string, int>>{{"cuboid", 1}, {"cylinder", 2}}) {
+    const Result m =
+        run("calibrate --json --rounds 1 --box-model " + model + " " + data.string(), dir);
+    ASSERT_EQ(m.exit_code, 0) << model << m.err;
+    const auto report = nlohmann::json::parse(m.out);
+    EXPECT_EQ(report["box_model"], model);
+    EXPECT_EQ(report["residual_blocks"].get<int>(),
+              per_observation * report["observations"].get<int>())
+        << model;
+  }
 }
 
 // Rows of a CSV file as header-name → value maps.

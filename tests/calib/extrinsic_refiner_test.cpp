@@ -35,30 +35,42 @@ Eigen::Isometry3d perturbed(const Eigen::Isometry3d& nominal, const Eigen::Vecto
   return out;
 }
 
-// A scene that follows the refiner's model exactly: objects 10 cm tall with a point footprint
-// (r = 0, centre 5 cm above the floor); each box is centred horizontally on the projection of
-// the centre, its top edge passes through the projection of the top and its bottom edge
-// through that of the floor point, all through the *true* mounting and the true poses, with
-// pixel noise. The episode logs the nominal mounting and, with `drift_deg`, poses that drift:
+// A scene with known truth. Objects are upright cuboids 10 cm tall (half extents 2–6 cm, any
+// heading) and each box is the bounding box of their 8 corners' projections (the cuboid
+// model's, and what a detector boxes), or, with `Shape::kPointFootprint`, objects are 10 cm
+// tall with a point footprint (the cylinder model with r = 0, centre 5 cm above the floor):
+// each box is centred horizontally on the projection of the centre, its top edge passes
+// through the projection of the top and its bottom edge through that of the floor point.
+// Boxes are made through the *true* mounting and the true poses, with pixel noise on each
+// edge. The episode logs the nominal mounting and, with `drift_deg`, poses that drift:
 // rotated about the world's vertical axis by drift_deg × (time / duration) and shifted by
 // drift_m along x in the same proportion.
+enum class Shape { kCuboid, kPointFootprint };
+
 struct Scene {
   Episode episode;
   std::vector<std::size_t> group;
 };
 
 Scene makeScene(const Eigen::Isometry3d& true_mounting, bool straight, std::uint32_t seed,
-                double noise_px = 0.5, double drift_deg = 0.0, double drift_m = 0.0) {
+                double noise_px = 0.5, double drift_deg = 0.0, double drift_m = 0.0,
+                Shape shape = Shape::kCuboid) {
   Camera nominal = vacuum();
   Camera truth = nominal;
   truth.body_from_camera = true_mounting;
   std::mt19937 rng(seed);
   std::uniform_real_distribution<double> u(0.0, 1.0);
   std::normal_distribution<double> n(0.0, noise_px);
-  std::vector<Eigen::Vector3d> landmarks;
+  struct Object {
+    Eigen::Vector3d centre;
+    double a, b, heading;
+  };
+  std::vector<Object> objects;
   for (int i = 0; i < 24; ++i) {
-    landmarks.emplace_back(straight ? 0.4 + 5.0 * u(rng) : -1.2 + 2.4 * u(rng),
-                           straight ? -0.5 + 1.0 * u(rng) : -1.2 + 2.4 * u(rng), 0.05);
+    const Eigen::Vector3d centre(straight ? 0.4 + 5.0 * u(rng) : -1.2 + 2.4 * u(rng),
+                                 straight ? -0.5 + 1.0 * u(rng) : -1.2 + 2.4 * u(rng), 0.05);
+    const double a = 0.02 + 0.04 * u(rng), b = 0.02 + 0.04 * u(rng), heading = M_PI * u(rng);
+    objects.push_back({centre, a, b, heading});
   }
   std::vector<Eigen::Isometry3d> poses;
   for (int k = 0; k < 600; ++k) {
@@ -89,20 +101,36 @@ Scene makeScene(const Eigen::Isometry3d& true_mounting, bool straight, std::uint
                       drift * poses[f],
                       {}});
     const Eigen::Isometry3d camera_from_world = (poses[f] * true_mounting).inverse();
-    for (std::size_t l = 0; l < landmarks.size(); ++l) {
-      const Eigen::Vector3d pc = camera_from_world * landmarks[l];
-      const Eigen::Vector3d floor_c =
-          camera_from_world * Eigen::Vector3d(landmarks[l].x(), landmarks[l].y(), 0.0);
-      const Eigen::Vector3d top_c =
-          camera_from_world * Eigen::Vector3d(landmarks[l].x(), landmarks[l].y(), 0.1);
+    for (std::size_t l = 0; l < objects.size(); ++l) {
+      const Object& o = objects[l];
+      const Eigen::Vector3d pc = camera_from_world * o.centre;
       if (pc.z() < 0.2 || pc.z() > 1.5 || u(rng) > 0.3) continue;
-      const auto centre = truth.project(pc);
-      const auto bottom = truth.project(floor_c);
-      const auto top = truth.project(top_c);
-      if (!centre || !bottom || !top) continue;
-      const double half_w = 320 * 0.05 / pc.z();
-      const double cu = centre->x() + n(rng), tv = top->y() + n(rng), bv = bottom->y() + n(rng);
-      Box box{cu - half_w, tv, cu + half_w, bv};
+      Box box;
+      if (shape == Shape::kCuboid) {
+        Eigen::AlignedBox2d image;
+        bool visible = true;
+        for (int i = 0; i < 8; ++i) {
+          const Eigen::Vector2d local((i & 1) != 0 ? o.a : -o.a, (i & 2) != 0 ? o.b : -o.b);
+          const Eigen::Vector2d xy = o.centre.head<2>() + Eigen::Rotation2Dd(o.heading) * local;
+          const auto pixel = truth.project(camera_from_world *
+                                           Eigen::Vector3d(xy.x(), xy.y(), (i & 4) ? 0.1 : 0.0));
+          visible = visible && pixel.has_value();
+          if (pixel) image.extend(*pixel);
+        }
+        if (!visible) continue;
+        box = {image.min().x() + n(rng), image.min().y() + n(rng), image.max().x() + n(rng),
+               image.max().y() + n(rng)};
+      } else {
+        const auto centre = truth.project(pc);
+        const auto bottom =
+            truth.project(camera_from_world * Eigen::Vector3d(o.centre.x(), o.centre.y(), 0.0));
+        const auto top =
+            truth.project(camera_from_world * Eigen::Vector3d(o.centre.x(), o.centre.y(), 0.1));
+        if (!centre || !bottom || !top) continue;
+        const double half_w = 320 * 0.05 / pc.z();
+        const double cu = centre->x() + n(rng), tv = top->y() + n(rng), bv = bottom->y() + n(rng);
+        box = {cu - half_w, tv, cu + half_w, bv};
+      }
       if (box.x_min < 5 || box.x_max > 635 || box.y_min < 5 || box.y_max > 475) continue;
       Detection d;
       d.id = DetectionId(static_cast<std::int64_t>(dets.size()));
@@ -144,17 +172,23 @@ TEST(Residuals, DerivativesMatchNumericOnes) {
   ceres::EigenQuaternionManifold quaternion;
   const std::vector<const ceres::Manifold*> manifolds = {&quaternion, nullptr, nullptr};
   ceres::NumericDiffOptions numeric;
+  // The checker's Ridders steps start at 1 % of each parameter, across which the cuboid's
+  // extreme corners change: start small.
+  numeric.ridders_relative_initial_step_size = 1e-5;
   const Eigen::Quaterniond& q_off = probe.q;
   const Eigen::Vector3d& t = probe.t;
   // The eye is 9 cm up: the top edge of the first object (16 cm) is seen from below (near
   // side), that of the second (4 cm) from above (far side).
   for (const double centre_z : {0.08, 0.02}) {
     const Eigen::Vector3d centre = world_from_body * Eigen::Vector3d(0.9, 0.1, centre_z);
-    const Eigen::Vector4d landmark(centre.x(), centre.y(), centre.z(), 0.04);
+    // Cylinder r = 4 cm; cuboid half extents 4 and 2.5 cm turned 0.3 rad.
+    LandmarkVector landmark;
+    landmark << centre.x(), centre.y(), centre.z(), 0.04, 0.025, 0.3;
     const double* parameters[3] = {q_off.coeffs().data(), t.data(), landmark.data()};
     for (ceres::CostFunction* cost :
          {makeCost(CentreResidual{m}), makeCost(FloorContactResidual{m, 0.0}),
-          makeCost(TopEdgeResidual{m, 0.0, centre_z > 0.045 ? -1.0 : 1.0})}) {
+          makeCost(TopEdgeResidual{m, 0.0, centre_z > 0.045 ? -1.0 : 1.0}),
+          makeCost(CuboidBoxResidual{m, {250, 350, 200, 300}, 0.0})}) {
       std::unique_ptr<ceres::CostFunction> owned(cost);
       ceres::GradientChecker checker(owned.get(), &manifolds, numeric);
       ceres::GradientChecker::ProbeResults results;
@@ -179,6 +213,53 @@ TEST(Residuals, ProjectionMatchesTheCamera) {
   EXPECT_NEAR(pixel[1], expected.y(), 1e-9);
 }
 
+TEST(Residuals, ACuboidsBoxIsTheBoundingBoxOfItsProjectedCorners) {
+  const Camera c = vacuum();
+  const Eigen::Isometry3d world_from_body = makeRigid(
+      Eigen::Quaterniond(Eigen::AngleAxisd(0.5, Eigen::Vector3d::UnitZ())), {-0.4, 0.7, 0});
+  const Eigen::Isometry3d camera_from_world = (world_from_body * c.body_from_camera).inverse();
+  const Eigen::Quaterniond q(c.body_from_camera.linear());
+  const Eigen::Vector3d t = c.body_from_camera.translation();
+  // A 12 × 6 cm footprint turned 40°, 16 cm tall (centre at 8 cm), 70 cm ahead and a little
+  // to the left: seen obliquely from below its top.
+  const Eigen::Vector3d centre = world_from_body * Eigen::Vector3d(0.7, 0.1, 0.08);
+  const double a = 0.06, b = 0.03, psi = 40 * kDeg;
+  Eigen::AlignedBox2d expected;
+  for (const double da : {-a, a}) {
+    for (const double db : {-b, b}) {
+      for (const double z : {0.0, 0.16}) {
+        const Eigen::Vector2d xy =
+            centre.head<2>() + Eigen::Rotation2Dd(psi) * Eigen::Vector2d(da, db);
+        expected.extend(*c.project(camera_from_world * Eigen::Vector3d(xy.x(), xy.y(), z)));
+      }
+    }
+  }
+  const ObservationModel m = makeObservationModel(c, world_from_body, {0, 0}, 2.0);
+  // Observed 1 px left of, 2 px right of, 3 px above and 4 px below the prediction.
+  const CuboidBoxResidual residual{m,
+                                   {expected.min().x() + 1, expected.max().x() - 2,
+                                    expected.min().y() + 3, expected.max().y() - 4},
+                                   0.0};
+  LandmarkVector landmark;
+  landmark << centre.x(), centre.y(), centre.z(), a, b, psi;
+  double r[4];
+  ASSERT_TRUE(residual(q.coeffs().data(), t.data(), landmark.data(), r));
+  EXPECT_NEAR(r[0], -0.5, 1e-9);
+  EXPECT_NEAR(r[1], 1.0, 1e-9);
+  EXPECT_NEAR(r[2], -1.5, 1e-9);
+  EXPECT_NEAR(r[3], 2.0, 1e-9);
+  // Turning the footprint by a quarter turn and swapping its extents is the same cuboid.
+  LandmarkVector turned = landmark;
+  turned << centre.x(), centre.y(), centre.z(), b, a, psi + M_PI / 2;
+  double r_turned[4];
+  ASSERT_TRUE(residual(q.coeffs().data(), t.data(), turned.data(), r_turned));
+  for (int i = 0; i < 4; ++i) EXPECT_NEAR(r_turned[i], r[i], 1e-9) << i;
+  // A corner behind the camera: no prediction.
+  LandmarkVector behind = landmark;
+  behind(3) = 2.0;
+  EXPECT_FALSE(residual(q.coeffs().data(), t.data(), behind.data(), r));
+}
+
 TEST(Residuals, DriftingCostsAndThePriorMatchNumericDerivatives) {
   const Probe probe;
   const Eigen::Isometry3d& world_from_body = probe.world_from_body;
@@ -187,17 +268,23 @@ TEST(Residuals, DriftingCostsAndThePriorMatchNumericDerivatives) {
   const std::vector<const ceres::Manifold*> manifolds = {&quaternion, nullptr, nullptr, nullptr,
                                                          nullptr};
   ceres::NumericDiffOptions numeric;
+  // The checker's Ridders steps start at 1 % of each parameter, across which the cuboid's
+  // extreme corners change: start small.
+  numeric.ridders_relative_initial_step_size = 1e-5;
   const Eigen::Quaterniond& q = probe.q;
   const Eigen::Vector3d& t = probe.t;
   const Eigen::Vector3d centre = world_from_body * Eigen::Vector3d(0.9, 0.1, 0.08);
-  const Eigen::Vector4d landmark(centre.x(), centre.y(), centre.z(), 0.04);
+  LandmarkVector landmark;
+  landmark << centre.x(), centre.y(), centre.z(), 0.04, 0.025, 0.3;
   const Eigen::Vector3d knot_a(0.02, -0.01, 0.01), knot_b(-0.01, 0.03, -0.02);
   const DriftInterpolation drift{0.3, {0.1, -0.3}, {0.6, 0.2}};
   const double* parameters[5] = {q.coeffs().data(), t.data(), landmark.data(), knot_a.data(),
                                  knot_b.data()};
-  for (ceres::CostFunction* cost : {makeDriftingCost(CentreResidual{m}, drift),
-                                    makeDriftingCost(FloorContactResidual{m, 0.0}, drift),
-                                    makeDriftingCost(TopEdgeResidual{m, 0.0, -1.0}, drift)}) {
+  for (ceres::CostFunction* cost :
+       {makeDriftingCost(CentreResidual{m}, drift),
+        makeDriftingCost(FloorContactResidual{m, 0.0}, drift),
+        makeDriftingCost(TopEdgeResidual{m, 0.0, -1.0}, drift),
+        makeDriftingCost(CuboidBoxResidual{m, {250, 350, 200, 300}, 0.0}, drift)}) {
     std::unique_ptr<ceres::CostFunction> owned(cost);
     ceres::GradientChecker checker(owned.get(), &manifolds, numeric);
     ceres::GradientChecker::ProbeResults results;
@@ -210,6 +297,12 @@ TEST(Residuals, DriftingCostsAndThePriorMatchNumericDerivatives) {
   ceres::GradientChecker::ProbeResults results;
   const double* knots[2] = {knot_a.data(), knot_b.data()};
   EXPECT_TRUE(checker.Probe(knots, 1e-7, &results)) << results.error_log;
+  std::unique_ptr<ceres::CostFunction> footprint(
+      makeFootprintPriorCost(FootprintPrior{0.05, 0.05, 0.0, 0.5, 2.0}));
+  const std::vector<const ceres::Manifold*> one_block = {nullptr};
+  ceres::GradientChecker footprint_checker(footprint.get(), &one_block, numeric);
+  const double* landmark_block[1] = {landmark.data()};
+  EXPECT_TRUE(footprint_checker.Probe(landmark_block, 1e-7, &results)) << results.error_log;
 }
 
 TEST(Residuals, ADriftCorrectionSharedByBothKnotsIsOneRigidMotionAndCostsNoPrior) {
@@ -317,6 +410,47 @@ TEST(ExtrinsicRefiner, RecoversAPerturbedMountingOnEveryAxis) {
   EXPECT_NEAR(*r.delta[3], 0.03, 0.01);  // x, metres
   EXPECT_GT(r.rms_before_px, 3.0 * r.rms_after_px);
   EXPECT_LT(r.rms_after_px, 1.5);
+}
+
+TEST(ExtrinsicRefiner, TheCylinderModelRecoversAMountingFromItsOwnBoxes) {
+  const Eigen::Isometry3d truth =
+      perturbed(vacuum().body_from_camera, {1.0, 2.0, 1.5}, {0.03, 0, 0});
+  const Scene s = makeScene(truth, false, 7, 0.5, 0.0, 0.0, Shape::kPointFootprint);
+  RefinerOptions o;
+  o.box_model = BoxModel::kCylinder;
+  const RefinementResult r = refine(s, o);
+  ASSERT_TRUE(r.ok()) << r.failure;
+  EXPECT_TRUE(r.covariance_ok);
+  EXPECT_EQ(r.residual_blocks, 2 * r.observations);  // top edge and floor contact
+  const Eigen::Vector3d rotation_error = rotationDeltaBody(truth, r.refined) / kDeg;
+  const Eigen::Vector3d translation_error = r.refined.translation() - truth.translation();
+  for (int i = 0; i < 3; ++i) {
+    EXPECT_LT(std::abs(rotation_error(i)), 0.2) << kAxisNames[i];
+    EXPECT_LT(std::abs(translation_error(i)), 0.01) << kAxisNames[3 + i];
+  }
+}
+
+TEST(ExtrinsicRefiner, CuboidBoxesReadAsCylindersBiasTheEstimate) {
+  // Boxes of cuboids seen obliquely: the cuboid model recovers the mounting, the cylinder
+  // model (box middle column = the centre's, bottom = a contact r nearer) is pulled off.
+  const Eigen::Isometry3d truth =
+      perturbed(vacuum().body_from_camera, {1.0, 2.0, 1.5}, {0.03, 0, 0});
+  const Scene s = makeScene(truth, false, 11, 0.0);
+  const auto worst = [&](const RefinementResult& r) {
+    const Eigen::Vector3d rotation = rotationDeltaBody(truth, r.refined).cwiseAbs() / kDeg;
+    const Eigen::Vector3d translation = (r.refined.translation() - truth.translation()).cwiseAbs();
+    return std::max(rotation.maxCoeff() / 0.2, translation.maxCoeff() / 0.01);
+  };
+  const RefinementResult cuboid = refine(s);
+  RefinerOptions o;
+  o.box_model = BoxModel::kCylinder;
+  const RefinementResult cylinder = refine(s, o);
+  ASSERT_TRUE(cuboid.ok() && cylinder.ok()) << cuboid.failure << cylinder.failure;
+  EXPECT_EQ(cuboid.residual_blocks, cuboid.observations);         // one 4-edge box each
+  EXPECT_LT(worst(cuboid), 0.1) << cuboid.rms_after_px << " px";  // within 0.02° and 1 mm
+  EXPECT_GT(worst(cylinder), 3.0 * worst(cuboid));
+  EXPECT_LT(cuboid.rms_after_px, 0.5);
+  EXPECT_GT(cylinder.rms_after_px, 2.0 * cuboid.rms_after_px);
 }
 
 TEST(ExtrinsicRefiner, AStraightDriveHoldsTheAxesItCannotSee) {

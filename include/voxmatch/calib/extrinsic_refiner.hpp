@@ -41,14 +41,26 @@ namespace voxmatch::calib {
 
 enum class Loss { kCauchy, kHuber };
 
+/// How an object on the floor fills its box (with the floor residual).
+enum class BoxModel {
+  /// An upright cuboid (half extents a, b, heading ψ, height): its box is the bounding box of
+  /// its corners' projections, and all four box edges are residuals.
+  kCuboid,
+  /// A vertical body of footprint radius r: the box's bottom centre is the floor contact r
+  /// nearer the camera, its top centre the top edge (the box width is not used).
+  kCylinder,
+};
+
 struct RefinerOptions {
   bool floor_residual = true;
+  /// With the floor residual: the object model its box is read with (BoxModel).
+  BoxModel box_model = BoxModel::kCuboid;
   double floor_z_m = 0.0;
   /// As the miners' option: the floor seen from frame i lies at z(world_from_body(i)) +
   /// floor_z_m (road data), and each floor-contact residual uses its own frame's floor.
   bool floor_below_body = false;
-  /// Upper bound of a landmark's footprint radius (contact point nearest the camera to the
-  /// centre's floor point): 0.5 m for household objects, a few metres for cars.
+  /// Upper bound of a landmark's footprint half extents (cuboid) or radius (cylinder): 0.5 m
+  /// for household objects, a few metres for cars.
   double max_footprint_radius_m = 0.5;
   /// σ of a box-centre or bottom-centre observation: sigma_px + sigma_box_fraction × the box
   /// diagonal (the visible part of an object moves its box centre more in a larger box).
