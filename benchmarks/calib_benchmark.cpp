@@ -1,12 +1,14 @@
 // The extrinsic refinement (calib::refineExtrinsic, default options: drift model, guided
 // matching) on 1 and 2 simulated demo homes calibrated together, with sparse (SPARSE_SCHUR,
-// SPARSE_QR covariance) and dense (DENSE_SCHUR, DENSE_SVD) linear algebra. The associations
+// SPARSE_QR covariance) and dense (DENSE_SCHUR, DENSE_SVD) linear algebra, and on one home
+// with the cuboid and the cylinder box models. The associations
 // are mined once, outside the timing, as `voxmatch calibrate` mines them (voxel miner,
 // calib::kAssociationMinScore). Items: observations used.
 
 #include <benchmark/benchmark.h>
 
 #include <map>
+#include <string>
 #include <vector>
 
 #include "voxmatch/calib/extrinsic_refiner.hpp"
@@ -48,6 +50,7 @@ void BM_RefineExtrinsic(benchmark::State& state) {
   const Homes& homes = demoHomes(static_cast<int>(state.range(0)));
   calib::RefinerOptions o;
   o.sparse_linear_algebra = state.range(1) != 0;
+  o.box_model = state.range(2) != 0 ? calib::BoxModel::kCuboid : calib::BoxModel::kCylinder;
   std::size_t observations = 0;
   for (auto _ : state) {
     const calib::RefinementResult r = calib::refineExtrinsic(homes.associations, o);
@@ -56,14 +59,16 @@ void BM_RefineExtrinsic(benchmark::State& state) {
     benchmark::DoNotOptimize(r.refined);
   }
   state.SetItemsProcessed(state.iterations() * static_cast<std::int64_t>(observations));
-  state.SetLabel(o.sparse_linear_algebra ? "sparse" : "dense");
+  state.SetLabel(std::string(o.sparse_linear_algebra ? "sparse" : "dense") +
+                 (state.range(2) != 0 ? ", cuboid" : ", cylinder"));
 }
 BENCHMARK(BM_RefineExtrinsic)
-    ->ArgNames({"homes", "sparse"})
-    ->Args({1, 1})
-    ->Args({1, 0})
-    ->Args({2, 1})
-    ->Args({2, 0})
+    ->ArgNames({"homes", "sparse", "cuboid"})
+    ->Args({1, 1, 1})
+    ->Args({1, 1, 0})
+    ->Args({1, 0, 1})
+    ->Args({2, 1, 1})
+    ->Args({2, 0, 1})
     ->Iterations(1)
     ->Unit(benchmark::kSecond);
 

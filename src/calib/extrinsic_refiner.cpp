@@ -746,8 +746,8 @@ double rmsPx(const Data& data, const RefinerOptions& o, const Solution& s) {
 
 // Leaves out the landmarks with an observation that cannot be evaluated at `state` (its
 // extrinsic and drift, the data's own initial landmarks): Ceres stops when the first
-// evaluation fails. collect() checks this for the logged extrinsic; a rebuilt problem starts
-// from a solution.
+// evaluation fails. A rebuilt problem starts from a solution, the first from the logged
+// extrinsic and trajectory.
 void dropUnevaluable(Data& data, const RefinerOptions& o, Solution state) {
   state.landmarks = data.landmarks;
   std::vector<bool> keep(data.landmarks.size(), true);
@@ -932,6 +932,14 @@ RefinementResult refineExtrinsic(std::span<const Associations> associations,
   result.nominal = camera.body_from_camera;
   result.refined = camera.body_from_camera;
   Data data = collect(associations, camera, options, camera.body_from_camera);
+  {
+    // collect() checks the centre and its floor point; a cuboid's corners must be in front
+    // of every camera too.
+    Solution logged;
+    logged.q = Eigen::Quaterniond(camera.body_from_camera.linear());
+    logged.t = camera.body_from_camera.translation();
+    dropUnevaluable(data, options, logged);
+  }
   const auto too_few = [&](const Data& d) {
     return static_cast<int>(d.landmarks.size()) < options.min_landmarks;
   };

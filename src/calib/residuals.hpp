@@ -285,11 +285,13 @@ struct TopEdgeResidual {
 /// the centre's and its bottom as a contact a fixed r nearer, which for a cuboid seen
 /// obliquely is off by a share of its size that changes with the view (the yaw it cost:
 /// docs/calibration.md). 4 residuals: the box's x_min, x_max, y_min, y_max, each
-/// (prediction − observation) / σ.
+/// (prediction − observation) / σ; false when a corner is nearer than 5 cm to the camera
+/// plane.
 struct CuboidBoxResidual {
-  static constexpr int kSize = 4;  ///< residuals
-  ObservationModel model;          ///< pose, intrinsics and σ (observed_px is not read)
-  std::array<double, 4> box{};     ///< observed x_min, x_max, y_min, y_max (px)
+  static constexpr int kSize = 4;                   ///< residuals
+  static constexpr double kMinCornerDepthM = 0.05;  ///< nearer: no prediction
+  ObservationModel model;       ///< pose, intrinsics and σ (observed_px is not read)
+  std::array<double, 4> box{};  ///< observed x_min, x_max, y_min, y_max (px)
   double floor_z_m = 0.0;
   template <typename T>
   bool evaluate(const BodyPose<T>& pose, const T* q, const T* t, const T* landmark,
@@ -311,6 +313,9 @@ struct CuboidBoxResidual {
       corner += (i & 1) != 0 ? Vec3(along_a) : Vec3(-along_a);
       corner += (i & 2) != 0 ? Vec3(along_b) : Vec3(-along_b);
       if ((i & 4) != 0) corner += up;
+      // A corner this close to the camera plane would put the box off the image (boxes
+      // touching the border are left out) and its projection towards infinity.
+      if (!(corner.z() > T(kMinCornerDepthM))) return false;
       T pixel[2];
       if (!projectCameraPoint(model, corner, pixel)) return false;
       if (i == 0 || pixel[0] < lo_u) lo_u = pixel[0];

@@ -3,16 +3,21 @@
 // consistency of associated detections, with Ceres.
 //
 // Each group of associated detections (a static object, e.g. a group of mined positives) gets
-// one landmark — a centre, initialised by triangulating its detections' box-centre rays, and
-// a footprint radius r ∈ [0, max_footprint_radius_m] (5 cm to start). Residuals, whitened by a
-// per-detection σ that grows with the box's size:
-//  - (floor robots, on by default) the object rests on the floor and its box spans it from
-//    its top edge to its nearest floor contact: the contact — the centre's floor point
-//    (x, y, floor_z) moved r towards the camera — projects to the box's bottom centre, which
-//    makes the camera's height observable; and the top edge — at 2 z − floor_z, r nearer
-//    when the camera is below it, r farther when above — projects to the box's top centre.
-//    (Reading the box centre as the projection of the centre instead biased pitch and
-//    height on simulated homes: docs/calibration.md.)
+// one landmark — a centre, initialised by triangulating its detections' box-centre rays, and a
+// footprint. Residuals, whitened by a per-detection σ that grows with the box's size:
+//  - (floor robots, on by default) the object rests on the floor, which makes the camera's
+//    height observable. With the cuboid model (the default) it is an upright cuboid — half
+//    extents a, b ∈ [0, max_footprint_radius_m] (5 cm to start), a heading ψ and a height —
+//    whose box is the bounding box of its 8 corners' projections: its x_min, x_max, y_min and
+//    y_max are the residuals. A weak prior on the footprint (σ = max_footprint_radius_m and
+//    2 rad) keeps a side that no box sees from leaving a free direction, and the first fit of
+//    the landmarks starts from three headings. With the cylinder model the box spans the
+//    object from its top edge to its nearest floor contact: the contact — the centre's floor
+//    point (x, y, floor_z) moved a footprint radius r towards the camera — projects to the
+//    box's bottom centre and the top edge — at 2 z − floor_z, r nearer when the camera is
+//    below it, r farther when above — to the box's top centre. (Reading the box centre as
+//    the projection of the centre biased pitch and height on simulated homes, and reading a
+//    cuboid's box as a cylinder's biased yaw and the horizontal offsets: docs/calibration.md.)
 //  - without the floor residual: the landmark's centre projects to the box centre.
 // Boxes touching the image border (truncated) are left out. A robust loss (Cauchy or Huber,
 // scale in whitened units) limits wrong associations. Robot poses are constants, corrected
@@ -62,7 +67,7 @@ struct RefinerOptions {
   /// Upper bound of a landmark's footprint half extents (cuboid) or radius (cylinder): 0.5 m
   /// for household objects, a few metres for cars.
   double max_footprint_radius_m = 0.5;
-  /// σ of a box-centre or bottom-centre observation: sigma_px + sigma_box_fraction × the box
+  /// σ of each observed box point or edge: sigma_px + sigma_box_fraction × the box
   /// diagonal (the visible part of an object moves its box centre more in a larger box).
   double sigma_px = 1.0;
   double sigma_box_fraction = 0.05;
@@ -97,8 +102,8 @@ struct RefinerOptions {
   double drift_turn_fraction = 0.01;
 
   /// Guided matching, guided_rounds times after the first solve: every untruncated detection
-  /// whose box matches a landmark's prediction in its frame (top and bottom centres, or the
-  /// centre without the floor residual, within guided_gate in whitened RMS; each detection
+  /// whose box matches a landmark's prediction in its frame (its residuals above, within
+  /// guided_gate in whitened RMS; each detection
   /// and each landmark taking its best match in a frame) is associated with that landmark,
   /// and the problem is rebuilt from those groups and solved again. The given associations
   /// then only seed the landmarks: mined pairs cover an object's nearby views (within the
@@ -139,9 +144,11 @@ struct RefinementResult {
   std::array<bool, 6> held{};
   std::size_t landmarks = 0;
   std::size_t observations = 0;  ///< detections used
+  /// Residual blocks: one per observation (cuboid box, or box centre without the floor
+  /// residual), two with the cylinder model (top edge, floor contact).
   std::size_t residual_blocks = 0;
-  /// RMS pixel error of the residuals used (box top and bottom with the floor residual, box
-  /// centre without), nominal extrinsic
+  /// RMS pixel error of the residuals used, per image point (two box edges count as one),
+  /// nominal extrinsic
   double rms_before_px = 0.0;
   double rms_after_px = 0.0;  ///< … refined
   int iterations = 0;
