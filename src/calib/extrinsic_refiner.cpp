@@ -982,8 +982,18 @@ RefinementResult refineExtrinsic(std::span<const Associations> associations,
     ++result.guided_rounds;
   }
   if (result.guided_rounds > 0) {
-    // (From the refined landmarks: their footprints' headings are settled.)
-    before = solve(data, options, q_nominal, t_nominal, all_free.landmarks, {}, {}, true, false);
+    // From the refined landmarks (their footprints' headings are settled); one whose refined
+    // footprint reaches behind a logged camera starts from its rebuilt initial value, which
+    // is evaluable there.
+    Solution start;
+    start.q = q_nominal;
+    start.t = t_nominal;
+    start.landmarks = all_free.landmarks;
+    const std::vector<double> cost = landmarkCosts(data, options, start);
+    for (std::size_t l = 0; l < cost.size(); ++l) {
+      if (!std::isfinite(cost[l])) start.landmarks[l] = data.landmarks[l];
+    }
+    before = solve(data, options, q_nominal, t_nominal, start.landmarks, {}, {}, true, false);
   }
   result.landmarks = data.landmarks.size();
   result.observations = data.observations.size();
