@@ -1,6 +1,4 @@
 #include "voxmatch/calib/extrinsic_refiner.hpp"
-#include <cstdio>
-#include <sstream>
 
 #include <ceres/ceres.h>
 
@@ -125,6 +123,12 @@ struct Data {
   std::vector<bool> knot_held;
   std::vector<KnotPrior> priors;
 };
+
+// The refinement's robust loss (RefinerOptions::loss, loss_scale).
+std::unique_ptr<ceres::LossFunction> makeLoss(const RefinerOptions& o) {
+  if (o.loss == Loss::kCauchy) return std::make_unique<ceres::CauchyLoss>(o.loss_scale);
+  return std::make_unique<ceres::HuberLoss>(o.loss_scale);
+}
 
 // RefinerOptions::sparse_linear_algebra, where Ceres has SuiteSparse (Debian's has).
 bool useSparse(const RefinerOptions& o) {
@@ -460,12 +464,7 @@ Solution solve(const Data& data, const RefinerOptions& o, Eigen::Quaterniond q0,
   problem_options.loss_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
   problem_options.manifold_ownership = ceres::TAKE_OWNERSHIP;
   ceres::Problem problem(problem_options);
-  std::unique_ptr<ceres::LossFunction> loss;
-  if (o.loss == Loss::kCauchy) {
-    loss = std::make_unique<ceres::CauchyLoss>(o.loss_scale);
-  } else {
-    loss = std::make_unique<ceres::HuberLoss>(o.loss_scale);
-  }
+  const std::unique_ptr<ceres::LossFunction> loss = makeLoss(o);
   double* q = s.q.coeffs().data();
   double* t = s.t.data();
   const bool drift = !data.knot_anchors.empty();
@@ -677,12 +676,7 @@ bool evaluateOn(const Residual& residual, const Observation& obs, const Solution
 // Each landmark's robustified cost: Σ ρ(‖r‖²) over its observations (residuals in whitened
 // units, the refinement's loss), at solution `s`.
 std::vector<double> landmarkCosts(const Data& data, const RefinerOptions& o, const Solution& s) {
-  std::unique_ptr<ceres::LossFunction> loss;
-  if (o.loss == Loss::kCauchy) {
-    loss = std::make_unique<ceres::CauchyLoss>(o.loss_scale);
-  } else {
-    loss = std::make_unique<ceres::HuberLoss>(o.loss_scale);
-  }
+  const std::unique_ptr<ceres::LossFunction> loss = makeLoss(o);
   std::vector<double> cost(s.landmarks.size(), 0.0);
   for (const Observation& obs : data.observations) {
     forEachResidual(obs, o, [&](const auto& residual) {
