@@ -37,6 +37,7 @@ struct CalibrateArgs {
   bool json = false;
   bool no_floor_residual = false;
   bool no_drift_model = false;
+  bool whole_box_loss = false;
   std::optional<double> drift_interval;
   std::optional<double> drift_position_fraction;
   std::optional<double> drift_heading_deg_per_m;
@@ -106,6 +107,7 @@ int runCalibrate(const CalibrateArgs& args) {
   if (args.max_footprint_radius) refiner.max_footprint_radius_m = *args.max_footprint_radius;
   refiner.floor_residual = !args.no_floor_residual;
   refiner.model_drift = !args.no_drift_model;
+  refiner.edge_wise_loss = !args.whole_box_loss;
   if (args.drift_interval) refiner.drift_knot_interval_s = *args.drift_interval;
   if (args.drift_position_fraction) {
     refiner.drift_position_fraction = *args.drift_position_fraction;
@@ -163,7 +165,10 @@ int runCalibrate(const CalibrateArgs& args) {
       associations.push_back(
           {&episodes[e], mining::groupDetections(episodes[e], mining::pairsOfEpisode(pairs, e))});
     }
-    result = calib::refineExtrinsic(associations, refiner);
+    // From the previous round's estimate (the nominal stays the logged extrinsic).
+    result = calib::refineExtrinsic(
+        associations, refiner,
+        round == 0 ? std::nullopt : std::optional<Eigen::Isometry3d>(current));
     ++rounds;
     if (!result.ok()) break;
     const double moved_deg = calib::rotationDeltaBody(current, result.refined).norm() * 180 / M_PI;
@@ -191,6 +196,11 @@ int runCalibrate(const CalibrateArgs& args) {
                      : refiner.box_model == calib::BoxModel::kCuboid ? "cuboid"
                                                                      : "cylinder";
     j["residual_blocks"] = result.residual_blocks;
+    // The robust loss per box edge (cuboid model) or per residual block.
+    j["loss_per"] = refiner.floor_residual && refiner.box_model == calib::BoxModel::kCuboid &&
+                            refiner.edge_wise_loss
+                        ? "edge"
+                        : "block";
     j["rounds"] = rounds;
     j["solver_iterations"] = result.iterations;
     j["converged"] = result.converged;
@@ -318,6 +328,9 @@ void registerCalibrate(CLI::App& app, Runner& runner) {
   sub->add_option("--box-model", args->box_model,
                   "how an object fills its box with the floor residual: cuboid or cylinder")
       ->capture_default_str();
+  sub->add_flag("--whole-box-loss", args->whole_box_loss,
+                "cuboid model: apply the robust loss to each box as a whole, not to each of "
+                "its edges");
   sub->add_flag("--no-drift-model", args->no_drift_model,
                 "take the logged trajectory as exact (no drift correction between revisits)");
   sub->add_option("--drift-knot-interval", args->drift_interval,

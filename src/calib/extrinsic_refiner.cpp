@@ -10,6 +10,7 @@
 #include <memory>
 #include <stdexcept>
 #include <tuple>
+#include <type_traits>
 
 #include "residuals.hpp"
 #include "voxmatch/core/error.hpp"
@@ -41,6 +42,7 @@ constexpr double kDeg = M_PI / 180.0;
 constexpr double kInitialRadiusM = 0.05;
 constexpr int kHeadingStarts = 3;         // cuboid headings 0°, 30°, 60° (fitLandmarks)
 constexpr double kHeadingPriorRad = 2.0;  // σ of a cuboid's heading prior (FootprintPrior)
+constexpr int kPolishPasses = 3;          // polishLandmarks after the solve, at most
 
 // EigenQuaternionManifold with some tangent axes held at zero. Ceres' quaternion tangent is
 // the left (body-frame) rotation vector at half angle, so tangent axis i is body axis i.
@@ -129,6 +131,9 @@ std::unique_ptr<ceres::LossFunction> makeLoss(const RefinerOptions& o) {
   if (o.loss == Loss::kCauchy) return std::make_unique<ceres::CauchyLoss>(o.loss_scale);
   return std::make_unique<ceres::HuberLoss>(o.loss_scale);
 }
+
+// The refinement's loss applied to each box edge on its own (RefinerOptions::edge_wise_loss).
+EdgeLoss edgeLoss(const RefinerOptions& o) { return {o.loss == Loss::kHuber, o.loss_scale}; }
 
 // RefinerOptions::sparse_linear_algebra, where Ceres has SuiteSparse (Debian's has).
 bool useSparse(const RefinerOptions& o) {
@@ -470,13 +475,23 @@ Solution solve(const Data& data, const RefinerOptions& o, Eigen::Quaterniond q0,
   const bool drift = !data.knot_anchors.empty();
   for (const Observation& obs : data.observations) {
     double* l = s.landmarks[obs.landmark].data();
-    forEachResidual(obs, o, [&](const auto& residual) {
+    const auto add = [&](const auto& residual, ceres::LossFunction* block_loss) {
       if (drift) {
-        problem.AddResidualBlock(makeDriftingCost(residual, obs.drift), loss.get(), q, t, l,
+        problem.AddResidualBlock(makeDriftingCost(residual, obs.drift), block_loss, q, t, l,
                                  s.knots[obs.knot_a].data(), s.knots[obs.knot_b].data());
       } else {
-        problem.AddResidualBlock(makeCost(residual), loss.get(), q, t, l);
+        problem.AddResidualBlock(makeCost(residual), block_loss, q, t, l);
       }
+    };
+    forEachResidual(obs, o, [&](const auto& residual) {
+      using R = std::decay_t<decltype(residual)>;
+      if constexpr (std::is_same_v<R, CuboidBoxResidual>) {
+        if (o.edge_wise_loss) {
+          add(EdgeWise<CuboidBoxResidual>{residual, edgeLoss(o)}, nullptr);
+          return;
+        }
+      }
+      add(residual, loss.get());
     });
   }
   if (o.floor_residual && o.box_model == BoxModel::kCuboid) {
@@ -685,9 +700,16 @@ std::vector<double> landmarkCosts(const Data& data, const RefinerOptions& o, con
         cost[obs.landmark] = std::numeric_limits<double>::infinity();
         return;
       }
+      double rho[3];
+      if (std::is_same_v<std::decay_t<decltype(residual)>, CuboidBoxResidual> && o.edge_wise_loss) {
+        for (const double v : r) {
+          loss->Evaluate(v * v, rho);
+          cost[obs.landmark] += rho[0];
+        }
+        return;
+      }
       double squared = 0.0;
       for (const double v : r) squared += v * v;
-      double rho[3];
       loss->Evaluate(squared, rho);
       cost[obs.landmark] += rho[0];
     });
@@ -718,6 +740,24 @@ Solution fitLandmarks(const Data& data, const RefinerOptions& o, const Eigen::Qu
     }
   }
   return best;
+}
+
+// A landmark can settle in a footprint mode (a heading) that the extrinsic's first estimates
+// favoured and the refined one does not. Refits every landmark from kHeadingStarts headings at
+// `s` (extrinsic and drift held); when one finds a lower cost, solves everything again from
+// there. std::nullopt when nothing improves.
+std::optional<Solution> polishLandmarks(const Data& data, const RefinerOptions& o,
+                                        const Solution& s) {
+  if (!o.floor_residual || o.box_model != BoxModel::kCuboid) return std::nullopt;
+  const std::vector<double> cost = landmarkCosts(data, o, s);
+  const Solution refit = fitLandmarks(data, o, s.q, s.t, s.landmarks, s.knots);
+  const std::vector<double> refit_cost = landmarkCosts(data, o, refit);
+  bool improved = false;
+  for (std::size_t l = 0; l < cost.size(); ++l) {
+    improved = improved || refit_cost[l] < cost[l] - 1e-6 * (1.0 + cost[l]);
+  }
+  if (!improved) return std::nullopt;
+  return solve(data, o, s.q, s.t, refit.landmarks, s.knots, {}, false, false);
 }
 
 // RMS pixel error of the residuals the refinement uses: top edge and floor contact with the
@@ -910,7 +950,8 @@ Eigen::Vector3d rotationDeltaBody(const Eigen::Isometry3d& nominal,
 }
 
 RefinementResult refineExtrinsic(std::span<const Associations> associations,
-                                 const RefinerOptions& options) {
+                                 const RefinerOptions& options,
+                                 const std::optional<Eigen::Isometry3d>& start) {
   options.validate();
   RefinementResult result;
   if (associations.empty() || associations.front().episode == nullptr) {
@@ -925,14 +966,20 @@ RefinementResult refineExtrinsic(std::span<const Associations> associations,
   const Camera& camera = associations.front().episode->camera();
   result.nominal = camera.body_from_camera;
   result.refined = camera.body_from_camera;
-  Data data = collect(associations, camera, options, camera.body_from_camera);
+  const Eigen::Isometry3d from = start.value_or(camera.body_from_camera);
+  Data data = collect(associations, camera, options, from);
   {
     // collect() checks the centre and its floor point; a cuboid's corners must be in front
-    // of every camera too.
+    // of every camera too, at the nominal extrinsic (the residual RMS before) and the start.
     Solution logged;
     logged.q = Eigen::Quaterniond(camera.body_from_camera.linear());
     logged.t = camera.body_from_camera.translation();
     dropUnevaluable(data, options, logged);
+    if (start) {
+      logged.q = Eigen::Quaterniond(from.linear());
+      logged.t = from.translation();
+      dropUnevaluable(data, options, logged);
+    }
   }
   const auto too_few = [&](const Data& d) {
     return static_cast<int>(d.landmarks.size()) < options.min_landmarks;
@@ -948,10 +995,13 @@ RefinementResult refineExtrinsic(std::span<const Associations> associations,
   const Eigen::Quaterniond q_nominal(camera.body_from_camera.linear());
   const Eigen::Vector3d t_nominal = camera.body_from_camera.translation();
   // The nominal extrinsic's best fit (landmarks only, the logged trajectory), then everything
-  // free.
+  // free from the start's.
   Solution before = fitLandmarks(data, options, q_nominal, t_nominal, data.landmarks, {});
+  const Eigen::Quaterniond q_start(from.linear());
+  const Solution first =
+      start ? fitLandmarks(data, options, q_start, from.translation(), data.landmarks, {}) : before;
   Solution all_free =
-      solve(data, options, q_nominal, t_nominal, before.landmarks, {}, {}, false, false);
+      solve(data, options, q_start, from.translation(), first.landmarks, {}, {}, false, false);
   int iterations = all_free.iterations;
   // Guided matching: every detection that matches a landmark's prediction joins it, and the
   // problem is rebuilt from those groups (the given ones only seeded the landmarks).
@@ -974,6 +1024,14 @@ RefinementResult refineExtrinsic(std::span<const Associations> associations,
     iterations += all_free.iterations;
     data = std::move(rebuilt);
     ++result.guided_rounds;
+  }
+  // Footprint modes the early estimates favoured, left (a few passes at most: each is a
+  // landmark fit from every heading and a solve).
+  for (int pass = 0; pass < kPolishPasses; ++pass) {
+    std::optional<Solution> polished = polishLandmarks(data, options, all_free);
+    if (!polished) break;
+    all_free = std::move(*polished);
+    iterations += all_free.iterations;
   }
   if (result.guided_rounds > 0) {
     // From the refined landmarks (their footprints' headings are settled); one whose refined

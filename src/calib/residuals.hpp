@@ -336,6 +336,48 @@ struct CuboidBoxResidual {
   }
 };
 
+/// A robust loss applied to each residual on its own: r ↦ sign(r) √ρ(r²), so that the squared
+/// norm of the output is Σᵢ ρ(rᵢ²) — the loss of every box edge by itself (an occluder moves one
+/// or two edges of a box; the others still count). ρ is Ceres' CauchyLoss or HuberLoss of
+/// `scale` (whitened units); near r = 0 the output is r.
+struct EdgeLoss {
+  bool huber = false;
+  double scale = 2.0;
+  template <typename T>
+  T operator()(const T& r) const {
+    using std::abs;
+    using std::log1p;
+    using std::sqrt;
+    const double c2 = scale * scale;
+    if (huber) {
+      if (!(abs(r) > T(scale))) return r;
+      const T root = sqrt(T(2.0 * scale) * abs(r) - T(c2));
+      return r < T(0) ? T(-root) : root;
+    }
+    // Cauchy: ρ(s) = c² log(1 + s / c²); r √(ρ(r²) / r²), the ratio's series for small r.
+    const T x = r * r / T(c2);
+    const T ratio = x < T(1e-8) ? T(1.0) - x / T(2.0) : log1p(x) / x;
+    return r * sqrt(ratio);
+  }
+};
+
+/// `Residual` with EdgeLoss applied to each of its outputs (used without a Ceres loss).
+template <typename Residual>
+struct EdgeWise : Residual {
+  EdgeLoss loss;
+  template <typename T>
+  bool evaluate(const BodyPose<T>& pose, const T* q, const T* t, const T* landmark,
+                T* residual) const {
+    if (!Residual::evaluate(pose, q, t, landmark, residual)) return false;
+    for (int i = 0; i < Residual::kSize; ++i) residual[i] = loss(residual[i]);
+    return true;
+  }
+  template <typename T>
+  bool operator()(const T* q, const T* t, const T* landmark, T* residual) const {
+    return evaluate(loggedPose<T>(this->model), q, t, landmark, residual);
+  }
+};
+
 /// A residual on the drift-corrected pose of its frame.
 template <typename Residual>
 struct Drifting {

@@ -410,7 +410,11 @@ TEST(Cli, CalibratesASimulatedHomeAndChecksIt) {
     EXPECT_EQ(report["residual_blocks"].get<int>(),
               per_observation * report["observations"].get<int>())
         << model;
+    EXPECT_EQ(report["loss_per"], model == "cuboid" ? "edge" : "block") << model;
   }
+  const Result whole = run("calibrate --json --rounds 1 --whole-box-loss " + data.string(), dir);
+  ASSERT_EQ(whole.exit_code, 0) << whole.err;
+  EXPECT_EQ(nlohmann::json::parse(whole.out)["loss_per"], "block");
 }
 
 // Rows of a CSV file as header-name → value maps.

@@ -1,11 +1,15 @@
 #include "voxmatch/calib/extrinsic_refiner.hpp"
 
 #include <ceres/gradient_checker.h>
+#include <ceres/jet.h>
+#include <ceres/loss_function.h>
 #include <ceres/manifold.h>
 #include <gtest/gtest.h>
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
+#include <memory>
 #include <random>
 
 #include "../../src/calib/residuals.hpp"
@@ -54,7 +58,7 @@ struct Scene {
 
 Scene makeScene(const Eigen::Isometry3d& true_mounting, bool straight, std::uint32_t seed,
                 double noise_px = 0.5, double drift_deg = 0.0, double drift_m = 0.0,
-                Shape shape = Shape::kCuboid) {
+                Shape shape = Shape::kCuboid, double occluded_share = 0.0) {
   Camera nominal = vacuum();
   Camera truth = nominal;
   truth.body_from_camera = true_mounting;
@@ -120,6 +124,18 @@ Scene makeScene(const Eigen::Isometry3d& true_mounting, bool straight, std::uint
         if (!visible) continue;
         box = {image.min().x() + n(rng), image.min().y() + n(rng), image.max().x() + n(rng),
                image.max().y() + n(rng)};
+        if (occluded_share > 0.0 && u(rng) < occluded_share) {
+          // Something nearer hides the object's left, right or upper 30–60 %: that edge moves
+          // in, the other three stay.
+          const double side = u(rng), cut = 0.3 + 0.3 * u(rng);
+          if (side < 1.0 / 3) {
+            box.x_min += cut * box.width();
+          } else if (side < 2.0 / 3) {
+            box.x_max -= cut * box.width();
+          } else {
+            box.y_min += cut * box.height();
+          }
+        }
       } else {
         const auto centre = truth.project(pc);
         const auto bottom =
@@ -188,7 +204,9 @@ TEST(Residuals, DerivativesMatchNumericOnes) {
     for (ceres::CostFunction* cost :
          {makeCost(CentreResidual{m}), makeCost(FloorContactResidual{m, 0.0}),
           makeCost(TopEdgeResidual{m, 0.0, centre_z > 0.045 ? -1.0 : 1.0}),
-          makeCost(CuboidBoxResidual{m, {250, 350, 200, 300}, 0.0})}) {
+          makeCost(CuboidBoxResidual{m, {250, 350, 200, 300}, 0.0}),
+          makeCost(EdgeWise<CuboidBoxResidual>{{m, {250, 350, 200, 300}, 0.0}, {false, 2.0}}),
+          makeCost(EdgeWise<CuboidBoxResidual>{{m, {250, 350, 200, 300}, 0.0}, {true, 2.0}})}) {
       std::unique_ptr<ceres::CostFunction> owned(cost);
       ceres::GradientChecker checker(owned.get(), &manifolds, numeric);
       ceres::GradientChecker::ProbeResults results;
@@ -260,6 +278,32 @@ TEST(Residuals, ACuboidsBoxIsTheBoundingBoxOfItsProjectedCorners) {
   EXPECT_FALSE(residual(q.coeffs().data(), t.data(), behind.data(), r));
 }
 
+TEST(Residuals, TheEdgeLossSquaredIsCeresLossOfTheSquaredResidual) {
+  // ½ f(r)² = ½ ρ(r²) for each edge, f odd and increasing, f(r) ≈ r near 0; and the gradient
+  // f f′ = ρ′(r²) r, what Ceres' loss gives ½ ρ(r²).
+  for (const bool huber : {false, true}) {
+    const EdgeLoss edge{huber, 2.0};
+    const std::unique_ptr<ceres::LossFunction> loss =
+        huber ? std::unique_ptr<ceres::LossFunction>(new ceres::HuberLoss(2.0))
+              : std::unique_ptr<ceres::LossFunction>(new ceres::CauchyLoss(2.0));
+    double previous = -std::numeric_limits<double>::infinity();
+    for (const double r : {-40.0, -2.5, -1.9, -1e-5, 0.0, 1e-9, 1e-5, 0.3, 1.9, 2.0, 2.1, 40.0}) {
+      double rho[3];
+      loss->Evaluate(r * r, rho);
+      const double f = edge(r);
+      EXPECT_NEAR(f * f, rho[0], 1e-9 * std::max(1.0, rho[0])) << r << (huber ? " huber" : "");
+      EXPECT_EQ(f < 0, r < 0) << r;
+      EXPECT_GT(f, previous) << r;
+      previous = f;
+      const ceres::Jet<double, 1> jet = edge(ceres::Jet<double, 1>(r, 0));
+      EXPECT_NEAR(jet.a * jet.v[0], rho[1] * r, 1e-9 * std::max(1.0, std::abs(r))) << r;
+    }
+    EXPECT_NEAR(edge(1e-5), 1e-5, 1e-15);
+    // A large edge residual counts for far less than its square (Cauchy: 4 log(1 + 100)).
+    EXPECT_LT(edge(20.0) * edge(20.0), 0.2 * 400.0);
+  }
+}
+
 TEST(Residuals, DriftingCostsAndThePriorMatchNumericDerivatives) {
   const Probe probe;
   const Eigen::Isometry3d& world_from_body = probe.world_from_body;
@@ -284,7 +328,9 @@ TEST(Residuals, DriftingCostsAndThePriorMatchNumericDerivatives) {
        {makeDriftingCost(CentreResidual{m}, drift),
         makeDriftingCost(FloorContactResidual{m, 0.0}, drift),
         makeDriftingCost(TopEdgeResidual{m, 0.0, -1.0}, drift),
-        makeDriftingCost(CuboidBoxResidual{m, {250, 350, 200, 300}, 0.0}, drift)}) {
+        makeDriftingCost(CuboidBoxResidual{m, {250, 350, 200, 300}, 0.0}, drift),
+        makeDriftingCost(EdgeWise<CuboidBoxResidual>{{m, {250, 350, 200, 300}, 0.0}, {false, 2.0}},
+                         drift)}) {
     std::unique_ptr<ceres::CostFunction> owned(cost);
     ceres::GradientChecker checker(owned.get(), &manifolds, numeric);
     ceres::GradientChecker::ProbeResults results;
@@ -351,11 +397,14 @@ TEST(ExtrinsicRefiner, SparseAndDenseLinearAlgebraGiveTheSameEstimateAndSigma) {
   const RefinementResult dense = refine(s, dense_options);
   ASSERT_TRUE(sparse.ok() && dense.ok()) << sparse.failure << dense.failure;
   ASSERT_TRUE(sparse.covariance_ok && dense.covariance_ok);
-  EXPECT_LT(rotationDeltaBody(dense.refined, sparse.refined).norm() / kDeg, 1e-6);
-  EXPECT_LT((dense.refined.translation() - sparse.refined.translation()).norm(), 1e-8);
+  // The same estimate to within a fifth of its 1σ on every axis (the cuboid's cost is
+  // piecewise smooth: the two stop at slightly different points, and polish the footprints
+  // differently), and the same 1σ.
   for (std::size_t axis = 0; axis < 6; ++axis) {
     ASSERT_TRUE(sparse.sigma[axis] && dense.sigma[axis]) << kAxisNames[axis];
-    EXPECT_NEAR(*sparse.sigma[axis], *dense.sigma[axis], 1e-6 * *dense.sigma[axis])
+    EXPECT_NEAR(*sparse.delta[axis], *dense.delta[axis], 0.2 * *dense.sigma[axis])
+        << kAxisNames[axis];
+    EXPECT_NEAR(*sparse.sigma[axis], *dense.sigma[axis], 0.02 * *dense.sigma[axis])
         << kAxisNames[axis];
   }
 }
@@ -451,6 +500,55 @@ TEST(ExtrinsicRefiner, CuboidBoxesReadAsCylindersBiasTheEstimate) {
   EXPECT_GT(worst(cylinder), 3.0 * worst(cuboid));
   EXPECT_LT(cuboid.rms_after_px, 0.5);
   EXPECT_GT(cylinder.rms_after_px, 2.0 * cuboid.rms_after_px);
+}
+
+TEST(ExtrinsicRefiner, AnOccludedEdgeCountsLessThanItsWholeBox) {
+  // A third of the boxes have one edge moved in by an occluder. The loss applied to each edge
+  // discounts that edge alone; applied to the whole box it must discount the box or follow it.
+  const Eigen::Isometry3d truth =
+      perturbed(vacuum().body_from_camera, {1.0, 2.0, 1.5}, {0.03, 0, 0});
+  const Scene s = makeScene(truth, false, 7, 0.5, 0.0, 0.0, Shape::kCuboid, 0.33);
+  const auto worst = [&](const RefinementResult& r) {
+    const Eigen::Vector3d rotation = rotationDeltaBody(truth, r.refined).cwiseAbs() / kDeg;
+    const Eigen::Vector3d translation = (r.refined.translation() - truth.translation()).cwiseAbs();
+    return std::max(rotation.maxCoeff() / 0.2, translation.maxCoeff() / 0.01);
+  };
+  const RefinementResult edge_wise = refine(s);
+  RefinerOptions o;
+  o.edge_wise_loss = false;
+  const RefinementResult whole_box = refine(s, o);
+  ASSERT_TRUE(edge_wise.ok() && whole_box.ok()) << edge_wise.failure << whole_box.failure;
+  EXPECT_TRUE(edge_wise.covariance_ok);
+  EXPECT_LT(worst(edge_wise), 1.0) << worst(whole_box);  // within 0.2° and 1 cm
+  EXPECT_GT(worst(whole_box), 1.3 * worst(edge_wise));
+}
+
+TEST(ExtrinsicRefiner, StartsFromAGivenEstimateAndReportsAboutTheNominal) {
+  const Eigen::Isometry3d nominal = vacuum().body_from_camera;
+  const Eigen::Isometry3d truth = perturbed(nominal, {1.0, 2.0, 1.5}, {0.03, 0, 0});
+  const Scene s = makeScene(truth, false, 7);
+  RefinerOptions o;
+  o.sigma_box_fraction = 0.0;
+  o.sigma_px = 0.5;
+  o.guided_rounds = 0;  // the same associations, so the same problem from either start
+  const std::vector<Associations> a = {{&s.episode, s.group}};
+  const RefinementResult from_nominal = refineExtrinsic(a, o);
+  // Started 0.3° and 5 mm off the truth on every axis.
+  const RefinementResult from_near =
+      refineExtrinsic(a, o, perturbed(truth, {0.3, -0.3, 0.3}, {0.005, -0.005, 0.005}));
+  ASSERT_TRUE(from_nominal.ok() && from_near.ok());
+  EXPECT_TRUE(from_near.nominal.isApprox(nominal, 1e-12));
+  // The RMS before is the nominal's (landmarks triangulated at the start fit it a little
+  // differently).
+  EXPECT_NEAR(from_near.rms_before_px, from_nominal.rms_before_px,
+              0.05 * from_nominal.rms_before_px);
+  // Nearly the same minimum (the cuboid's cost is piecewise smooth — its extreme corners
+  // change — and its footprints have modes: two starts stop within a fraction of the 1σ),
+  // and deltas about the nominal, not the start.
+  EXPECT_LT(rotationDeltaBody(from_nominal.refined, from_near.refined).norm() / kDeg, 0.05);
+  EXPECT_LT((from_nominal.refined.translation() - from_near.refined.translation()).norm(), 1e-3);
+  EXPECT_NEAR(*from_near.delta[1], 2.0, 0.2);    // pitch, degrees
+  EXPECT_NEAR(*from_near.delta[3], 0.03, 0.01);  // x, metres
 }
 
 TEST(ExtrinsicRefiner, AStraightDriveHoldsTheAxesItCannotSee) {

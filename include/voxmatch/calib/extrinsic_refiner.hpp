@@ -10,20 +10,24 @@
 //    extents a, b ∈ [0, max_footprint_radius_m] (5 cm to start), a heading ψ and a height —
 //    whose box is the bounding box of its 8 corners' projections: its x_min, x_max, y_min and
 //    y_max are the residuals. A weak prior on the footprint (σ = max_footprint_radius_m and
-//    2 rad) keeps a side that no box sees from leaving a free direction, and the first fit of
-//    the landmarks starts from three headings. With the cylinder model the box spans the
-//    object from its top edge to its nearest floor contact: the contact — the centre's floor
-//    point (x, y, floor_z) moved a footprint radius r towards the camera — projects to the
+//    2 rad) keeps a side that no box sees from leaving a free direction; the first fit of the
+//    landmarks starts from three headings, and after the solve each landmark is fitted again
+//    from three headings at the estimate (a footprint can stay in a mode the early estimates
+//    favoured), the whole problem solved again when one improves. With the cylinder model the box
+//    spans the object from its top edge to its nearest floor contact: the contact — the centre's
+//    floor point (x, y, floor_z) moved a footprint radius r towards the camera — projects to the
 //    box's bottom centre and the top edge — at 2 z − floor_z, r nearer when the camera is
 //    below it, r farther when above — to the box's top centre. (Reading the box centre as
 //    the projection of the centre biased pitch and height on simulated homes, and reading a
 //    cuboid's box as a cylinder's biased yaw and the horizontal offsets: docs/calibration.md.)
 //  - without the floor residual: the landmark's centre projects to the box centre.
 // Boxes touching the image border (truncated) are left out. A robust loss (Cauchy or Huber,
-// scale in whitened units) limits wrong associations. Robot poses are constants, corrected
-// (option, on by default) by a smooth planar drift model with a prior; guided matching (on by
-// default) associates every detection that matches a landmark after a first solve. The
-// linear solver is Schur-type with the landmarks eliminated (sparse when Ceres has SuiteSparse).
+// scale in whitened units) limits wrong associations; with the cuboid model it applies to each
+// box edge on its own (edge_wise_loss), so an occluded side costs only its edge. Robot poses are
+// constants, corrected (option, on by default) by a smooth planar drift model with a prior; guided
+// matching (on by default) associates every detection that matches a landmark after a first solve.
+// The linear solver is Schur-type with the landmarks eliminated (sparse when Ceres has
+// SuiteSparse).
 //
 // Axes. Rotation deltas are about the body axes (roll about x forward, pitch about y left, yaw
 // about z up), translation deltas along them. A robot on a floor moves in a plane, so some
@@ -72,7 +76,11 @@ struct RefinerOptions {
   double sigma_px = 1.0;
   double sigma_box_fraction = 0.05;
   Loss loss = Loss::kCauchy;
-  double loss_scale = 2.0;       ///< in whitened units
+  double loss_scale = 2.0;  ///< in whitened units
+  /// With the cuboid model: the loss applies to each of a box's four edges on its own rather
+  /// than to the box as a whole. An occluder (furniture, another object) moves one or two
+  /// edges of a box inwards; the others still locate the object (docs/calibration.md).
+  bool edge_wise_loss = true;
   double border_px = 2.0;        ///< a box within this of an image border is truncated
   int min_observations = 3;      ///< usable detections (distinct frames) a landmark needs
   int min_landmarks = 3;         ///< below this the refinement gives up (too few objects)
@@ -115,7 +123,9 @@ struct RefinerOptions {
   /// covariance, instead of DENSE_SCHUR and DENSE_SVD. The drift knots stay in the reduced
   /// system once the landmarks are eliminated, so its dense form grows with the cube of the
   /// knots: several sessions calibrated together take minutes (docs/calibration.md). Same
-  /// estimate to rounding. Ignored (dense) when Ceres was built without SuiteSparse.
+  /// estimate within a fraction of its 1σ (the two stop at slightly different points of the
+  /// cuboid model's piecewise-smooth cost). Ignored (dense) when Ceres was built without
+  /// SuiteSparse.
   bool sparse_linear_algebra = true;
 
   /// Throws OptionError naming the field: non-positive sigma_px, negative
@@ -171,11 +181,15 @@ struct Associations {
 };
 
 /// Refines the shared body_from_camera of every episode (they must share one camera; the
-/// first episode's is the nominal) from the associations. Validates the options; throws
-/// std::invalid_argument when an association's group list does not match its episode.
-/// Never throws for too little data: the result says why in `failure`.
-[[nodiscard]] RefinementResult refineExtrinsic(std::span<const Associations> associations,
-                                               const RefinerOptions& options);
+/// first episode's is the nominal) from the associations. The solve starts from `start` (an
+/// earlier estimate: the alternation's previous round) or, without it, from the nominal; the
+/// landmarks are triangulated there. Deltas, held axes and the RMS before are always about
+/// the nominal. Validates the options; throws std::invalid_argument when an association's
+/// group list does not match its episode. Never throws for too little data: the result says
+/// why in `failure`.
+[[nodiscard]] RefinementResult refineExtrinsic(
+    std::span<const Associations> associations, const RefinerOptions& options,
+    const std::optional<Eigen::Isometry3d>& start = std::nullopt);
 
 /// Rotation delta of `estimate` from `nominal` as roll, pitch, yaw about the body axes (rad):
 /// the rotation vector of R_estimate R_nominalᵀ.
