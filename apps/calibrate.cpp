@@ -197,10 +197,7 @@ int runCalibrate(const CalibrateArgs& args) {
                                                                      : "cylinder";
     j["residual_blocks"] = result.residual_blocks;
     // The robust loss per box edge (cuboid model) or per residual block.
-    j["loss_per"] = refiner.floor_residual && refiner.box_model == calib::BoxModel::kCuboid &&
-                            refiner.edge_wise_loss
-                        ? "edge"
-                        : "block";
+    j["loss_per"] = refiner.lossPerEdge() ? "edge" : "block";
     j["rounds"] = rounds;
     j["solver_iterations"] = result.iterations;
     j["converged"] = result.converged;

@@ -135,6 +135,18 @@ std::unique_ptr<ceres::LossFunction> makeLoss(const RefinerOptions& o) {
 // The refinement's loss applied to each box edge on its own (RefinerOptions::edge_wise_loss).
 EdgeLoss edgeLoss(const RefinerOptions& o) { return {o.loss == Loss::kHuber, o.loss_scale}; }
 
+// Whether residual R gets the loss edge by edge (EdgeWise, no Ceres loss): the cuboid's box
+// when RefinerOptions::lossPerEdge().
+template <typename R>
+bool edgeWise(const RefinerOptions& o) {
+  return std::is_same_v<R, CuboidBoxResidual> && o.lossPerEdge();
+}
+
+// The floor residual read through the cuboid model: footprint prior, heading starts.
+bool usesCuboid(const RefinerOptions& o) {
+  return o.floor_residual && o.box_model == BoxModel::kCuboid;
+}
+
 // RefinerOptions::sparse_linear_algebra, where Ceres has SuiteSparse (Debian's has).
 bool useSparse(const RefinerOptions& o) {
   return o.sparse_linear_algebra &&
@@ -255,7 +267,7 @@ void forEachResidual(const Observation& obs, const RefinerOptions& o, F&& f) {
 // centre residual, 4 for the cylinder model, 6 for the cuboid.
 int landmarkSize(const RefinerOptions& o) {
   if (!o.floor_residual) return 3;
-  return o.box_model == BoxModel::kCuboid ? 6 : 4;
+  return usesCuboid(o) ? 6 : 4;
 }
 
 // Least-squares point closest to the rays c + s d (d unit); std::nullopt when ill-conditioned.
@@ -486,15 +498,15 @@ Solution solve(const Data& data, const RefinerOptions& o, Eigen::Quaterniond q0,
     forEachResidual(obs, o, [&](const auto& residual) {
       using R = std::decay_t<decltype(residual)>;
       if constexpr (std::is_same_v<R, CuboidBoxResidual>) {
-        if (o.edge_wise_loss) {
-          add(EdgeWise<CuboidBoxResidual>{residual, edgeLoss(o)}, nullptr);
+        if (edgeWise<R>(o)) {
+          add(EdgeWise<R>{residual, edgeLoss(o)}, nullptr);
           return;
         }
       }
       add(residual, loss.get());
     });
   }
-  if (o.floor_residual && o.box_model == BoxModel::kCuboid) {
+  if (usesCuboid(o)) {
     for (std::size_t l = 0; l < s.landmarks.size(); ++l) {
       if (!problem.HasParameterBlock(s.landmarks[l].data())) continue;
       const LandmarkVector& initial = data.landmarks[l];
@@ -701,7 +713,7 @@ std::vector<double> landmarkCosts(const Data& data, const RefinerOptions& o, con
         return;
       }
       double rho[3];
-      if (std::is_same_v<std::decay_t<decltype(residual)>, CuboidBoxResidual> && o.edge_wise_loss) {
+      if (edgeWise<std::decay_t<decltype(residual)>>(o)) {
         for (const double v : r) {
           loss->Evaluate(v * v, rho);
           cost[obs.landmark] += rho[0];
@@ -725,7 +737,7 @@ Solution fitLandmarks(const Data& data, const RefinerOptions& o, const Eigen::Qu
                       const Eigen::Vector3d& t, const std::vector<LandmarkVector>& landmarks0,
                       const std::vector<Eigen::Vector3d>& knots) {
   Solution best = solve(data, o, q, t, landmarks0, knots, {}, true, false);
-  if (!o.floor_residual || o.box_model != BoxModel::kCuboid) return best;
+  if (!usesCuboid(o)) return best;
   std::vector<double> best_cost = landmarkCosts(data, o, best);
   for (int start = 1; start < kHeadingStarts; ++start) {
     std::vector<LandmarkVector> turned = landmarks0;
@@ -748,7 +760,7 @@ Solution fitLandmarks(const Data& data, const RefinerOptions& o, const Eigen::Qu
 // there. std::nullopt when nothing improves.
 std::optional<Solution> polishLandmarks(const Data& data, const RefinerOptions& o,
                                         const Solution& s) {
-  if (!o.floor_residual || o.box_model != BoxModel::kCuboid) return std::nullopt;
+  if (!usesCuboid(o)) return std::nullopt;
   const std::vector<double> cost = landmarkCosts(data, o, s);
   const Solution refit = fitLandmarks(data, o, s.q, s.t, s.landmarks, s.knots);
   const std::vector<double> refit_cost = landmarkCosts(data, o, refit);
@@ -971,15 +983,14 @@ RefinementResult refineExtrinsic(std::span<const Associations> associations,
   {
     // collect() checks the centre and its floor point; a cuboid's corners must be in front
     // of every camera too, at the nominal extrinsic (the residual RMS before) and the start.
-    Solution logged;
-    logged.q = Eigen::Quaterniond(camera.body_from_camera.linear());
-    logged.t = camera.body_from_camera.translation();
-    dropUnevaluable(data, options, logged);
-    if (start) {
-      logged.q = Eigen::Quaterniond(from.linear());
-      logged.t = from.translation();
-      dropUnevaluable(data, options, logged);
-    }
+    const auto keepEvaluableAt = [&](const Eigen::Isometry3d& body_from_camera) {
+      Solution at;
+      at.q = Eigen::Quaterniond(body_from_camera.linear());
+      at.t = body_from_camera.translation();
+      dropUnevaluable(data, options, at);
+    };
+    keepEvaluableAt(camera.body_from_camera);
+    if (start) keepEvaluableAt(from);
   }
   const auto too_few = [&](const Data& d) {
     return static_cast<int>(d.landmarks.size()) < options.min_landmarks;

@@ -161,6 +161,13 @@ Scene makeScene(const Eigen::Isometry3d& true_mounting, bool straight, std::uint
   return {Episode("e", nominal, frames, dets), group};
 }
 
+// The estimate's largest error against the aim of 0.2° and 1 cm per axis (1: at the aim).
+double worstOfAim(const Eigen::Isometry3d& truth, const RefinementResult& r) {
+  const Eigen::Vector3d rotation = rotationDeltaBody(truth, r.refined).cwiseAbs() / kDeg;
+  const Eigen::Vector3d translation = (r.refined.translation() - truth.translation()).cwiseAbs();
+  return std::max(rotation.maxCoeff() / 0.2, translation.maxCoeff() / 0.01);
+}
+
 RefinementResult refine(const Scene& s, RefinerOptions o = {}) {
   o.sigma_box_fraction = 0.0;  // the test's noise does not grow with the box
   o.sigma_px = 0.5;
@@ -485,11 +492,7 @@ TEST(ExtrinsicRefiner, CuboidBoxesReadAsCylindersBiasTheEstimate) {
   const Eigen::Isometry3d truth =
       perturbed(vacuum().body_from_camera, {1.0, 2.0, 1.5}, {0.03, 0, 0});
   const Scene s = makeScene(truth, false, 11, 0.0);
-  const auto worst = [&](const RefinementResult& r) {
-    const Eigen::Vector3d rotation = rotationDeltaBody(truth, r.refined).cwiseAbs() / kDeg;
-    const Eigen::Vector3d translation = (r.refined.translation() - truth.translation()).cwiseAbs();
-    return std::max(rotation.maxCoeff() / 0.2, translation.maxCoeff() / 0.01);
-  };
+  const auto worst = [&](const RefinementResult& r) { return worstOfAim(truth, r); };
   const RefinementResult cuboid = refine(s);
   RefinerOptions o;
   o.box_model = BoxModel::kCylinder;
@@ -508,11 +511,7 @@ TEST(ExtrinsicRefiner, AnOccludedEdgeCountsLessThanItsWholeBox) {
   const Eigen::Isometry3d truth =
       perturbed(vacuum().body_from_camera, {1.0, 2.0, 1.5}, {0.03, 0, 0});
   const Scene s = makeScene(truth, false, 7, 0.5, 0.0, 0.0, Shape::kCuboid, 0.33);
-  const auto worst = [&](const RefinementResult& r) {
-    const Eigen::Vector3d rotation = rotationDeltaBody(truth, r.refined).cwiseAbs() / kDeg;
-    const Eigen::Vector3d translation = (r.refined.translation() - truth.translation()).cwiseAbs();
-    return std::max(rotation.maxCoeff() / 0.2, translation.maxCoeff() / 0.01);
-  };
+  const auto worst = [&](const RefinementResult& r) { return worstOfAim(truth, r); };
   const RefinementResult edge_wise = refine(s);
   RefinerOptions o;
   o.edge_wise_loss = false;

@@ -134,6 +134,11 @@ struct RefinerOptions {
   /// max_iterations < 1, a non-finite floor_z_m, max_footprint_radius_m not in (0, 10],
   /// non-positive drift options or guided_gate, guided_rounds < 0.
   void validate() const;
+  /// Whether the loss applies to each box edge: the cuboid model, with the floor residual,
+  /// and edge_wise_loss.
+  [[nodiscard]] bool lossPerEdge() const {
+    return floor_residual && box_model == BoxModel::kCuboid && edge_wise_loss;
+  }
 };
 
 /// The voxel miner's min_score for the associations a calibration uses (mining's default is
