@@ -10,33 +10,43 @@
 # `voxmatch calibrate` call, for instance SIMULATE_ARGS="--drift 0.005" for a trajectory that
 # drifts less and CALIBRATE_ARGS="--drift-position-fraction 0.007 --drift-heading-deg-per-m
 # 0.33" for a drift prior to match (docs/calibration.md).
+# JOBS (environment, default 1) runs that many simulate-and-calibrate runs at a time; the
+# tables do not depend on it.
 # Usage: benchmarks/calibration_study.sh [BUILD_DIR] [WORK_DIR] [HOMES]
 set -euo pipefail
 simulate_args=${SIMULATE_ARGS:-}
 calibrate_args=${CALIBRATE_ARGS:-}
+jobs=${JOBS:-1}
 build=${1:-build}
 work=${2:-$(mktemp -d)}
 homes=${3:-1}
 voxmatch="$build/bin/voxmatch"
 mkdir -p "$work"
 rm -f "$work/errors.txt"
+# One run: simulate seed $1 with camera $2 ("true" or "bumped"), then calibrate --check it.
+# calibrate's exit code is its verdict, so it is not an error here.
+run_one() {
+  local seed=$1 camera=$2 data="$work/$2$1" bump=""
+  [ "$camera" = bumped ] && bump="--perturb-rotation 1,2,1.5 --perturb-translation 0.03,0,0"
+  # shellcheck disable=SC2086
+  "$voxmatch" simulate --preset demo --homes "$homes" --seed "$seed" $bump $simulate_args \
+    --no-plot --force --out "$data" > /dev/null || exit 1
+  # shellcheck disable=SC2086
+  "$voxmatch" calibrate "$data" --check $calibrate_args --out "$data.yaml" --force \
+    > "$data.txt" || true
+}
+export -f run_one
+export work homes voxmatch simulate_args calibrate_args
+for seed in 1 2 3 4 5 6 7 8 9 10; do
+  for camera in true bumped; do
+    echo "$seed $camera"
+  done
+done | xargs -P "$jobs" -n 2 bash -c 'run_one "$0" "$1"'
 echo "| seed | camera | verdict | objects | roll | pitch | yaw | x (cm) | y (cm) | z (cm) |"
 echo "|---|---|---|---|---|---|---|---|---|---|"
 for seed in 1 2 3 4 5 6 7 8 9 10; do
   for camera in true bumped; do
     data="$work/$camera$seed"
-    if [ "$camera" = bumped ]; then
-      bump="--perturb-rotation 1,2,1.5 --perturb-translation 0.03,0,0"
-    else
-      bump=""
-    fi
-    # shellcheck disable=SC2086
-    "$voxmatch" simulate --preset demo --homes "$homes" --seed "$seed" $bump $simulate_args \
-      --no-plot --force --out "$data" > /dev/null
-    set +e
-    # shellcheck disable=SC2086
-    "$voxmatch" calibrate "$data" --check $calibrate_args --out "$data.yaml" --force > "$data.txt"
-    set -e
     awk -v seed="$seed" -v camera="$camera" '
       # The bump is Rz(1.5°) Ry(2°) Rx(1°) (simulate composes roll, pitch, yaw so); the report
       # gives the rotation vector about the body axes, which for it is (0.974, 2.013, 1.482)°.

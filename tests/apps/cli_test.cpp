@@ -350,9 +350,10 @@ TEST(Cli, CalibratesASimulatedHomeAndChecksIt) {
   const Camera refined = io::readCamera(camera);
   EXPECT_EQ(refined.K, logged.K);
   EXPECT_FALSE(refined.body_from_camera.isApprox(logged.body_from_camera, 1e-9));
-  // Refusing to overwrite, then the JSON report with a verdict: the 2° pitch is found.
+  // Refusing to overwrite, then the JSON report with a verdict: the 2° pitch is found (one
+  // mine-and-refine round is enough for that; the run above went through all three).
   EXPECT_EQ(run("calibrate " + data.string() + " --out " + camera.string(), dir).exit_code, 1);
-  r = run("calibrate --json --check " + data.string(), dir);
+  r = run("calibrate --json --check --rounds 1 " + data.string(), dir);
   ASSERT_TRUE(r.exit_code == 3 || r.exit_code == 4) << r.out << r.err;
   const auto j = nlohmann::json::parse(r.out);
   EXPECT_EQ(j["axes"].size(), 6u);
@@ -387,34 +388,31 @@ TEST(Cli, CalibratesASimulatedHomeAndChecksIt) {
     EXPECT_EQ(lines(r.err), 1u) << r.err;
     EXPECT_EQ(r.out, "");
   }
-  // The drift prior reaches the refiner: a hundredfold tighter prior lets the trajectory's
-  // correction grow less than the default does on this drifting home.
-  const auto largestDrift = [&](const std::string& args) {
+  // One round with each option below; `defaults` is the one with none.
+  const auto report = [&](const std::string& args) {
     const Result d = run("calibrate --json --rounds 1 " + data.string() + args, dir);
     EXPECT_EQ(d.exit_code, 0) << args << d.err;
-    const auto report = nlohmann::json::parse(d.out);
-    EXPECT_GT(report["drift_knots"].get<int>(), 2) << args;
-    return report["max_drift_m"].get<double>();
+    return d.exit_code == 0 ? nlohmann::json::parse(d.out) : nlohmann::json::object();
   };
-  EXPECT_LT(largestDrift(" --drift-position-fraction 0.0002 --drift-heading-deg-per-m 0.01"),
-            largestDrift(""));
-  // The box model reaches the refiner: one 4-edge residual per observation for the cuboid,
-  // two 2-D ones (top edge, floor contact) for the cylinder.
+  const nlohmann::json defaults = report("");
+  // The drift prior reaches the refiner: a hundredfold tighter prior lets the trajectory's
+  // correction grow less than the default does on this drifting home.
+  const nlohmann::json tight =
+      report(" --drift-position-fraction 0.0002 --drift-heading-deg-per-m 0.01");
+  EXPECT_GT(defaults.value("drift_knots", 0), 2);
+  EXPECT_GT(tight.value("drift_knots", 0), 2);
+  EXPECT_LT(tight.value("max_drift_m", 1e9), defaults.value("max_drift_m", 0.0));
+  // The box model reaches the refiner: one 4-edge residual per observation for the cuboid
+  // (the default), two 2-D ones (top edge, floor contact) for the cylinder.
   for (const auto& [model, per_observation] :
        std::vector<std::pair<std::string, int>>{{"cuboid", 1}, {"cylinder", 2}}) {
-    const Result m =
-        run("calibrate --json --rounds 1 --box-model " + model + " " + data.string(), dir);
-    ASSERT_EQ(m.exit_code, 0) << model << m.err;
-    const auto report = nlohmann::json::parse(m.out);
-    EXPECT_EQ(report["box_model"], model);
-    EXPECT_EQ(report["residual_blocks"].get<int>(),
-              per_observation * report["observations"].get<int>())
+    const nlohmann::json m = model == "cuboid" ? defaults : report(" --box-model " + model);
+    EXPECT_EQ(m.value("box_model", ""), model);
+    EXPECT_EQ(m.value("residual_blocks", 0), per_observation * m.value("observations", -1))
         << model;
-    EXPECT_EQ(report["loss_per"], model == "cuboid" ? "edge" : "block") << model;
+    EXPECT_EQ(m.value("loss_per", ""), model == "cuboid" ? "edge" : "block") << model;
   }
-  const Result whole = run("calibrate --json --rounds 1 --whole-box-loss " + data.string(), dir);
-  ASSERT_EQ(whole.exit_code, 0) << whole.err;
-  EXPECT_EQ(nlohmann::json::parse(whole.out)["loss_per"], "block");
+  EXPECT_EQ(report(" --whole-box-loss").value("loss_per", ""), "block");
 }
 
 // Rows of a CSV file as header-name → value maps.
