@@ -4,10 +4,13 @@
 
 #include <cmath>
 #include <cstdio>
+#include <iomanip>
 #include <iostream>
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <sstream>
+
+#include <unistd.h>
 
 #include "commands.hpp"
 #include "mine_config.hpp"
@@ -153,13 +156,19 @@ int runCalibrate(const CalibrateArgs& args) {
     }
   }
   // Alternate: mine with the current extrinsic, refine from the associations, until the
-  // estimate moves less than 0.01° and 1 mm or the rounds run out.
+  // estimate moves less than 0.01° and 1 mm or the rounds run out. A round takes from seconds
+  // to minutes: on a terminal, stderr says where it is.
+  const bool show_progress = ::isatty(STDERR_FILENO) != 0;
   Eigen::Isometry3d current = camera.body_from_camera;
   calib::RefinementResult result;
   int rounds = 0;
   for (int round = 0; round < args.rounds; ++round) {
+    if (show_progress) {
+      std::cerr << "round " << round + 1 << "/" << args.rounds << ": mining" << std::endl;
+    }
     const std::vector<Episode> mined_with = withMounting(episodes, current);
     const mining::PairSet pairs = mining::mineDataset(*miner, mined_with, args.threads);
+    if (show_progress) std::cerr << "round " << round + 1 << ": refining" << std::endl;
     std::vector<calib::Associations> associations;
     for (std::size_t e = 0; e < episodes.size(); ++e) {
       associations.push_back(
@@ -170,9 +179,18 @@ int runCalibrate(const CalibrateArgs& args) {
         associations, refiner,
         round == 0 ? std::nullopt : std::optional<Eigen::Isometry3d>(current));
     ++rounds;
-    if (!result.ok()) break;
+    if (!result.ok()) {
+      if (show_progress) std::cerr << "round " << round + 1 << ": no estimate" << std::endl;
+      break;
+    }
     const double moved_deg = calib::rotationDeltaBody(current, result.refined).norm() * 180 / M_PI;
     const double moved_m = (result.refined.translation() - current.translation()).norm();
+    if (show_progress) {
+      std::cerr << "round " << round + 1 << ": the estimate moved " << std::fixed
+                << std::setprecision(3) << moved_deg << " deg, " << std::setprecision(1)
+                << moved_m * 1000 << " mm\n"
+                << std::defaultfloat;
+    }
     current = result.refined;
     if (moved_deg < 0.01 && moved_m < 0.001) break;
   }
