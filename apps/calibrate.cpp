@@ -9,6 +9,7 @@
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <sstream>
+#include <string>
 
 #include <unistd.h>
 
@@ -163,12 +164,15 @@ int runCalibrate(const CalibrateArgs& args) {
   calib::RefinementResult result;
   int rounds = 0;
   for (int round = 0; round < args.rounds; ++round) {
-    if (show_progress) {
-      std::cerr << "round " << round + 1 << "/" << args.rounds << ": mining" << std::endl;
-    }
+    const auto progress = [&](const std::string& what) {
+      if (show_progress) {
+        std::cerr << "round " << round + 1 << "/" << args.rounds << ": " << what << std::endl;
+      }
+    };
+    progress("mining");
     const std::vector<Episode> mined_with = withMounting(episodes, current);
     const mining::PairSet pairs = mining::mineDataset(*miner, mined_with, args.threads);
-    if (show_progress) std::cerr << "round " << round + 1 << ": refining" << std::endl;
+    progress("refining");
     std::vector<calib::Associations> associations;
     for (std::size_t e = 0; e < episodes.size(); ++e) {
       associations.push_back(
@@ -180,16 +184,16 @@ int runCalibrate(const CalibrateArgs& args) {
         round == 0 ? std::nullopt : std::optional<Eigen::Isometry3d>(current));
     ++rounds;
     if (!result.ok()) {
-      if (show_progress) std::cerr << "round " << round + 1 << ": no estimate" << std::endl;
+      progress("no estimate");
       break;
     }
     const double moved_deg = calib::rotationDeltaBody(current, result.refined).norm() * 180 / M_PI;
     const double moved_m = (result.refined.translation() - current.translation()).norm();
     if (show_progress) {
-      std::cerr << "round " << round + 1 << ": the estimate moved " << std::fixed
-                << std::setprecision(3) << moved_deg << " deg, " << std::setprecision(1)
-                << moved_m * 1000 << " mm\n"
-                << std::defaultfloat;
+      std::ostringstream moved;
+      moved << std::fixed << std::setprecision(3) << moved_deg << " deg, " << std::setprecision(1)
+            << moved_m * 1000 << " mm";
+      progress("the estimate moved " + moved.str());
     }
     current = result.refined;
     if (moved_deg < 0.01 && moved_m < 0.001) break;
