@@ -42,6 +42,7 @@ struct CalibrateArgs {
   bool no_floor_residual = false;
   bool no_drift_model = false;
   bool whole_box_loss = false;
+  bool keep_predicted_truncated = false;
   std::optional<double> drift_interval;
   std::optional<double> drift_position_fraction;
   std::optional<double> drift_heading_deg_per_m;
@@ -120,6 +121,7 @@ int runCalibrate(const CalibrateArgs& args) {
     refiner.drift_heading_deg_per_m = *args.drift_heading_deg_per_m;
   }
   refiner.guided_rounds = args.guided_rounds;
+  refiner.drop_predicted_truncated = !args.keep_predicted_truncated;
   std::string method = "voxel";
   mining::PolygonMinerOptions polygon;
   mining::VoxelMinerOptions voxel;
@@ -227,6 +229,7 @@ int runCalibrate(const CalibrateArgs& args) {
     j["rms_before_px"] = result.rms_before_px;
     j["rms_after_px"] = result.rms_after_px;
     j["guided_rounds"] = result.guided_rounds;
+    j["near_border_views"] = result.near_border_views;
     j["drift_knots"] = result.drift_knots;
     j["max_drift_m"] = result.max_drift_m;
     j["max_drift_deg"] = result.max_drift_deg;
@@ -275,7 +278,11 @@ int runCalibrate(const CalibrateArgs& args) {
         out << line;
       }
       out << "guided matching: " << result.guided_rounds << " round"
-          << (result.guided_rounds == 1 ? "" : "s") << "\n\n";
+          << (result.guided_rounds == 1 ? "" : "s");
+      if (result.near_border_views > 0) {
+        out << ", " << result.near_border_views << " views left out near the image border";
+      }
+      out << "\n\n";
       out << "  axis    change from logged      1 sigma     status\n";
       for (std::size_t i = 0; i < 6; ++i) {
         std::snprintf(
@@ -363,6 +370,9 @@ void registerCalibrate(CLI::App& app, Runner& runner) {
   sub->add_option("--guided-rounds", args->guided_rounds,
                   "rounds of guided matching after the first solve (0: only the mined groups)")
       ->capture_default_str();
+  sub->add_flag("--keep-predicted-truncated", args->keep_predicted_truncated,
+                "cuboid model: let guided matching keep views whose predicted box nears an "
+                "image border (only boxes observed at a border are left out)");
   sub->add_option("--loss", args->loss, "robust loss: cauchy or huber")->capture_default_str();
   sub->add_option("--loss-scale", args->loss_scale, "robust loss scale, whitened units (2)");
   sub->add_option("--threads", args->threads, "mining threads (0: every core)")

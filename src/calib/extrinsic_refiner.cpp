@@ -824,15 +824,33 @@ void dropUnevaluable(Data& data, const RefinerOptions& o, Solution state) {
   data.observations = std::move(observations);
 }
 
+// Whether a cuboid's predicted box — the observed edges moved by the whitened residuals `r` —
+// comes within border_px + predicted_border_sigmas × σ of an image border
+// (RefinerOptions::drop_predicted_truncated).
+bool predictedNearBorder(const CuboidBoxResidual& residual, const std::array<double, 4>& r,
+                         const Camera& camera, const RefinerOptions& o) {
+  const double sigma = residual.model.sigma_px;
+  const double margin = o.border_px + o.predicted_border_sigmas * sigma;
+  std::array<double, 4> edge;  // x_min, x_max, y_min, y_max
+  for (std::size_t i = 0; i < 4; ++i) edge[i] = residual.box[i] + sigma * r[i];
+  return edge[0] <= margin || edge[2] <= margin || edge[1] >= camera.width_px - margin ||
+         edge[3] >= camera.height_px - margin;
+}
+
+// Guided matching's associations: per episode, the group of each detection.
+struct GuidedMatches {
+  std::vector<std::vector<std::size_t>> groups;
+  std::size_t near_border = 0;  ///< matched a landmark, predicted near a border: left out
+};
+
 // Guided matching: the detections (untruncated) whose box matches a landmark's prediction in
 // its frame — the top and bottom centres with the floor residual, the centre without, within
-// guided_gate in whitened RMS — become that landmark's group, each detection and landmark
-// taking its best match in a frame; the others become groups of one. Returns one group list
-// per episode, for collect().
-std::vector<std::vector<std::size_t>> guidedGroups(std::span<const Associations> associations,
-                                                   const Camera& camera, const RefinerOptions& o,
-                                                   const Data& data, const Solution& s) {
-  std::vector<std::vector<std::size_t>> groups;
+// guided_gate in whitened RMS, and (cuboid model) its predicted box not near an image border —
+// become that landmark's group, each detection and landmark taking its best match in a frame;
+// the others become groups of one. For collect().
+GuidedMatches guidedGroups(std::span<const Associations> associations, const Camera& camera,
+                           const RefinerOptions& o, const Data& data, const Solution& s) {
+  GuidedMatches matches;
   std::size_t next = s.landmarks.size();  // group ids of unmatched detections
   for (std::size_t episode = 0; episode < associations.size(); ++episode) {
     const Episode& e = *associations[episode].episode;
@@ -846,9 +864,14 @@ std::vector<std::vector<std::size_t>> guidedGroups(std::span<const Associations>
     for (std::size_t l = 0; l < s.landmarks.size(); ++l) {
       if (data.landmark_episode[l] == episode) landmarks.push_back(l);
     }
+    struct Candidate {
+      double rms;
+      std::size_t d, l;
+    };
     for (std::size_t f = 0; f < e.frames().size(); ++f) {
       const Frame& frame = e.frames()[f];
-      std::vector<std::tuple<double, std::size_t, std::size_t>> candidates;  // rms, d, l
+      std::vector<Candidate> candidates;
+      std::vector<std::size_t> near_border;  // detections matching a landmark near a border
       for (const std::size_t d : by_frame[f]) {
         const Box& box = e.detections()[d].box_px;
         if (truncated(box, camera, o.border_px)) continue;
@@ -862,36 +885,54 @@ std::vector<std::vector<std::size_t>> guidedGroups(std::span<const Associations>
           double squares = 0.0;
           int components = 0;
           bool ok = true;
+          bool at_border = false;
           forEachResidual(obs, o, [&](const auto& residual) {
-            std::array<double, std::decay_t<decltype(residual)>::kSize> r;
+            using Residual = std::decay_t<decltype(residual)>;
+            std::array<double, Residual::kSize> r;
             if (!ok || !evaluateOn(residual, obs, s, landmark.data(), r.data())) {
               ok = false;
               return;
             }
             for (const double v : r) squares += v * v;
             components += static_cast<int>(r.size());
+            if constexpr (std::is_same_v<Residual, CuboidBoxResidual>) {
+              at_border = o.drop_predicted_truncated && predictedNearBorder(residual, r, camera, o);
+            }
           });
           if (!ok) continue;
           const double rms = std::sqrt(squares / components);
-          if (rms < o.guided_gate) candidates.emplace_back(rms, d, l);
+          if (rms >= o.guided_gate) continue;
+          if (at_border) {
+            near_border.push_back(d);
+          } else {
+            candidates.push_back({rms, d, l});
+          }
         }
       }
-      std::sort(candidates.begin(), candidates.end());
+      std::sort(candidates.begin(), candidates.end(), [](const Candidate& a, const Candidate& b) {
+        return std::tie(a.rms, a.d, a.l) < std::tie(b.rms, b.d, b.l);
+      });
       std::vector<std::size_t> taken_detections, taken_landmarks;
-      for (const auto& [rms, d, l] : candidates) {
-        if (std::find(taken_detections.begin(), taken_detections.end(), d) !=
+      for (const Candidate& c : candidates) {
+        if (std::find(taken_detections.begin(), taken_detections.end(), c.d) !=
                 taken_detections.end() ||
-            std::find(taken_landmarks.begin(), taken_landmarks.end(), l) != taken_landmarks.end()) {
+            std::find(taken_landmarks.begin(), taken_landmarks.end(), c.l) !=
+                taken_landmarks.end()) {
           continue;
         }
-        taken_detections.push_back(d);
-        taken_landmarks.push_back(l);
-        group[d] = l;
+        taken_detections.push_back(c.d);
+        taken_landmarks.push_back(c.l);
+        group[c.d] = c.l;
+      }
+      std::sort(near_border.begin(), near_border.end());
+      near_border.erase(std::unique(near_border.begin(), near_border.end()), near_border.end());
+      for (const std::size_t d : near_border) {
+        if (group[d] >= s.landmarks.size()) ++matches.near_border;  // left unmatched
       }
     }
-    groups.push_back(std::move(group));
+    matches.groups.push_back(std::move(group));
   }
-  return groups;
+  return matches;
 }
 
 }  // namespace
@@ -952,6 +993,9 @@ void RefinerOptions::validate() const {
   }
   if (!std::isfinite(guided_gate) || !(guided_gate > 0.0)) {
     throw OptionError("guided_gate", "must be positive", fmt(guided_gate));
+  }
+  if (!std::isfinite(predicted_border_sigmas) || predicted_border_sigmas < 0.0) {
+    throw OptionError("predicted_border_sigmas", "must be >= 0", fmt(predicted_border_sigmas));
   }
 }
 
@@ -1017,11 +1061,10 @@ RefinementResult refineExtrinsic(std::span<const Associations> associations,
   // Guided matching: every detection that matches a landmark's prediction joins it, and the
   // problem is rebuilt from those groups (the given ones only seeded the landmarks).
   for (int round = 0; round < options.guided_rounds; ++round) {
-    const std::vector<std::vector<std::size_t>> groups =
-        guidedGroups(associations, camera, options, data, all_free);
+    const GuidedMatches matches = guidedGroups(associations, camera, options, data, all_free);
     std::vector<Associations> guided;
     for (std::size_t e = 0; e < associations.size(); ++e) {
-      guided.push_back({associations[e].episode, groups[e]});
+      guided.push_back({associations[e].episode, matches.groups[e]});
     }
     const Eigen::Isometry3d estimate = makeRigid(all_free.q, all_free.t);
     Data rebuilt = collect(guided, camera, options, estimate, all_free.landmarks);
@@ -1035,6 +1078,7 @@ RefinementResult refineExtrinsic(std::span<const Associations> associations,
     iterations += all_free.iterations;
     data = std::move(rebuilt);
     ++result.guided_rounds;
+    result.near_border_views = matches.near_border;
   }
   // Footprint modes the early estimates favoured, left (a few passes at most: each is a
   // landmark fit from every heading and a solve).

@@ -412,7 +412,11 @@ TEST(Cli, CalibratesASimulatedHomeAndChecksIt) {
         << model;
     EXPECT_EQ(m.value("loss_per", ""), model == "cuboid" ? "edge" : "block") << model;
   }
-  EXPECT_EQ(report(" --whole-box-loss").value("loss_per", ""), "block");
+  // Two more options in one run: the loss per box, and the views predicted at the border kept.
+  EXPECT_GT(defaults.value("near_border_views", 0), 0);
+  const nlohmann::json whole_kept = report(" --whole-box-loss --keep-predicted-truncated");
+  EXPECT_EQ(whole_kept.value("loss_per", ""), "block");
+  EXPECT_EQ(whole_kept.value("near_border_views", -1), 0);
 }
 
 // Rows of a CSV file as header-name → value maps.

@@ -58,7 +58,7 @@ struct Scene {
 
 Scene makeScene(const Eigen::Isometry3d& true_mounting, bool straight, std::uint32_t seed,
                 double noise_px = 0.5, double drift_deg = 0.0, double drift_m = 0.0,
-                Shape shape = Shape::kCuboid, double occluded_share = 0.0) {
+                Shape shape = Shape::kCuboid, double occluded_share = 0.0, bool clipped = false) {
   Camera nominal = vacuum();
   Camera truth = nominal;
   truth.body_from_camera = true_mounting;
@@ -122,6 +122,12 @@ Scene makeScene(const Eigen::Isometry3d& true_mounting, bool straight, std::uint
           if (pixel) image.extend(*pixel);
         }
         if (!visible) continue;
+        if (clipped) {
+          // As a detector boxes a truncated object: at the border, then noise on each edge.
+          image = image.intersection(
+              Eigen::AlignedBox2d(Eigen::Vector2d(0, 0), Eigen::Vector2d(640, 480)));
+          if (image.isEmpty()) continue;
+        }
         box = {image.min().x() + n(rng), image.min().y() + n(rng), image.max().x() + n(rng),
                image.max().y() + n(rng)};
         if (occluded_share > 0.0 && u(rng) < occluded_share) {
@@ -147,7 +153,13 @@ Scene makeScene(const Eigen::Isometry3d& true_mounting, bool straight, std::uint
         const double cu = centre->x() + n(rng), tv = top->y() + n(rng), bv = bottom->y() + n(rng);
         box = {cu - half_w, tv, cu + half_w, bv};
       }
-      if (box.x_min < 5 || box.x_max > 635 || box.y_min < 5 || box.y_max > 475) continue;
+      if (clipped) {
+        box = {std::clamp(box.x_min, 0.0, 640.0), std::clamp(box.y_min, 0.0, 480.0),
+               std::clamp(box.x_max, 0.0, 640.0), std::clamp(box.y_max, 0.0, 480.0)};
+        if (box.width() < 2.0 || box.height() < 2.0) continue;
+      } else if (box.x_min < 5 || box.x_max > 635 || box.y_min < 5 || box.y_max > 475) {
+        continue;
+      }
       Detection d;
       d.id = DetectionId(static_cast<std::int64_t>(dets.size()));
       d.frame_id = FrameId(static_cast<std::int64_t>(f));
@@ -168,9 +180,9 @@ double worstOfAim(const Eigen::Isometry3d& truth, const RefinementResult& r) {
   return std::max(rotation.maxCoeff() / 0.2, translation.maxCoeff() / 0.01);
 }
 
-RefinementResult refine(const Scene& s, RefinerOptions o = {}) {
+RefinementResult refine(const Scene& s, RefinerOptions o = {}, double sigma_px = 0.5) {
   o.sigma_box_fraction = 0.0;  // the test's noise does not grow with the box
-  o.sigma_px = 0.5;
+  o.sigma_px = sigma_px;
   const std::vector<Associations> a = {{&s.episode, s.group}};
   return refineExtrinsic(a, o);
 }
@@ -522,6 +534,26 @@ TEST(ExtrinsicRefiner, AnOccludedEdgeCountsLessThanItsWholeBox) {
   EXPECT_GT(worst(whole_box), 1.3 * worst(edge_wise));
 }
 
+TEST(ExtrinsicRefiner, ViewsPredictedAtTheBorderAreLeftOut) {
+  // Objects cut by the image border are boxed at the border, then every edge gets 2 px of
+  // noise: a cut edge that moved inwards past border_px passes the observed-box test, and an
+  // edge just inside the border is kept only when its noise moved it inwards.
+  const Eigen::Isometry3d truth =
+      perturbed(vacuum().body_from_camera, {1.0, 2.0, 1.5}, {0.03, 0, 0});
+  const Scene s = makeScene(truth, false, 7, 2.0, 0.0, 0.0, Shape::kCuboid, 0.0, true);
+  const auto worst = [&](const RefinementResult& r) { return worstOfAim(truth, r); };
+  const RefinementResult dropped = refine(s, {}, 2.0);
+  RefinerOptions o;
+  o.drop_predicted_truncated = false;
+  const RefinementResult kept = refine(s, o, 2.0);
+  ASSERT_TRUE(dropped.ok() && kept.ok()) << dropped.failure << kept.failure;
+  EXPECT_LT(dropped.observations, kept.observations);
+  EXPECT_GT(dropped.near_border_views, 0u);
+  EXPECT_EQ(kept.near_border_views, 0u);
+  EXPECT_LT(worst(dropped), 1.0) << worst(kept);  // within 0.2° and 1 cm
+  EXPECT_GT(worst(kept), 1.5 * worst(dropped));
+}
+
 TEST(ExtrinsicRefiner, StartsFromAGivenEstimateAndReportsAboutTheNominal) {
   const Eigen::Isometry3d nominal = vacuum().body_from_camera;
   const Eigen::Isometry3d truth = perturbed(nominal, {1.0, 2.0, 1.5}, {0.03, 0, 0});
@@ -625,6 +657,7 @@ TEST(RefinerOptions, ValidateRejectsBadValues) {
   rejects([](RefinerOptions& o) { o.drift_turn_fraction = 0; }, "drift_turn_fraction");
   rejects([](RefinerOptions& o) { o.guided_rounds = -1; }, "guided_rounds");
   rejects([](RefinerOptions& o) { o.guided_gate = 0; }, "guided_gate");
+  rejects([](RefinerOptions& o) { o.predicted_border_sigmas = -1; }, "predicted_border_sigmas");
 }
 
 }  // namespace

@@ -21,7 +21,8 @@
 //    the projection of the centre biased pitch and height on simulated homes, and reading a
 //    cuboid's box as a cylinder's biased yaw and the horizontal offsets: docs/calibration.md.)
 //  - without the floor residual: the landmark's centre projects to the box centre.
-// Boxes touching the image border (truncated) are left out. A robust loss (Cauchy or Huber,
+// Boxes touching the image border (truncated) are left out, and (cuboid model) guided matching
+// leaves out views whose predicted box nears a border. A robust loss (Cauchy or Huber,
 // scale in whitened units) limits wrong associations; with the cuboid model it applies to each
 // box edge on its own (edge_wise_loss), so an occluded side costs only its edge. Robot poses are
 // constants, corrected (option, on by default) by a smooth planar drift model with a prior; guided
@@ -119,6 +120,14 @@ struct RefinerOptions {
   /// pulled the estimate towards it (docs/calibration.md).
   int guided_rounds = 1;
   double guided_gate = 2.0;
+  /// With the cuboid model, guided matching also leaves out a view whose *predicted* box (at
+  /// the first solve) comes within border_px + predicted_border_sigmas × its σ of an image
+  /// border. The observed-box test alone keeps a truncated view whenever the detector's
+  /// noise moved its cut edge inwards past border_px, and drops a view whose edge lies just
+  /// inside the border whenever the noise moved it outwards; views near the borders biased
+  /// the forward offset by −0.2 to −0.7 cm on simulated homes (docs/calibration.md).
+  bool drop_predicted_truncated = true;
+  double predicted_border_sigmas = 2.0;
   /// Sparse linear algebra (SuiteSparse): SPARSE_SCHUR for the solves and SPARSE_QR for the
   /// covariance, instead of DENSE_SCHUR and DENSE_SVD. The drift knots stay in the reduced
   /// system once the landmarks are eliminated, so its dense form grows with the cube of the
@@ -132,7 +141,8 @@ struct RefinerOptions {
   /// sigma_box_fraction, non-positive loss_scale, negative border_px, min_observations < 2,
   /// min_landmarks < 1, negative min_baseline_m, non-positive observability limits,
   /// max_iterations < 1, a non-finite floor_z_m, max_footprint_radius_m not in (0, 10],
-  /// non-positive drift options or guided_gate, guided_rounds < 0.
+  /// non-positive drift options or guided_gate, guided_rounds < 0, negative
+  /// predicted_border_sigmas.
   void validate() const;
   /// Whether the loss applies to each box edge: the cuboid model, with the floor residual,
   /// and edge_wise_loss.
@@ -167,7 +177,10 @@ struct RefinementResult {
   double rms_before_px = 0.0;
   double rms_after_px = 0.0;  ///< … refined
   int iterations = 0;
-  int guided_rounds = 0;        ///< guided-matching rounds that rebuilt the problem
+  int guided_rounds = 0;  ///< guided-matching rounds that rebuilt the problem
+  /// Views guided matching left out in its last round because their predicted box nears an
+  /// image border (RefinerOptions::drop_predicted_truncated), though they matched a landmark.
+  std::size_t near_border_views = 0;
   std::size_t drift_knots = 0;  ///< trajectory knots of the drift model (0 without it)
   double max_drift_m = 0.0;     ///< largest drift correction at a knot: shift (m) …
   double max_drift_deg = 0.0;   ///< … and heading (degrees)
