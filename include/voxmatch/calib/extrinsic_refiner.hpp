@@ -127,7 +127,7 @@ struct RefinerOptions {
   /// inside the border whenever the noise moved it outwards; views near the borders biased
   /// the forward offset by −0.2 to −0.7 cm on simulated homes (docs/calibration.md).
   bool drop_predicted_truncated = true;
-  double predicted_border_sigmas = 2.0;
+  double predicted_border_sigmas = 2.0;  ///< the margin beyond border_px, in the view's σ
   /// Sparse linear algebra (SuiteSparse): SPARSE_SCHUR for the solves and SPARSE_QR for the
   /// covariance, instead of DENSE_SCHUR and DENSE_SVD. The drift knots stay in the reduced
   /// system once the landmarks are eliminated, so its dense form grows with the cube of the
