@@ -830,11 +830,9 @@ void dropUnevaluable(Data& data, const RefinerOptions& o, Solution state) {
 bool predictedNearBorder(const CuboidBoxResidual& residual, const std::array<double, 4>& r,
                          const Camera& camera, const RefinerOptions& o) {
   const double sigma = residual.model.sigma_px;
-  const double margin = o.border_px + o.predicted_border_sigmas * sigma;
-  std::array<double, 4> edge;  // x_min, x_max, y_min, y_max
-  for (std::size_t i = 0; i < 4; ++i) edge[i] = residual.box[i] + sigma * r[i];
-  return edge[0] <= margin || edge[2] <= margin || edge[1] >= camera.width_px - margin ||
-         edge[3] >= camera.height_px - margin;
+  const auto edge = [&](std::size_t i) { return residual.box[i] + sigma * r[i]; };
+  return truncated({edge(0), edge(2), edge(1), edge(3)}, camera,
+                   o.border_px + o.predicted_border_sigmas * sigma);
 }
 
 // Guided matching's associations: per episode, the group of each detection.
@@ -864,13 +862,9 @@ GuidedMatches guidedGroups(std::span<const Associations> associations, const Cam
     for (std::size_t l = 0; l < s.landmarks.size(); ++l) {
       if (data.landmark_episode[l] == episode) landmarks.push_back(l);
     }
-    struct Candidate {
-      double rms;
-      std::size_t d, l;
-    };
     for (std::size_t f = 0; f < e.frames().size(); ++f) {
       const Frame& frame = e.frames()[f];
-      std::vector<Candidate> candidates;
+      std::vector<std::tuple<double, std::size_t, std::size_t>> candidates;  // rms, d, l
       std::vector<std::size_t> near_border;  // detections matching a landmark near a border
       for (const std::size_t d : by_frame[f]) {
         const Box& box = e.detections()[d].box_px;
@@ -905,24 +899,21 @@ GuidedMatches guidedGroups(std::span<const Associations> associations, const Cam
           if (at_border) {
             near_border.push_back(d);
           } else {
-            candidates.push_back({rms, d, l});
+            candidates.emplace_back(rms, d, l);
           }
         }
       }
-      std::sort(candidates.begin(), candidates.end(), [](const Candidate& a, const Candidate& b) {
-        return std::tie(a.rms, a.d, a.l) < std::tie(b.rms, b.d, b.l);
-      });
+      std::sort(candidates.begin(), candidates.end());
       std::vector<std::size_t> taken_detections, taken_landmarks;
-      for (const Candidate& c : candidates) {
-        if (std::find(taken_detections.begin(), taken_detections.end(), c.d) !=
+      for (const auto& [rms, d, l] : candidates) {
+        if (std::find(taken_detections.begin(), taken_detections.end(), d) !=
                 taken_detections.end() ||
-            std::find(taken_landmarks.begin(), taken_landmarks.end(), c.l) !=
-                taken_landmarks.end()) {
+            std::find(taken_landmarks.begin(), taken_landmarks.end(), l) != taken_landmarks.end()) {
           continue;
         }
-        taken_detections.push_back(c.d);
-        taken_landmarks.push_back(c.l);
-        group[c.d] = c.l;
+        taken_detections.push_back(d);
+        taken_landmarks.push_back(l);
+        group[d] = l;
       }
       std::sort(near_border.begin(), near_border.end());
       near_border.erase(std::unique(near_border.begin(), near_border.end()), near_border.end());
