@@ -8,6 +8,7 @@
 #include <limits>
 #include <map>
 #include <memory>
+#include <span>
 #include <stdexcept>
 #include <tuple>
 #include <type_traits>
@@ -466,7 +467,8 @@ Eigen::Matrix<double, 6, 6> reducedInformation(const ceres::CRSMatrix& crs, cons
 }
 
 // Solves with the axes in `held` fixed at the values in q, t. `fix_extrinsic` holds all six
-// and the drift (landmarks only). Fills the reduced information of the extrinsic (angles in
+// and the drift (landmarks only: the costs are LandmarkOnly, and q, t and the knots are not
+// parameter blocks). Fills the reduced information of the extrinsic (angles in
 // radians) when nothing is held, and the covariance of the free axes.
 Solution solve(const Data& data, const RefinerOptions& o, Eigen::Quaterniond q0, Eigen::Vector3d t0,
                std::vector<LandmarkVector> landmarks0, std::vector<Eigen::Vector3d> knots0,
@@ -488,7 +490,20 @@ Solution solve(const Data& data, const RefinerOptions& o, Eigen::Quaterniond q0,
   for (const Observation& obs : data.observations) {
     double* l = s.landmarks[obs.landmark].data();
     const auto add = [&](const auto& residual, ceres::LossFunction* block_loss) {
-      if (drift) {
+      if (fix_extrinsic) {
+        using R = std::decay_t<decltype(residual)>;
+        LandmarkOnly<R> held_cost;
+        held_cost.residual = residual;
+        std::copy_n(q, 4, held_cost.q.begin());
+        std::copy_n(t, 3, held_cost.t.begin());
+        if (drift) {
+          held_cost.drifting = true;
+          held_cost.drift = obs.drift;
+          std::copy_n(s.knots[obs.knot_a].data(), 3, held_cost.knot_a.begin());
+          std::copy_n(s.knots[obs.knot_b].data(), 3, held_cost.knot_b.begin());
+        }
+        problem.AddResidualBlock(makeLandmarkCost(held_cost), block_loss, l);
+      } else if (drift) {
         problem.AddResidualBlock(makeDriftingCost(residual, obs.drift), block_loss, q, t, l,
                                  s.knots[obs.knot_a].data(), s.knots[obs.knot_b].data());
       } else {
@@ -515,7 +530,7 @@ Solution solve(const Data& data, const RefinerOptions& o, Eigen::Quaterniond q0,
                                nullptr, s.landmarks[l].data());
     }
   }
-  for (const KnotPrior& prior : data.priors) {
+  for (const KnotPrior& prior : fix_extrinsic ? std::span<const KnotPrior>{} : data.priors) {
     problem.AddResidualBlock(makeDriftPriorCost(prior.cost), nullptr, s.knots[prior.a].data(),
                              s.knots[prior.b].data());
   }
@@ -545,24 +560,29 @@ Solution solve(const Data& data, const RefinerOptions& o, Eigen::Quaterniond q0,
     if (!held[i]) free_rotation.push_back(i);
     if (held[3 + i]) held_translation.push_back(i);
   }
-  if (fix_extrinsic || free_rotation.empty()) {
-    problem.SetParameterBlockConstant(q);
-  } else if (free_rotation.size() == 3) {
-    problem.SetManifold(q, new ceres::EigenQuaternionManifold);
-  } else {
-    problem.SetManifold(q, new HeldAxesQuaternionManifold(free_rotation));
-  }
-  if (fix_extrinsic || held_translation.size() == 3) {
-    problem.SetParameterBlockConstant(t);
-  } else if (!held_translation.empty()) {
-    problem.SetManifold(t, new ceres::SubsetManifold(3, held_translation));
+  // With fix_extrinsic neither q nor t is a parameter block: the costs hold them.
+  if (!fix_extrinsic) {
+    if (free_rotation.empty()) {
+      problem.SetParameterBlockConstant(q);
+    } else if (free_rotation.size() == 3) {
+      problem.SetManifold(q, new ceres::EigenQuaternionManifold);
+    } else {
+      problem.SetManifold(q, new HeldAxesQuaternionManifold(free_rotation));
+    }
+    if (held_translation.size() == 3) {
+      problem.SetParameterBlockConstant(t);
+    } else if (!held_translation.empty()) {
+      problem.SetManifold(t, new ceres::SubsetManifold(3, held_translation));
+    }
   }
   ceres::Solver::Options options;
   options.linear_solver_type = useSparse(o) ? ceres::SPARSE_SCHUR : ceres::DENSE_SCHUR;
   auto ordering = std::make_shared<ceres::ParameterBlockOrdering>();
   for (auto& l : s.landmarks) ordering->AddElementToGroup(l.data(), 0);
-  ordering->AddElementToGroup(q, 1);
-  ordering->AddElementToGroup(t, 1);
+  if (!fix_extrinsic) {
+    ordering->AddElementToGroup(q, 1);
+    ordering->AddElementToGroup(t, 1);
+  }
   for (auto& k : s.knots) {
     if (problem.HasParameterBlock(k.data())) ordering->AddElementToGroup(k.data(), 1);
   }

@@ -9,6 +9,7 @@
 
 #include <ceres/autodiff_cost_function.h>
 #include <ceres/cost_function.h>
+#include <ceres/jet.h>
 
 #include <Eigen/Geometry>
 #include <array>
@@ -119,6 +120,13 @@ BodyPose<T> correctedPose(const ObservationModel& m, const DriftInterpolation& d
   pose.position = Vec3(T(anchor.x()) + c * rx - s * ry + shift_x,
                        T(anchor.y()) + s * rx + c * ry + shift_y, p.z());
   return pose;
+}
+
+/// The value of a scalar: itself for double, the value part for a ceres::Jet.
+inline double scalarOf(double x) { return x; }
+template <typename T, int N>
+double scalarOf(const ceres::Jet<T, N>& x) {
+  return x.a;
 }
 
 /// Projects a camera-frame point with the camera's closed-form plumb_bob model; false when
@@ -290,6 +298,7 @@ struct TopEdgeResidual {
 struct CuboidBoxResidual {
   static constexpr int kSize = 4;                   ///< residuals
   static constexpr double kMinCornerDepthM = 0.05;  ///< nearer: no prediction
+  static constexpr double kTiePx = 1e-6;            ///< corners this near an extreme contend
   ObservationModel model;       ///< pose, intrinsics and σ (observed_px is not read)
   std::array<double, 4> box{};  ///< observed x_min, x_max, y_min, y_max (px)
   double floor_z_m = 0.0;
@@ -307,22 +316,55 @@ struct CuboidBoxResidual {
     const Vec3 along_a = rotation * Vec3(c * landmark[3], s * landmark[3], T(0));
     const Vec3 along_b = rotation * Vec3(-s * landmark[4], c * landmark[4], T(0));
     const Vec3 up = rotation.col(2) * (T(2) * (landmark[2] - T(floor_z_m)));
-    T lo_u(0), hi_u(0), lo_v(0), hi_v(0);
+    // The corners' values first: which corner is extreme is decided on them, and only the
+    // contenders are projected again as T (with Jets, the projection is most of the cost).
+    // Contenders are the corners within kTiePx of an extreme, so the choice is the one a
+    // projection of all 8 as T makes (the lowest index among exact ties).
+    const auto corner = [&](int i) {
+      Vec3 c = base;
+      c += (i & 1) != 0 ? Vec3(along_a) : Vec3(-along_a);
+      c += (i & 2) != 0 ? Vec3(along_b) : Vec3(-along_b);
+      if ((i & 4) != 0) c += up;
+      return c;
+    };
+    const auto value = [](const Vec3& v) {
+      return Eigen::Vector3d(scalarOf(v.x()), scalarOf(v.y()), scalarOf(v.z()));
+    };
+    const Eigen::Vector3d base_value = value(base), a_value = value(along_a);
+    const Eigen::Vector3d b_value = value(along_b), up_value = value(up);
+    std::array<Eigen::Vector2d, 8> pixel_value;
     for (int i = 0; i < 8; ++i) {
-      Vec3 corner = base;
-      corner += (i & 1) != 0 ? Vec3(along_a) : Vec3(-along_a);
-      corner += (i & 2) != 0 ? Vec3(along_b) : Vec3(-along_b);
-      if ((i & 4) != 0) corner += up;
+      Eigen::Vector3d c = base_value;
+      c += (i & 1) != 0 ? a_value : Eigen::Vector3d(-a_value);
+      c += (i & 2) != 0 ? b_value : Eigen::Vector3d(-b_value);
+      if ((i & 4) != 0) c += up_value;
       // A corner this close to the camera plane would put the box off the image (boxes
       // touching the border are left out) and its projection towards infinity.
-      if (!(corner.z() > T(kMinCornerDepthM))) return false;
-      T pixel[2];
-      if (!projectCameraPoint(model, corner, pixel)) return false;
-      if (i == 0 || pixel[0] < lo_u) lo_u = pixel[0];
-      if (i == 0 || pixel[0] > hi_u) hi_u = pixel[0];
-      if (i == 0 || pixel[1] < lo_v) lo_v = pixel[1];
-      if (i == 0 || pixel[1] > hi_v) hi_v = pixel[1];
+      if (!(c.z() > kMinCornerDepthM)) return false;
+      if (!projectCameraPoint(model, c, pixel_value[i].data())) return false;
     }
+    Eigen::Vector2d lo_value = pixel_value[0], hi_value = pixel_value[0];
+    for (const Eigen::Vector2d& p : pixel_value) {
+      lo_value = lo_value.cwiseMin(p);
+      hi_value = hi_value.cwiseMax(p);
+    }
+    T lo_u(0), hi_u(0), lo_v(0), hi_v(0);
+    bool first = true;
+    for (int i = 0; i < 8; ++i) {
+      const Eigen::Vector2d& p = pixel_value[i];
+      if (!((p.array() <= lo_value.array() + kTiePx).any() ||
+            (p.array() >= hi_value.array() - kTiePx).any())) {
+        continue;
+      }
+      T pixel[2];
+      if (!projectCameraPoint(model, corner(i), pixel)) return false;
+      if (first || pixel[0] < lo_u) lo_u = pixel[0];
+      if (first || pixel[0] > hi_u) hi_u = pixel[0];
+      if (first || pixel[1] < lo_v) lo_v = pixel[1];
+      if (first || pixel[1] > hi_v) hi_v = pixel[1];
+      first = false;
+    }
+    if (first) return false;  // no value compares: NaN
     const T sigma(model.sigma_px);
     residual[0] = (lo_u - T(box[0])) / sigma;
     residual[1] = (hi_u - T(box[1])) / sigma;
@@ -392,6 +434,32 @@ struct Drifting {
   }
 };
 
+/// A residual with the extrinsic (and, with the drift model, the frame's two knots) held: a
+/// functor of the landmark alone, for the landmark fits. The held values enter as constants,
+/// so its values and landmark derivatives are those of the full cost, to the last bit, with 6
+/// derivative lanes to carry instead of 13 or 19.
+template <typename Residual>
+struct LandmarkOnly {
+  static constexpr int kSize = Residual::kSize;
+  Residual residual;
+  std::array<double, 4> q{};  ///< body_from_camera rotation, x y z w
+  std::array<double, 3> t{};  ///< body_from_camera translation (m)
+  bool drifting = false;      ///< false: the logged pose (the rest is not read)
+  DriftInterpolation drift;
+  std::array<double, 3> knot_a{}, knot_b{};
+  template <typename T>
+  bool operator()(const T* landmark, T* out) const {
+    const T q_held[4] = {T(q[0]), T(q[1]), T(q[2]), T(q[3])};
+    const T t_held[3] = {T(t[0]), T(t[1]), T(t[2])};
+    if (!drifting)
+      return residual.evaluate(loggedPose<T>(residual.model), q_held, t_held, landmark, out);
+    const T a[3] = {T(knot_a[0]), T(knot_a[1]), T(knot_a[2])};
+    const T b[3] = {T(knot_b[0]), T(knot_b[1]), T(knot_b[2])};
+    return residual.evaluate(correctedPose(residual.model, drift, a, b), q_held, t_held, landmark,
+                             out);
+  }
+};
+
 /// The drift between two consecutive knots is small: 3 residuals, the change of θ over
 /// sigma_rad and the difference of the two corrections at knot b's anchor (where the robot
 /// is then) over sigma_m.
@@ -450,6 +518,13 @@ template <typename Residual>
                                                     const DriftInterpolation& drift) {
   return new ceres::AutoDiffCostFunction<Drifting<Residual>, Residual::kSize, 4, 3, 6, 3, 3>(
       new Drifting<Residual>{residual, drift});
+}
+
+/// The cost of a residual with the extrinsic and the knots held: the landmark (6) alone.
+template <typename Residual>
+[[nodiscard]] ceres::CostFunction* makeLandmarkCost(const LandmarkOnly<Residual>& residual) {
+  return new ceres::AutoDiffCostFunction<LandmarkOnly<Residual>, Residual::kSize, 6>(
+      new LandmarkOnly<Residual>(residual));
 }
 
 [[nodiscard]] inline ceres::CostFunction* makeDriftPriorCost(const DriftPrior& prior) {

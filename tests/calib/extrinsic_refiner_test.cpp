@@ -297,6 +297,119 @@ TEST(Residuals, ACuboidsBoxIsTheBoundingBoxOfItsProjectedCorners) {
   EXPECT_FALSE(residual(q.coeffs().data(), t.data(), behind.data(), r));
 }
 
+// The cuboid's box as the residual defined it before it chose its extreme corners on values:
+// every corner projected as T, the first extreme of each edge kept.
+template <typename T>
+std::array<T, 4> boxOfAllCorners(const CuboidBoxResidual& r, const T* q, const T* t,
+                                 const T* landmark) {
+  using Vec3 = Eigen::Matrix<T, 3, 1>;
+  Eigen::Matrix<T, 3, 3> rotation;
+  Vec3 translation;
+  cameraFromWorld(loggedPose<T>(r.model), q, t, rotation, translation);
+  const T c = cos(landmark[5]), s = sin(landmark[5]);
+  const Vec3 base = rotation * Vec3(landmark[0], landmark[1], T(r.floor_z_m)) + translation;
+  const Vec3 along_a = rotation * Vec3(c * landmark[3], s * landmark[3], T(0));
+  const Vec3 along_b = rotation * Vec3(-s * landmark[4], c * landmark[4], T(0));
+  const Vec3 up = rotation.col(2) * (T(2) * (landmark[2] - T(r.floor_z_m)));
+  std::array<T, 4> box;
+  for (int i = 0; i < 8; ++i) {
+    Vec3 corner = base;
+    corner += (i & 1) != 0 ? Vec3(along_a) : Vec3(-along_a);
+    corner += (i & 2) != 0 ? Vec3(along_b) : Vec3(-along_b);
+    if ((i & 4) != 0) corner += up;
+    T pixel[2];
+    EXPECT_TRUE(projectCameraPoint(r.model, corner, pixel));
+    if (i == 0 || pixel[0] < box[0]) box[0] = pixel[0];
+    if (i == 0 || pixel[0] > box[1]) box[1] = pixel[0];
+    if (i == 0 || pixel[1] < box[2]) box[2] = pixel[1];
+    if (i == 0 || pixel[1] > box[3]) box[3] = pixel[1];
+  }
+  return box;
+}
+
+TEST(Residuals, ACuboidsBoxAndDerivativesAreThoseOfItsExtremeCorners) {
+  // Random cuboids around a robot, and footprints shrunk to a segment or a point, where
+  // corners tie: the residual, which projects as Jets only the corners whose values contend,
+  // gives the values and derivatives of the projection of all 8, to the last bit.
+  const Probe probe;
+  const CuboidBoxResidual residual{probe.m, {250, 350, 200, 300}, 0.0};
+  using J = ceres::Jet<double, 13>;
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  int compared = 0;
+  for (int trial = 0; trial < 400; ++trial) {
+    const Eigen::Vector3d centre =
+        probe.world_from_body *
+        Eigen::Vector3d(0.4 + 2.0 * u(rng), -1.0 + 2.0 * u(rng), 0.01 + 0.2 * u(rng));
+    double extents[2] = {0.005 + 0.1 * u(rng), 0.005 + 0.1 * u(rng)};
+    if (trial % 4 == 1) extents[1] = 0.0;               // a segment
+    if (trial % 4 == 2) extents[0] = extents[1] = 0.0;  // a point: every corner pair ties
+    const double psi = trial % 8 == 3 ? 0.0 : 2.0 * M_PI * u(rng);
+    const double values[13] = {probe.q.x(), probe.q.y(), probe.q.z(), probe.q.w(), probe.t.x(),
+                               probe.t.y(), probe.t.z(), centre.x(),  centre.y(),  centre.z(),
+                               extents[0],  extents[1],  psi};
+    J jets[13];
+    for (int i = 0; i < 13; ++i) jets[i] = J(values[i], i);
+    J r[4];
+    if (!residual.evaluate(loggedPose<J>(residual.model), jets, jets + 4, jets + 7, r)) continue;
+    const std::array<J, 4> expected = boxOfAllCorners(residual, jets, jets + 4, jets + 7);
+    for (int e = 0; e < 4; ++e) {
+      const J whitened = (expected[e] - J(residual.box[e])) / J(residual.model.sigma_px);
+      ASSERT_EQ(r[e].a, whitened.a) << trial << " " << e;
+      for (int k = 0; k < 13; ++k) ASSERT_EQ(r[e].v[k], whitened.v[k]) << trial << " " << e;
+    }
+    ++compared;
+  }
+  EXPECT_GT(compared, 300);
+}
+
+TEST(Residuals, ALandmarkOnlyCostIsTheFullCostWithTheRestHeld) {
+  // The landmark fits hold the extrinsic and the drift as constants in the cost: the same
+  // residuals and landmark Jacobian as the full cost, to the last bit, on the logged pose and
+  // on a drift-corrected one.
+  const Probe probe;
+  const ObservationModel& m = probe.m;
+  const Eigen::Vector3d centre = probe.world_from_body * Eigen::Vector3d(0.9, 0.1, 0.08);
+  LandmarkVector landmark;
+  landmark << centre.x(), centre.y(), centre.z(), 0.04, 0.025, 0.3;
+  const Eigen::Vector3d knot_a(0.02, -0.01, 0.01), knot_b(-0.01, 0.03, -0.02);
+  const DriftInterpolation drift{0.3, {0.1, -0.3}, {0.6, 0.2}};
+  const auto compare = [&](auto residual) {
+    using R = decltype(residual);
+    constexpr int kSize = R::kSize;
+    LandmarkOnly<R> held;
+    held.residual = residual;
+    std::copy_n(probe.q.coeffs().data(), 4, held.q.begin());
+    std::copy_n(probe.t.data(), 3, held.t.begin());
+    for (const bool drifting : {false, true}) {
+      held.drifting = drifting;
+      held.drift = drift;
+      std::copy_n(knot_a.data(), 3, held.knot_a.begin());
+      std::copy_n(knot_b.data(), 3, held.knot_b.begin());
+      const std::unique_ptr<ceres::CostFunction> full(drifting ? makeDriftingCost(residual, drift)
+                                                               : makeCost(residual));
+      const std::unique_ptr<ceres::CostFunction> alone(makeLandmarkCost(held));
+      const double* parameters[5] = {probe.q.coeffs().data(), probe.t.data(), landmark.data(),
+                                     knot_a.data(), knot_b.data()};
+      double r_full[kSize], r_alone[kSize], j_full[kSize * 6], j_alone[kSize * 6];
+      double* jacobians_full[5] = {nullptr, nullptr, j_full, nullptr, nullptr};
+      double* jacobians_alone[1] = {j_alone};
+      const double* landmark_only[1] = {landmark.data()};
+      ASSERT_TRUE(full->Evaluate(parameters, r_full, jacobians_full));
+      ASSERT_TRUE(alone->Evaluate(landmark_only, r_alone, jacobians_alone));
+      for (int i = 0; i < kSize; ++i) EXPECT_EQ(r_alone[i], r_full[i]) << i << " " << drifting;
+      for (int i = 0; i < kSize * 6; ++i) {
+        EXPECT_EQ(j_alone[i], j_full[i]) << i << " " << drifting;
+      }
+    }
+  };
+  compare(CentreResidual{m});
+  compare(FloorContactResidual{m, 0.0});
+  compare(TopEdgeResidual{m, 0.0, -1.0});
+  compare(CuboidBoxResidual{m, {250, 350, 200, 300}, 0.0});
+  compare(EdgeWise<CuboidBoxResidual>{{m, {250, 350, 200, 300}, 0.0}, {false, 2.0}});
+}
+
 TEST(Residuals, TheEdgeLossSquaredIsCeresLossOfTheSquaredResidual) {
   // ½ f(r)² = ½ ρ(r²) for each edge, f odd and increasing, f(r) ≈ r near 0; and the gradient
   // f f′ = ρ′(r²) r, what Ceres' loss gives ½ ρ(r²).
