@@ -5,7 +5,8 @@
 // Parameter blocks, in this order: the rotation of body_from_camera as a quaternion (x y z w,
 // Eigen's storage order, on ceres::EigenQuaternionManifold), its translation (m, body frame),
 // and the landmark (LandmarkVector); with the drift model, two trajectory knots' corrections
-// [dx, dy, θ] follow. The logged robot poses (world_from_body) are constants.
+// [dx, dy, θ] follow. The logged robot poses (world_from_body) are constants. The landmark
+// fits, which hold the extrinsic and the drift, use LandmarkOnly costs: the landmark alone.
 
 #include <ceres/autodiff_cost_function.h>
 #include <ceres/cost_function.h>
@@ -451,8 +452,9 @@ struct LandmarkOnly {
   bool operator()(const T* landmark, T* out) const {
     const T q_held[4] = {T(q[0]), T(q[1]), T(q[2]), T(q[3])};
     const T t_held[3] = {T(t[0]), T(t[1]), T(t[2])};
-    if (!drifting)
+    if (!drifting) {
       return residual.evaluate(loggedPose<T>(residual.model), q_held, t_held, landmark, out);
+    }
     const T a[3] = {T(knot_a[0]), T(knot_a[1]), T(knot_a[2])};
     const T b[3] = {T(knot_b[0]), T(knot_b[1]), T(knot_b[2])};
     return residual.evaluate(correctedPose(residual.model, drift, a, b), q_held, t_held, landmark,
