@@ -536,8 +536,8 @@ Solution solve(const Data& data, const RefinerOptions& o, Eigen::Quaterniond q0,
   }
   std::vector<std::size_t> free_knots;
   for (std::size_t k = 0; k < s.knots.size(); ++k) {
-    if (!problem.HasParameterBlock(s.knots[k].data())) continue;
-    if (data.knot_held[k] || fix_extrinsic) {
+    if (!problem.HasParameterBlock(s.knots[k].data())) continue;  // none with fix_extrinsic
+    if (data.knot_held[k]) {
       problem.SetParameterBlockConstant(s.knots[k].data());
     } else {
       free_knots.push_back(k);

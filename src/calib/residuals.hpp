@@ -321,10 +321,10 @@ struct CuboidBoxResidual {
     // contenders are projected again as T (with Jets, the projection is most of the cost).
     // Contenders are the corners within kTiePx of an extreme, so the choice is the one a
     // projection of all 8 as T makes (the lowest index among exact ties).
-    const auto corner = [&](int i) {
-      Vec3 c = base;
-      c += (i & 1) != 0 ? Vec3(along_a) : Vec3(-along_a);
-      c += (i & 2) != 0 ? Vec3(along_b) : Vec3(-along_b);
+    // Corner i of the cuboid from its base point and three edge vectors, in T or in values.
+    const auto cornerOf = [](auto c, const auto& a, const auto& b, const auto& up, int i) {
+      c += (i & 1) != 0 ? decltype(c)(a) : decltype(c)(-a);
+      c += (i & 2) != 0 ? decltype(c)(b) : decltype(c)(-b);
       if ((i & 4) != 0) c += up;
       return c;
     };
@@ -335,10 +335,7 @@ struct CuboidBoxResidual {
     const Eigen::Vector3d b_value = value(along_b), up_value = value(up);
     std::array<Eigen::Vector2d, 8> pixel_value;
     for (int i = 0; i < 8; ++i) {
-      Eigen::Vector3d c = base_value;
-      c += (i & 1) != 0 ? a_value : Eigen::Vector3d(-a_value);
-      c += (i & 2) != 0 ? b_value : Eigen::Vector3d(-b_value);
-      if ((i & 4) != 0) c += up_value;
+      const Eigen::Vector3d c = cornerOf(base_value, a_value, b_value, up_value, i);
       // A corner this close to the camera plane would put the box off the image (boxes
       // touching the border are left out) and its projection towards infinity.
       if (!(c.z() > kMinCornerDepthM)) return false;
@@ -358,7 +355,9 @@ struct CuboidBoxResidual {
         continue;
       }
       T pixel[2];
-      if (!projectCameraPoint(model, corner(i), pixel)) return false;
+      if (!projectCameraPoint(model, cornerOf(base, along_a, along_b, up, i), pixel)) {
+        return false;
+      }
       if (first || pixel[0] < lo_u) lo_u = pixel[0];
       if (first || pixel[0] > hi_u) hi_u = pixel[0];
       if (first || pixel[1] < lo_v) lo_v = pixel[1];
