@@ -15,6 +15,7 @@
 #include "commands.hpp"
 #include "ground_truth.hpp"
 #include "voxmatch/core/error.hpp"
+#include "voxmatch/eval/explain.hpp"
 #include "voxmatch/eval/metrics.hpp"
 #include "voxmatch/eval/plot.hpp"
 #include "voxmatch/io/session.hpp"
@@ -31,8 +32,33 @@ struct EvaluateArgs {
   eval::EvaluationOptions options;
   bool json = false;
   bool csv = false;
+  bool explain = false;
+  double same_place_m = eval::ExplainOptions{}.same_place_m;
   io::ReadOptions read;
 };
+
+std::string explanation(const eval::FalsePairBreakdown& b, const std::string& name) {
+  std::ostringstream out;
+  char line[160];
+  out << "\nwrong pairs of " << name << " by cause: " << b.wrong_pairs << " of " << b.pairs << "\n";
+  for (const auto& c : b.causes) {
+    std::snprintf(line, sizeof(line), "  %-16s %8zu  %5.1f %%\n", c.cause.c_str(), c.pairs,
+                  100.0 * c.share);
+    out << line;
+  }
+  return out.str();
+}
+
+nlohmann::json explanationJson(const eval::FalsePairBreakdown& b) {
+  nlohmann::json j;
+  j["pairs"] = b.pairs;
+  j["wrong_pairs"] = b.wrong_pairs;
+  j["causes"] = nlohmann::json::array();
+  for (const auto& c : b.causes) {
+    j["causes"].push_back({{"cause", c.cause}, {"pairs", c.pairs}, {"share", c.share}});
+  }
+  return j;
+}
 
 std::string table(const eval::Evaluation& e, const std::string& pairs_file, double max_depth,
                   double target) {
@@ -186,9 +212,18 @@ int runEvaluate(const EvaluateArgs& args) {
   // Read every pairs file before evaluating any, so a bad one fails before any output.
   std::vector<mining::PairSet> pair_sets;
   for (const auto& file : args.pairs) pair_sets.push_back(mining::readPairsCsv(file, episodes));
+  if (args.explain && args.csv) throw OptionError("--explain", "not with --csv", "--csv");
+  eval::ExplainOptions explain_options;
+  explain_options.same_place_m = args.same_place_m;
+  explain_options.max_depth_m = args.options.max_depth_m;
+  if (args.explain) explain_options.validate();
   std::vector<eval::Evaluation> evaluations;
+  std::vector<eval::FalsePairBreakdown> breakdowns;
   for (const auto& pairs : pair_sets) {
     evaluations.push_back(eval::evaluate(episodes, pairs, objects, args.options));
+    if (args.explain) {
+      breakdowns.push_back(eval::explainFalsePairs(episodes, pairs, objects, explain_options));
+    }
   }
   const std::vector<std::string> names = columnNames(evaluations, args.pairs);
   if (args.pr_png) {
@@ -201,14 +236,17 @@ int runEvaluate(const EvaluateArgs& args) {
   }
   std::ostringstream out;
   if (args.json) {
+    const auto entry = [&](std::size_t i) {
+      nlohmann::json j = toJson(evaluations[i], args.pairs[i], args.options.max_depth_m);
+      if (args.explain) j["wrong_pairs_by_cause"] = explanationJson(breakdowns[i]);
+      return j;
+    };
     if (evaluations.size() == 1) {
-      out << toJson(evaluations[0], args.pairs[0], args.options.max_depth_m).dump(2) << '\n';
+      out << entry(0).dump(2) << '\n';
     } else {
       nlohmann::json j;
       j["evaluations"] = nlohmann::json::array();
-      for (std::size_t i = 0; i < evaluations.size(); ++i) {
-        j["evaluations"].push_back(toJson(evaluations[i], args.pairs[i], args.options.max_depth_m));
-      }
+      for (std::size_t i = 0; i < evaluations.size(); ++i) j["evaluations"].push_back(entry(i));
       out << j.dump(2) << '\n';
     }
   } else if (args.csv) {
@@ -251,6 +289,9 @@ int runEvaluate(const EvaluateArgs& args) {
   } else {
     out << sideBySide(evaluations, names);
   }
+  if (args.explain && !args.json) {
+    for (std::size_t i = 0; i < breakdowns.size(); ++i) out << explanation(breakdowns[i], names[i]);
+  }
   if (args.pr_png) {
     if (!args.json && !args.csv) out << "\nwrote " << args.pr_png->string() << "\n";
   }
@@ -278,6 +319,12 @@ void registerEvaluate(CLI::App& app, Runner& runner) {
       ->capture_default_str();
   sub->add_flag("--json", args->json, "print JSON (with per-class figures and the PR curve)");
   sub->add_flag("--csv", args->csv, "print metric,value CSV");
+  sub->add_flag("--explain", args->explain,
+                "classify the wrong pairs by cause (false positive, unlocated object, same "
+                "place, depth ambiguity, other; docs/method.md)");
+  sub->add_option("--same-place", args->same_place_m,
+                  "--explain: object centres closer than this are one place, m")
+      ->capture_default_str();
   sub->add_flag("--drop-frames-outside-trajectory", args->read.drop_frames_outside_trajectory,
                 "drop frames outside the trajectory's time span (as when mining)");
   sub->callback([args, &runner] { runner = [args] { return runEvaluate(*args); }; });

@@ -88,6 +88,14 @@ void readConfig(const std::filesystem::path& file, std::string& method,
         v.min_shared = integer();
       } else if (key == "min_score") {
         v.min_score = number();
+      } else if (key == "track") {
+        v.track = boolean();
+      } else if (key == "track_min_iou") {
+        v.tracker.min_iou = number();
+      } else if (key == "track_max_frame_gap") {
+        v.tracker.max_frame_gap = integer();
+      } else if (key == "track_support") {
+        v.track_support = number();
       } else {
         throw DataError(
             file, line,
@@ -96,7 +104,8 @@ void readConfig(const std::filesystem::path& file, std::string& method,
             "near_m, max_object_height_m, floor_slab, max_object_depth_m, contact_margin_m, "
             "floor_contact, carve, "
             " prob_hit, prob_miss, "
-            "occupancy_threshold, min_shared, min_score)",
+            "occupancy_threshold, min_shared, min_score, track, track_min_iou, "
+            "track_max_frame_gap, track_support)",
             key);
       }
     }
@@ -138,6 +147,11 @@ struct MineArgs {
   std::optional<double> contact_margin;
   bool no_contact = false;
   bool no_carve = false;
+  bool track = false;
+  bool no_track = false;
+  std::optional<double> track_min_iou;
+  std::optional<int> track_max_frame_gap;
+  std::optional<double> track_support;
   bool no_maps = false;
   int threads = 0;
   bool force = false;
@@ -173,6 +187,12 @@ int runMine(const MineArgs& args) {
   if (args.contact_margin) voxel.contact_margin_m = *args.contact_margin;
   if (args.no_contact) voxel.floor_contact = false;
   if (args.no_carve) voxel.carve = false;
+  if (args.track && args.no_track) throw OptionError("--track/--no-track", "choose one");
+  if (args.track) voxel.track = true;
+  if (args.no_track) voxel.track = false;
+  if (args.track_min_iou) voxel.tracker.min_iou = *args.track_min_iou;
+  if (args.track_max_frame_gap) voxel.tracker.max_frame_gap = *args.track_max_frame_gap;
+  if (args.track_support) voxel.track_support = *args.track_support;
   if (args.threads < 0) {
     throw OptionError("--threads", "must be >= 0 (0: every core)", std::to_string(args.threads));
   }
@@ -327,6 +347,19 @@ void registerMine(CLI::App& app, Runner& runner) {
   sub->add_flag("--no-contact", args->no_contact,
                 "voxel: do not bound frusta by the floor contact of the box bottom");
   sub->add_flag("--no-carve", args->no_carve, "voxel: no space carving (hits only)");
+  sub->add_flag("--track", args->track,
+                "voxel: link detections of nearby frames into 2D tracks; pairs within a track "
+                "score 1, voxels score pairs across tracks");
+  sub->add_flag("--no-track", args->no_track, "voxel: no tracking (overrides the config)");
+  sub->add_option("--track-min-iou", args->track_min_iou,
+                  "voxel: IoU with a track's predicted box that continues it" +
+                      dflt(voxel_defaults.tracker.min_iou));
+  sub->add_option("--track-max-frame-gap", args->track_max_frame_gap,
+                  "voxel: frames a track may skip" +
+                      dflt(static_cast<double>(voxel_defaults.tracker.max_frame_gap)));
+  sub->add_option("--track-support", args->track_support,
+                  "voxel: fraction of a track's members that must contain a voxel" +
+                      dflt(voxel_defaults.track_support));
   sub->add_flag("--no-maps", args->no_maps, "voxel: skip maps/EPISODE/map.bt and voxels.ply");
   sub->add_option("--prob-hit", args->prob_hit,
                   "voxel: OctoMap hit probability" + dflt(voxel_defaults.prob_hit));

@@ -13,6 +13,7 @@ add_library(voxmatch
   calib/extrinsic_refiner.cpp
   eval/metrics.cpp
   eval/comparison.cpp
+  eval/explain.cpp
   eval/plot.cpp
   io/kitti.cpp
   io/objects_csv.cpp
@@ -23,6 +24,7 @@ add_library(voxmatch
   mining/pair_io.cpp
   mining/pair_set.cpp
   mining/polygon_miner.cpp
+  mining/tracker.cpp
   mining/voxel_miner.cpp
   sim/coverage.cpp
   sim/detector.cpp

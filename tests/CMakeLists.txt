@@ -19,6 +19,7 @@ add_executable(voxmatch_tests
   calib/check_test.cpp
   calib/extrinsic_refiner_test.cpp
   eval/comparison_test.cpp
+  eval/explain_test.cpp
   eval/metrics_test.cpp
   eval/plot_test.cpp
   io/objects_csv_test.cpp
@@ -27,6 +28,7 @@ add_executable(voxmatch_tests
   mining/pair_io_test.cpp
   mining/pair_set_test.cpp
   mining/polygon_miner_test.cpp
+  mining/tracker_test.cpp
   mining/voxel_miner_test.cpp
   sim/coverage_test.cpp
   sim/detector_test.cpp

@@ -114,6 +114,10 @@ void VoxelMinerOptions::validate() const {
   }
   if (min_frame_gap < 0)
     throw OptionError("min_frame_gap", "must be >= 0", std::to_string(min_frame_gap));
+  if (!std::isfinite(track_support) || !(track_support > 0.0) || track_support > 1.0) {
+    throw OptionError("track_support", "must be in (0, 1]", fmt(track_support));
+  }
+  tracker.validate();
 }
 
 FrustumBounds VoxelMinerOptions::bounds() const {
@@ -278,42 +282,75 @@ std::vector<bool> fuseIntoOctree(const VoxelIncidences& table,
 }
 
 std::vector<Pair> scoreVoxelPairs(const Episode& episode, const VoxelIncidences& table,
-                                  const std::vector<bool>& occupied, const VoxelMinerOptions& o) {
+                                  const std::vector<bool>& occupied, const VoxelMinerOptions& o,
+                                  std::span<const std::uint32_t> track_of) {
   const auto& dets = episode.detections();
   const std::size_t n = dets.size();
   const std::size_t m = table.voxels.size();
   const auto& frame_of = table.frame_of;
-  // Voxels of each detection: the surviving entries of its column of A.
-  std::vector<std::uint32_t> voxels_of(n, 0);
+  const bool tracked = !track_of.empty();
+  if (tracked && track_of.size() != n) {
+    throw std::invalid_argument("scoreVoxelPairs: track_of needs one entry per detection");
+  }
+  // Which incidences count: those of occupied voxels and, with tracks, those their track
+  // supports (at least ceil(track_support · members) of its members contain the voxel).
+  std::vector<bool> keep(table.detection.size(), false);
+  std::vector<std::uint32_t> members;
+  std::vector<std::uint32_t> need;
+  if (tracked) {
+    std::uint32_t tracks = 0;
+    for (const std::uint32_t t : track_of) tracks = std::max(tracks, t + 1);
+    members.assign(tracks, 0);
+    for (const std::uint32_t t : track_of) ++members[t];
+    need.resize(tracks);
+    for (std::uint32_t t = 0; t < tracks; ++t) {
+      need[t] = std::max<std::uint32_t>(
+          1, static_cast<std::uint32_t>(std::ceil(o.track_support * members[t] - 1e-9)));
+    }
+  }
+  std::vector<std::uint32_t> here;
   for (std::size_t v = 0; v < m; ++v) {
     if (!occupied[v]) continue;
-    for (std::uint32_t r = table.start[v]; r < table.start[v + 1]; ++r) {
-      ++voxels_of[table.detection[r]];
+    if (!tracked) {
+      std::fill(keep.begin() + table.start[v], keep.begin() + table.start[v + 1], true);
+      continue;
     }
+    here.clear();
+    for (std::uint32_t r = table.start[v]; r < table.start[v + 1]; ++r) {
+      here.push_back(track_of[table.detection[r]]);
+    }
+    std::sort(here.begin(), here.end());
+    for (std::uint32_t r = table.start[v]; r < table.start[v + 1]; ++r) {
+      const std::uint32_t t = track_of[table.detection[r]];
+      const auto [lo, hi] = std::equal_range(here.begin(), here.end(), t);
+      keep[r] = static_cast<std::uint32_t>(hi - lo) >= need[t];
+    }
+  }
+  // Voxels of each detection: the surviving entries of its column of A.
+  std::vector<std::uint32_t> voxels_of(n, 0);
+  for (std::size_t r = 0; r < keep.size(); ++r) {
+    if (keep[r]) ++voxels_of[table.detection[r]];
   }
   // AᵀA off the diagonal, restricted to pairs of frames far enough apart: per voxel, every
   // pair of the detections covering it.
   std::unordered_map<std::uint64_t, std::uint32_t> shared;
   const std::size_t gap = static_cast<std::size_t>(std::max(1, o.min_frame_gap));
+  const auto frameGap = [&](std::uint32_t a, std::uint32_t b) -> std::size_t {
+    return frame_of[a] > frame_of[b] ? frame_of[a] - frame_of[b] : frame_of[b] - frame_of[a];
+  };
   for (std::size_t v = 0; v < m; ++v) {
     if (!occupied[v] || !table.pairable[v]) continue;
     for (std::uint32_t r = table.start[v]; r < table.start[v + 1]; ++r) {
+      if (!keep[r]) continue;
       const std::uint32_t a = table.detection[r];
       for (std::uint32_t q = r + 1; q < table.start[v + 1]; ++q) {
+        if (!keep[q]) continue;
         const std::uint32_t b = table.detection[q];
-        const std::size_t df =
-            frame_of[a] > frame_of[b] ? frame_of[a] - frame_of[b] : frame_of[b] - frame_of[a];
-        if (df >= gap) ++shared[(static_cast<std::uint64_t>(a) << 32) | b];
+        if (frameGap(a, b) >= gap) ++shared[(static_cast<std::uint64_t>(a) << 32) | b];
       }
     }
   }
-  std::vector<Pair> pairs;
-  for (const auto& [key, count] : shared) {
-    if (count < static_cast<std::uint32_t>(o.min_shared)) continue;
-    const auto a = static_cast<std::uint32_t>(key >> 32);
-    const auto b = static_cast<std::uint32_t>(key & 0xffffffffu);
-    const double score = static_cast<double>(count) / std::min(voxels_of[a], voxels_of[b]);
-    if (score < o.min_score) continue;
+  const auto makePair = [&](std::uint32_t a, std::uint32_t b, double score, std::uint32_t count) {
     Pair p;
     p.anchor = dets[a].id;
     p.positive = dets[b].id;
@@ -321,7 +358,33 @@ std::vector<Pair> scoreVoxelPairs(const Episode& episode, const VoxelIncidences&
     p.positive_frame = dets[b].frame_id;
     p.score = score;
     p.extra = count;
-    pairs.push_back(p);
+    return p;
+  };
+  std::vector<Pair> pairs;
+  for (const auto& [key, count] : shared) {
+    const auto a = static_cast<std::uint32_t>(key >> 32);
+    const auto b = static_cast<std::uint32_t>(key & 0xffffffffu);
+    if (tracked && track_of[a] == track_of[b]) continue;  // paired below
+    if (count < static_cast<std::uint32_t>(o.min_shared)) continue;
+    const double score = static_cast<double>(count) / std::min(voxels_of[a], voxels_of[b]);
+    if (score < o.min_score) continue;
+    pairs.push_back(makePair(a, b, score, count));
+  }
+  if (tracked) {
+    // Every two members of a track, with their shared voxels for the record.
+    std::vector<std::vector<std::uint32_t>> of_track(members.size());
+    for (std::uint32_t d = 0; d < n; ++d) of_track[track_of[d]].push_back(d);
+    for (const auto& track : of_track) {
+      for (std::size_t i = 0; i < track.size(); ++i) {
+        for (std::size_t j = i + 1; j < track.size(); ++j) {
+          const std::uint32_t a = track[i];
+          const std::uint32_t b = track[j];
+          if (frameGap(a, b) < gap) continue;
+          const auto it = shared.find((static_cast<std::uint64_t>(a) << 32) | b);
+          pairs.push_back(makePair(a, b, 1.0, it == shared.end() ? 0 : it->second));
+        }
+      }
+    }
   }
   std::sort(pairs.begin(), pairs.end(), [](const Pair& x, const Pair& y) {
     return std::tie(x.anchor, x.positive) < std::tie(y.anchor, y.positive);
@@ -336,7 +399,9 @@ std::vector<Pair> VoxelMiner::mineEpisode(const Episode& episode, CarvedMap* map
   octomap::OcTree local_tree(options_.voxel_size_m);
   const std::vector<bool> occupied =
       fuseIntoOctree(table, misses, options_, tree_out ? *tree_out : local_tree);
-  std::vector<Pair> pairs = scoreVoxelPairs(episode, table, occupied, options_);
+  const std::vector<std::uint32_t> tracks =
+      options_.track ? trackDetections(episode, options_.tracker) : std::vector<std::uint32_t>{};
+  std::vector<Pair> pairs = scoreVoxelPairs(episode, table, occupied, options_, tracks);
 
   const std::size_t m = table.voxels.size();
   CarvedMap summary;

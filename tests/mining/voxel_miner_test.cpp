@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 #include <octomap/OcTree.h>
 
+#include <algorithm>
 #include <cmath>
 #include <set>
 
@@ -229,6 +230,87 @@ TEST(VoxelMiner, VoxelsBeyondOctoMapsKeyRangeAreAnOptionError) {
   EXPECT_THROW((void)VoxelMiner(o).mineEpisode(episodeOf(views)), OptionError);
 }
 
+// Views from (x, y) for y in `ys`, each turned to face `target` and seeing the objects listed.
+std::vector<View> facing(double x, const std::vector<double>& ys, Eigen::Vector2d target,
+                         const std::vector<std::pair<Eigen::Vector2d, std::int64_t>>& seen) {
+  std::vector<View> views;
+  for (const double y : ys) {
+    views.push_back({bodyAt(x, y, std::atan2(target.y() - y, target.x() - x)), seen});
+  }
+  return views;
+}
+
+VoxelMinerOptions tracking() {
+  VoxelMinerOptions o = options(false);
+  o.track = true;
+  o.min_score = 0.3;
+  return o;
+}
+
+const std::vector<double> kSweep = {-0.3, -0.2, -0.1, 0.0, 0.1, 0.2, 0.3};
+
+// A at (1, 0) and B at (1.8, 0), one behind the other on the line y = 0. One pass from x = 0
+// sees only A (B hidden behind it), frames 0-6; after five empty frames a pass from x = 2.8,
+// looking back, sees only B, frames 12-18. The views at y = 0 of both passes look along the
+// line through both objects, so their frusta share the voxels of both.
+Episode oneBehindTheOther() {
+  std::vector<View> views = facing(0.0, kSweep, {1, 0}, {{{1, 0}, 0}});
+  for (int k = 0; k < 5; ++k) views.push_back({bodyAt(5, 5, 0), {}});
+  for (const View& v : facing(2.8, kSweep, {1.8, 0}, {{{1.8, 0}, 1}})) views.push_back(v);
+  return episodeOf(views);
+}
+
+TEST(VoxelMiner, TrackingSeparatesTwoObjectsOneBehindTheOther) {
+  const Episode e = oneBehindTheOther();
+  const auto wrong = [&](const std::vector<Pair>& pairs) {
+    return std::count_if(pairs.begin(), pairs.end(), [](const Pair& p) {
+      return (p.anchor.value() < 7) != (p.positive.value() < 7);
+    });
+  };
+  VoxelMinerOptions untracked = tracking();
+  untracked.track = false;
+  const auto plain = VoxelMiner(untracked).mineEpisode(e);
+  ASSERT_TRUE(hasPair(plain, 3, 10)) << "the two views along the line must share voxels";
+  ASSERT_GT(wrong(plain), 0);
+  const auto tracked = VoxelMiner(tracking()).mineEpisode(e);
+  EXPECT_EQ(wrong(tracked), 0);
+  // Within each pass, every two views are a pair of score 1: 21 + 21.
+  ASSERT_EQ(tracked.size(), 42u);
+  for (const Pair& p : tracked) EXPECT_DOUBLE_EQ(p.score, 1.0);
+  const auto tracks = trackDetections(e, tracking().tracker);
+  EXPECT_EQ(std::set<std::uint32_t>(tracks.begin(), tracks.begin() + 7).size(), 1u);
+  EXPECT_EQ(std::set<std::uint32_t>(tracks.begin() + 7, tracks.end()).size(), 1u);
+  EXPECT_NE(tracks.front(), tracks.back());
+}
+
+TEST(VoxelMiner, TrackingJoinsTwoPassesOverOneObjectIn3D) {
+  // One object at (1, 0) seen on two passes (frames 0-6, then 12-18 from the other side, at
+  // x = 2): the tracker cannot link them, the supported voxels do.
+  std::vector<View> views = facing(0.0, kSweep, {1, 0}, {{{1, 0}, 0}});
+  for (int k = 0; k < 5; ++k) views.push_back({bodyAt(5, 5, 0), {}});
+  for (const View& v : facing(2.0, kSweep, {1, 0}, {{{1, 0}, 0}})) views.push_back(v);
+  const Episode e = episodeOf(views);
+  const auto tracks = trackDetections(e, tracking().tracker);
+  ASSERT_NE(tracks.front(), tracks.back()) << "the passes must be two tracks";
+  const auto pairs = VoxelMiner(tracking()).mineEpisode(e);
+  std::size_t across = 0;
+  for (const Pair& p : pairs) {
+    if ((p.anchor.value() < 7) == (p.positive.value() < 7)) continue;
+    ++across;
+    EXPECT_GE(p.score, 0.3);
+    EXPECT_GT(p.extra, 0);
+  }
+  EXPECT_GT(across, 0u);
+  // Deterministic: the same pairs again.
+  const auto again = VoxelMiner(tracking()).mineEpisode(e);
+  ASSERT_EQ(again.size(), pairs.size());
+  for (std::size_t k = 0; k < pairs.size(); ++k) {
+    EXPECT_EQ(again[k].anchor, pairs[k].anchor);
+    EXPECT_EQ(again[k].positive, pairs[k].positive);
+    EXPECT_EQ(again[k].score, pairs[k].score);
+  }
+}
+
 TEST(VoxelMinerOptions, ValidateRejectsBadValues) {
   EXPECT_NO_THROW(VoxelMinerOptions().validate());
   const auto rejects = [](auto change, const std::string& field) {
@@ -253,6 +335,9 @@ TEST(VoxelMinerOptions, ValidateRejectsBadValues) {
   rejects([](VoxelMinerOptions& o) { o.max_object_height_m = 0; }, "max_object_height_m");
   rejects([](VoxelMinerOptions& o) { o.max_object_depth_m = 0; }, "max_object_depth_m");
   rejects([](VoxelMinerOptions& o) { o.contact_margin_m = -0.01; }, "contact_margin_m");
+  rejects([](VoxelMinerOptions& o) { o.track_support = 0; }, "track_support");
+  rejects([](VoxelMinerOptions& o) { o.track_support = 1.01; }, "track_support");
+  rejects([](VoxelMinerOptions& o) { o.tracker.min_iou = -1; }, "track_min_iou");
 }
 
 }  // namespace

@@ -15,6 +15,11 @@
 //    surviving voxel × detection incidence matrix A (counted exactly, per voxel); a pair's
 //    score is shared / min(voxels of either detection), with voxels of a detection the
 //    surviving entries of its column.
+// With `track` on, a 2D tracker (tracker.hpp) first links detections of nearby frames into
+// tracks. Every two members of a track become a pair of score 1; a voxel counts for a member
+// only when at least ceil(track_support · n) of its track's n members contain it, so that a
+// track's views, taken from a moving camera, localise its object along the rays; and stage 4
+// scores only pairs of different tracks, which 3D association joins across revisits.
 
 #include <atomic>
 #include <cstdint>
@@ -26,6 +31,7 @@
 
 #include "voxmatch/mining/frustum.hpp"
 #include "voxmatch/mining/miner.hpp"
+#include "voxmatch/mining/tracker.hpp"
 
 namespace octomap {
 class OcTree;
@@ -64,12 +70,20 @@ struct VoxelMinerOptions {
   int min_shared = 1;      ///< shared voxels a pair needs
   double min_score = 0.3;  ///< shared / min(voxels of either) a pair needs
   int min_frame_gap = 0;   ///< as in polygon matching
+  /// Temporal continuity: link detections into 2D tracks (tracker.hpp), pair every two members
+  /// of a track with score 1, and score voxels only between tracks (see the top of this file).
+  bool track = false;
+  TrackerOptions tracker;
+  /// With `track`: the fraction of a track's members whose frusta must contain a voxel for it
+  /// to count for any of them (1: every member; a track of one member keeps its frustum).
+  double track_support = 0.5;
 
   /// Throws OptionError naming the field: voxel size not in (0, 1] m, near not in
   /// [0, max depth), max depth above 100 m, slab height not positive, probabilities outside
   /// (0, 1) or prob_hit ≤ 0.5 ≤ prob_miss violated, clamping not ordered around the
   /// threshold, max_object_depth_m not positive, contact_margin_m negative, min_shared < 1,
-  /// min_score outside [0, 1], min_frame_gap < 0.
+  /// min_score outside [0, 1], min_frame_gap < 0, track_support outside (0, 1], and the
+  /// tracker's options (TrackerOptions::validate).
   void validate() const;
   [[nodiscard]] FrustumBounds bounds() const;
 };
@@ -118,11 +132,14 @@ struct VoxelIncidences {
                                                const VoxelMinerOptions& options,
                                                octomap::OcTree& tree);
 /// Stage 4: shared voxels (AᵀA over occupied voxels) and scores; pairs sorted by
-/// (anchor, positive).
+/// (anchor, positive). With `track_of` (the track of each detection, trackDetections) not
+/// empty: incidences the track does not support (VoxelMinerOptions::track_support) are
+/// dropped first, pairs within a track score 1 and pairs across tracks are scored by voxels.
 [[nodiscard]] std::vector<Pair> scoreVoxelPairs(const Episode& episode,
                                                 const VoxelIncidences& incidences,
                                                 const std::vector<bool>& occupied,
-                                                const VoxelMinerOptions& options);
+                                                const VoxelMinerOptions& options,
+                                                std::span<const std::uint32_t> track_of = {});
 
 class VoxelMiner : public Miner {
  public:
