@@ -6,6 +6,9 @@
 #   1. the voxel size and max depth sweep on static objects with OXTS poses, which chose the
 #      0.25 m voxels of configs/kitti_road.yaml;
 #   2. the four datasets at max depths 20, 30 and 40 m with those voxels.
+# Both run the voxel miner without tracks (the road options of configs/kitti_road.yaml with
+# `track` and its `min_score` left out): the miner's 3D stages alone. benchmarks/kitti_cv.sh
+# gives the cross-validated figures with tracks.
 # Each study writes comparison.md/.csv/.json and its charts under WORK_DIR/study-*; this script
 # prints both Markdown tables.
 #
@@ -23,7 +26,8 @@ for poses in oxts orbslam3; do
   "$voxmatch" import-kitti "$root" --poses "$poses" --static-only --out "$work/static-$poses" \
     --force 2> /dev/null
 done
-road="$(pwd)/configs/kitti_road.yaml"
+road="$work/kitti_road_no_track.yaml"
+grep -v '^\s*track\|^\s*min_score' configs/kitti_road.yaml > "$road"
 cat > "$work/sweep.yaml" << EOF
 # Which voxel size, at which max depth: static objects, OXTS poses.
 datasets:

@@ -14,3 +14,12 @@ voxel:
   # car's contact descends 4-5°, so 10 cm of road height moves the contact by more than a
   # metre. The road is not that flat in the world frame: leave the bound off.
   floor_contact: false
+  # Tracks (docs/method.md): boxes of one car overlap from frame to frame at 10 Hz, so a 2D
+  # tracker links them with no depth at all; supported voxels join tracks across occlusions.
+  # Chosen by benchmarks/kitti_cv.sh on sequences 0000-0005 (per-fold held-out figures in
+  # docs/benchmarks.md).
+  track: true
+  track_min_iou: 0.3
+  track_max_frame_gap: 3
+  track_support: 0.5
+  min_score: 0.6

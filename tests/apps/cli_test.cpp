@@ -570,6 +570,69 @@ TEST(Cli, KittiCalibrationPassesAsPublishedAndFailsWithOneDegreeOfYaw) {
   }
 }
 
+TEST(Cli, TracksTheKittiSampleAndExplainsItsWrongPairs) {
+  TempDir dir;
+  const auto data = dir / "k";
+  ASSERT_EQ(
+      run("import-kitti " + test::kittiExample().string() + " --static-only --out " + data.string(),
+          dir)
+          .exit_code,
+      0);
+  const std::string road =
+      (std::filesystem::path(VOXMATCH_SOURCE_DIR) / "configs" / "kitti_road.yaml").string();
+  const auto mine = [&](const std::string& flags, const std::string& out) {
+    return run("mine " + data.string() + " --method voxel --config " + road +
+                   " --max-depth 30 --no-maps --out " + (dir / out).string() + flags,
+               dir);
+  };
+  ASSERT_EQ(mine(" --no-track", "plain").exit_code, 0);
+  const Result tracked = mine(" --track", "tracked");
+  ASSERT_EQ(tracked.exit_code, 0) << tracked.err;
+  const auto evaluate = [&](const std::string& out) {
+    const Result r =
+        run("evaluate " + data.string() + " --pairs " + (dir / out / "pairs.csv").string() +
+                " --max-depth 30 --json --explain --same-place 1",
+            dir);
+    EXPECT_EQ(r.exit_code, 0) << r.err;
+    return nlohmann::json::parse(r.out);
+  };
+  const auto plain = evaluate("plain");
+  const auto with_tracks = evaluate("tracked");
+  // Tracks lift the high-precision operating point on this sequence.
+  EXPECT_GT(with_tracks["recall_at_precision"].get<double>(),
+            plain["recall_at_precision"].get<double>() + 0.2);
+  for (const auto& j : {plain, with_tracks}) {
+    const auto& causes = j["wrong_pairs_by_cause"];
+    ASSERT_EQ(causes["causes"].size(), 5u);
+    std::size_t sum = 0;
+    for (const auto& c : causes["causes"]) sum += c["pairs"].get<std::size_t>();
+    EXPECT_EQ(sum, causes["wrong_pairs"].get<std::size_t>());
+    EXPECT_EQ(causes["wrong_pairs"].get<std::size_t>(),
+              j["pairs"].get<std::size_t>() - j["right_pairs"].get<std::size_t>());
+  }
+  // Bad tracking options: one line naming the option, no output.
+  const Result support = mine(" --track --track-support 0", "bad1");
+  EXPECT_EQ(support.exit_code, 1);
+  EXPECT_THAT(support.err, ::testing::HasSubstr("track_support"));
+  EXPECT_EQ(lines(support.err), 1u);
+  const Result both = mine(" --track --no-track", "bad2");
+  EXPECT_EQ(both.exit_code, 1);
+  test::writeText(dir / "bad.yaml", "voxel:\n  track: maybe\n");
+  const Result yaml = run("mine " + data.string() + " --method voxel --config " +
+                              (dir / "bad.yaml").string() + " --out " + (dir / "bad3").string(),
+                          dir);
+  EXPECT_EQ(yaml.exit_code, 1);
+  EXPECT_THAT(yaml.err, ::testing::HasSubstr("bad.yaml:2"));
+  EXPECT_THAT(yaml.err, ::testing::HasSubstr("maybe"));
+  const Result explain =
+      run("evaluate " + data.string() + " --pairs " + (dir / "plain" / "pairs.csv").string() +
+              " --explain --same-place -1",
+          dir);
+  EXPECT_EQ(explain.exit_code, 1);
+  EXPECT_THAT(explain.err, ::testing::HasSubstr("same_place_m"));
+  for (const char* out : {"bad1", "bad2", "bad3"}) EXPECT_FALSE(std::filesystem::exists(dir / out));
+}
+
 TEST(Cli, BadOptionsAreRejected) {
   TempDir dir;
   EXPECT_EQ(run("info", dir).exit_code, 2);
