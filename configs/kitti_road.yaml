@@ -21,5 +21,5 @@ voxel:
   track: true
   track_min_iou: 0.3
   track_max_frame_gap: 3
-  track_support: 0.5
-  min_score: 0.6
+  track_support: 0.8
+  min_score: 0.3
