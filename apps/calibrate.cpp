@@ -14,7 +14,7 @@
 #include <unistd.h>
 
 #include "commands.hpp"
-#include "mine_config.hpp"
+#include "option_flags.hpp"
 #include "voxmatch/calib/check.hpp"
 #include "voxmatch/calib/extrinsic_refiner.hpp"
 #include "voxmatch/core/error.hpp"
@@ -22,6 +22,7 @@
 #include "voxmatch/io/session.hpp"
 #include "voxmatch/io/text.hpp"
 #include "voxmatch/mining/miner.hpp"
+#include "voxmatch/mining/mining_options.hpp"
 #include "voxmatch/mining/pair_set.hpp"
 
 namespace voxmatch::cli {
@@ -34,9 +35,7 @@ struct CalibrateArgs {
   std::string dataset;
   std::optional<std::filesystem::path> out;
   std::optional<std::filesystem::path> config;
-  std::optional<std::string> method;  ///< overrides the config's; default voxel
-  std::optional<double> max_depth;
-  std::optional<double> floor_z;
+  OptionFlags mining;  ///< --method, --max-depth, --floor-z: override the config's
   bool check = false;
   bool json = false;
   bool no_floor_residual = false;
@@ -122,30 +121,21 @@ int runCalibrate(const CalibrateArgs& args) {
   }
   refiner.guided_rounds = args.guided_rounds;
   refiner.drop_predicted_truncated = !args.keep_predicted_truncated;
-  std::string method = "voxel";
-  mining::PolygonMinerOptions polygon;
-  mining::VoxelMinerOptions voxel;
+  mining::MiningOptions mining_options;
+  mining_options.method = "voxel";
   // Stricter pairs than mining's default (a config may set its own).
-  voxel.min_score = calib::kAssociationMinScore;
-  if (args.config) readConfig(*args.config, method, polygon, voxel);
-  if (args.method) method = *args.method;  // the command line overrides the config
-  if (method != "polygon" && method != "voxel") {
-    throw OptionError("--method", "must be polygon or voxel", method);
-  }
-  if (args.max_depth) polygon.max_depth_m = voxel.max_depth_m = *args.max_depth;
-  if (args.floor_z) polygon.floor_z_m = voxel.floor_z_m = *args.floor_z;
-  refiner.floor_z_m = voxel.floor_z_m;
-  refiner.floor_below_body = voxel.floor_below_body;
+  mining_options.voxel.min_score = calib::kAssociationMinScore;
+  io::OptionTable table = mining::miningOptionTable(mining_options);
+  if (args.config) table.readYaml(*args.config);
+  applyOptionFlags(args.mining, table);  // the command line overrides the config
+  const std::string& method = mining_options.method;
+  refiner.floor_z_m = mining_options.voxel.floor_z_m;
+  refiner.floor_below_body = mining_options.voxel.floor_below_body;
   refiner.validate();
   if (args.out && std::filesystem::exists(*args.out) && !args.force) {
     throw DataError(*args.out, 0, "output already exists (pass --force to replace it)");
   }
-  std::unique_ptr<mining::Miner> miner;
-  if (method == "polygon") {
-    miner = std::make_unique<mining::PolygonMiner>(polygon);
-  } else {
-    miner = std::make_unique<mining::VoxelMiner>(voxel);
-  }
+  const std::unique_ptr<mining::Miner> miner = mining_options.makeMiner();
 
   std::vector<io::SessionReport> reports;
   const std::vector<Episode> episodes = io::readDataset(args.dataset, args.read, &reports);
@@ -340,12 +330,12 @@ void registerCalibrate(CLI::App& app, Runner& runner) {
   sub->add_option("--max-footprint-radius", args->max_footprint_radius,
                   "largest distance from an object's centre to its nearest floor contact, m "
                   "(default 0.5; cars: 3)");
-  sub->add_option("--method", args->method,
-                  "miner giving the associations: voxel (the default) or polygon");
   sub->add_option("--config", args->config, "YAML mining options, as for voxmatch mine")
       ->check(CLI::ExistingFile);
-  sub->add_option("--max-depth", args->max_depth, "mining max depth, m");
-  sub->add_option("--floor-z", args->floor_z, "floor height in the world frame, m (default 0)");
+  mining::MiningOptions mining_defaults;
+  mining_defaults.method = "voxel";
+  addOptionFlags(*sub, mining::miningOptionTable(mining_defaults), args->mining,
+                 {"method", "max_depth_m", "floor_z_m"});
   sub->add_option("--rounds", args->rounds,
                   "at most this many mine-then-refine rounds (stops when the estimate settles)")
       ->capture_default_str();

@@ -23,12 +23,12 @@
 
 #include "commands.hpp"
 #include "ground_truth.hpp"
-#include "mine_config.hpp"
 #include "voxmatch/core/error.hpp"
 #include "voxmatch/eval/comparison.hpp"
 #include "voxmatch/io/atomic_file.hpp"
 #include "voxmatch/io/session.hpp"
 #include "voxmatch/io/text.hpp"
+#include "voxmatch/mining/mining_options.hpp"
 #include "voxmatch/mining/pair_io.hpp"
 #include "voxmatch/sim/simulator.hpp"
 
@@ -143,10 +143,8 @@ eval::StudyConfig buildStudy(const CompareArgs& a) {
     }
     if (d.mine_config) {
       // Read now so that a bad file fails before any work is done.
-      std::string method;
-      mining::PolygonMinerOptions polygon;
-      mining::VoxelMinerOptions voxel;
-      readConfig(*d.mine_config, method, polygon, voxel);
+      mining::MiningOptions options;
+      mining::miningOptionTable(options).readYaml(*d.mine_config);
     }
   }
   if (a.threads < 0) {

@@ -20,6 +20,7 @@
 #include "voxmatch/eval/plot.hpp"
 #include "voxmatch/io/session.hpp"
 #include "voxmatch/io/text.hpp"
+#include "voxmatch/mining/mining_options.hpp"
 #include "voxmatch/mining/pair_io.hpp"
 
 namespace voxmatch::cli {
@@ -30,6 +31,7 @@ struct EvaluateArgs {
   std::vector<std::filesystem::path> pairs;
   std::optional<std::filesystem::path> pr_png;
   eval::EvaluationOptions options;
+  std::optional<double> max_depth;  ///< default: the run.yaml beside the pairs files, or 0.7
   bool json = false;
   bool csv = false;
   bool explain = false;
@@ -199,10 +201,34 @@ std::string sideBySide(const std::vector<eval::Evaluation>& evaluations,
   return out.str();
 }
 
-int runEvaluate(const EvaluateArgs& args) {
+// The max depth the pairs were mined with: from the run.yaml manifests beside the pairs files
+// (mining_options.hpp), which must agree; std::nullopt when there is none.
+std::optional<double> manifestMaxDepth(const std::vector<std::filesystem::path>& pairs) {
+  std::optional<double> depth;
+  for (const auto& file : pairs) {
+    const auto manifest = file.parent_path() / "run.yaml";
+    if (!std::filesystem::exists(manifest)) continue;
+    const double d = mining::readMiningManifest(manifest).maxDepth();
+    if (depth && *depth != d) {
+      throw OptionError("--max-depth",
+                        "the pairs files were mined with different max depths: give one",
+                        io::formatDouble(*depth) + ", " + io::formatDouble(d));
+    }
+    depth = d;
+  }
+  return depth;
+}
+
+int runEvaluate(const EvaluateArgs& args_in) {
+  EvaluateArgs args = args_in;
   if (args.json && args.csv) throw OptionError("--json/--csv", "choose one output format");
-  args.options.validate();
   if (args.pairs.empty()) throw OptionError("--pairs", "give at least one pairs file", "none");
+  if (args.max_depth) {
+    args.options.max_depth_m = *args.max_depth;
+  } else if (const auto depth = manifestMaxDepth(args.pairs)) {
+    args.options.max_depth_m = *depth;
+  }
+  args.options.validate();
   if (args.pr_png && args.pr_png->extension() != ".png") {
     throw OptionError("--pr-png", "must name a .png file", args.pr_png->string());
   }
@@ -311,9 +337,10 @@ void registerEvaluate(CLI::App& app, Runner& runner) {
       ->required();
   sub->add_option("--pr-png", args->pr_png,
                   "write the precision-recall curves of every pairs file to this PNG");
-  sub->add_option("--max-depth", args->options.max_depth_m,
-                  "max depth that defines 'reachable' truth pairs, m (match the miner's)")
-      ->capture_default_str();
+  sub->add_option("--max-depth", args->max_depth,
+                  "max depth that defines 'reachable' truth pairs, m (default: the miner's, from "
+                  "the run.yaml beside the pairs files; else " +
+                      io::formatDouble(eval::EvaluationOptions{}.max_depth_m) + ")");
   sub->add_option("--target-precision", args->options.target_precision,
                   "precision of the high-precision operating point (recall_at_precision)")
       ->capture_default_str();

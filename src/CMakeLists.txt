@@ -17,10 +17,12 @@ add_library(voxmatch
   eval/plot.cpp
   io/kitti.cpp
   io/objects_csv.cpp
+  io/option_schema.cpp
   io/session.cpp
   io/text.cpp
   mining/frustum.cpp
   mining/miner.cpp
+  mining/mining_options.cpp
   mining/pair_io.cpp
   mining/pair_set.cpp
   mining/polygon_miner.cpp

@@ -23,8 +23,10 @@ add_executable(voxmatch_tests
   eval/metrics_test.cpp
   eval/plot_test.cpp
   io/objects_csv_test.cpp
+  io/option_schema_test.cpp
   mining/frustum_test.cpp
   mining/miner_test.cpp
+  mining/mining_options_test.cpp
   mining/pair_io_test.cpp
   mining/pair_set_test.cpp
   mining/polygon_miner_test.cpp
@@ -42,8 +44,10 @@ add_executable(voxmatch_tests
   apps/cli_test.cpp
   apps/ground_truth_test.cpp
   apps/map_output_test.cpp
+  apps/option_flags_test.cpp
   ../apps/ground_truth.cpp
   ../apps/map_output.cpp
+  ../apps/option_flags.cpp
 )
 target_compile_options(voxmatch_tests PRIVATE ${VOXMATCH_WARNINGS})
 target_compile_definitions(voxmatch_tests PRIVATE
@@ -52,10 +56,17 @@ target_compile_definitions(voxmatch_tests PRIVATE
 target_include_directories(voxmatch_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/apps)
 target_include_directories(voxmatch_tests SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
 target_link_libraries(voxmatch_tests PRIVATE voxmatch::voxmatch GTest::gtest GTest::gmock
-                      GTest::gtest_main Ceres::ceres opencv_core opencv_calib3d opencv_imgproc opencv_imgcodecs nlohmann_json::nlohmann_json octomap octomath
+                      GTest::gtest_main CLI11::CLI11 Ceres::ceres opencv_core opencv_calib3d opencv_imgproc opencv_imgcodecs nlohmann_json::nlohmann_json octomap octomath
                       ${PCL_COMMON_LIBRARIES} ${PCL_IO_LIBRARIES})
 add_dependencies(voxmatch_tests voxmatch_cli)
-gtest_discover_tests(voxmatch_tests DISCOVERY_TIMEOUT 60)
+# Two tiers: `ctest -L fast` (every test but the calibration solves, well under two minutes
+# on two cores) and `ctest -L slow` (the Ceres calibration scenes); plain `ctest` runs both.
+set(VOXMATCH_SLOW_TESTS
+  "ExtrinsicRefiner.*:Cli.CalibratesASimulatedHomeAndChecksIt:Cli.KittiCalibration*")
+gtest_discover_tests(voxmatch_tests DISCOVERY_TIMEOUT 60 TEST_LIST voxmatch_fast_tests
+                     TEST_FILTER "-${VOXMATCH_SLOW_TESTS}" PROPERTIES LABELS fast)
+gtest_discover_tests(voxmatch_tests DISCOVERY_TIMEOUT 60 TEST_LIST voxmatch_slow_tests
+                     TEST_FILTER "${VOXMATCH_SLOW_TESTS}" PROPERTIES LABELS slow)
 
 # A downstream project builds against the installed package (find_package(voxmatch)).
 add_test(NAME install_consumer
@@ -64,4 +75,4 @@ add_test(NAME install_consumer
     -DBINARY_DIR=${PROJECT_BINARY_DIR}
     -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/install_consumer
     -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run_consumer_test.cmake)
-set_tests_properties(install_consumer PROPERTIES TIMEOUT 600)
+set_tests_properties(install_consumer PROPERTIES TIMEOUT 600 LABELS fast)

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <numbers>
 
+#include "shared_options.hpp"
 #include "voxmatch/core/error.hpp"
 #include "voxmatch/io/text.hpp"
 #include "voxmatch/mining/frustum.hpp"
@@ -38,22 +39,23 @@ std::vector<Eigen::Vector2d> clip(const std::vector<Eigen::Vector2d>& polygon, c
 
 }  // namespace
 
-void PolygonMinerOptions::validate() const {
-  if (!std::isfinite(max_depth_m) || !(max_depth_m > 0.0) || max_depth_m > 100.0) {
-    throw OptionError("max_depth_m", "must be in (0, 100]", io::formatDouble(max_depth_m));
-  }
-  if (!std::isfinite(min_iou) || min_iou < 0.0 || min_iou > 1.0) {
-    throw OptionError("min_iou", "must be in [0, 1]", io::formatDouble(min_iou));
-  }
-  if (min_frame_gap < 0) {
-    throw OptionError("min_frame_gap", "must be >= 0", std::to_string(min_frame_gap));
-  }
-  if (!std::isfinite(floor_z_m))
-    throw OptionError("floor_z_m", "must be finite", io::formatDouble(floor_z_m));
-  if (circle_segments < 8 || circle_segments > 1024) {
-    throw OptionError("circle_segments", "must be in [8, 1024]", std::to_string(circle_segments));
-  }
+const io::OptionSchema<PolygonMinerOptions>& polygonMinerOptionSchema() {
+  static const io::OptionSchema<PolygonMinerOptions> schema = [] {
+    using O = PolygonMinerOptions;
+    io::OptionSchema<O> s;
+    detail::addSharedOptions(s);
+    s.push_back(io::fieldSpec("min_iou", "min-iou", "",
+                              "polygon: minimum IoU of floor polygons; 0: any overlap", {0.0, 1.0},
+                              &O::min_iou));
+    s.push_back(io::fieldSpec("circle_segments", "circle-segments", "",
+                              "polygon: vertices of the max-depth circle", {8.0, 1024.0},
+                              &O::circle_segments));
+    return s;
+  }();
+  return schema;
 }
+
+void PolygonMinerOptions::validate() const { io::checkRanges(polygonMinerOptionSchema(), *this); }
 
 std::optional<FloorPolygon> floorPolygon(const Camera& camera,
                                          const Eigen::Isometry3d& world_from_camera,

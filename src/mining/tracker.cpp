@@ -27,14 +27,21 @@ Box predicted(const Track& t, std::size_t frame) {
 
 }  // namespace
 
-void TrackerOptions::validate() const {
-  if (!std::isfinite(min_iou) || !(min_iou > 0.0) || min_iou > 1.0) {
-    throw OptionError("track_min_iou", "must be in (0, 1]", io::formatDouble(min_iou));
-  }
-  if (max_frame_gap < 1 || max_frame_gap > 1000) {
-    throw OptionError("track_max_frame_gap", "must be in [1, 1000]", std::to_string(max_frame_gap));
-  }
+const io::OptionSchema<TrackerOptions>& trackerOptionSchema() {
+  static const io::OptionSchema<TrackerOptions> schema = [] {
+    io::OptionSchema<TrackerOptions> s;
+    s.push_back(io::fieldSpec("track_min_iou", "track-min-iou", "",
+                              "voxel: IoU with a track's predicted box that continues it",
+                              {0.0, 1.0, true, false}, &TrackerOptions::min_iou));
+    s.push_back(io::fieldSpec("track_max_frame_gap", "track-max-frame-gap", "",
+                              "voxel: frames a track may skip", {1.0, 1000.0},
+                              &TrackerOptions::max_frame_gap));
+    return s;
+  }();
+  return schema;
 }
+
+void TrackerOptions::validate() const { io::checkRanges(trackerOptionSchema(), *this); }
 
 double boxIou(const Box& a, const Box& b) {
   if (!(a.width() > 0.0 && a.height() > 0.0 && b.width() > 0.0 && b.height() > 0.0)) return 0.0;

@@ -8,6 +8,7 @@
 #include <stdexcept>
 #include <unordered_map>
 
+#include "shared_options.hpp"
 #include "voxmatch/core/error.hpp"
 #include "voxmatch/io/text.hpp"
 
@@ -69,55 +70,74 @@ double logOdds(double p) { return std::log(p / (1.0 - p)); }
 
 }  // namespace
 
+const io::OptionSchema<VoxelMinerOptions>& voxelMinerOptionSchema() {
+  static const io::OptionSchema<VoxelMinerOptions> schema = [] {
+    using O = VoxelMinerOptions;
+    constexpr double kInf = std::numeric_limits<double>::infinity();
+    const io::OptionRange positive{0.0, kInf, true, false};
+    const io::OptionRange probability{0.0, 1.0, true, true};
+    io::OptionSchema<O> s;
+    detail::addSharedOptions(s);
+    const auto add = [&](auto spec) { s.push_back(std::move(spec)); };
+    add(io::fieldSpec("voxel_size_m", "voxel-size", "m", "voxel: voxel edge", {0.0, 1.0, true},
+                      &O::voxel_size_m));
+    add(io::fieldSpec("near_m", "near", "m", "voxel: nearest depth (below max_depth_m)",
+                      {0.0, kInf}, &O::near_m));
+    add(io::fieldSpec("floor_slab", "slab", "", "voxel: bound frusta by the floor slab", {},
+                      &O::floor_slab));
+    add(io::fieldSpec("max_object_height_m", "max-object-height", "m", "voxel: floor slab height",
+                      positive, &O::max_object_height_m));
+    add(io::fieldSpec("floor_contact", "contact", "",
+                      "voxel: bound frusta by the floor contact of the box bottom", {},
+                      &O::floor_contact));
+    add(io::fieldSpec("max_object_depth_m", "max-object-depth", "m",
+                      "voxel: how far an object reaches beyond its box's floor contact", positive,
+                      &O::max_object_depth_m));
+    add(io::fieldSpec("contact_margin_m", "contact-margin", "m",
+                      "voxel: how much nearer than its box's floor contact an object may start",
+                      {0.0, kInf}, &O::contact_margin_m));
+    add(io::fieldSpec("carve", "carve", "", "voxel: space carving (off: hits only)", {},
+                      &O::carve));
+    add(io::fieldSpec("prob_hit", "prob-hit", "", "voxel: OctoMap hit probability",
+                      {0.5, 1.0, true, true}, &O::prob_hit));
+    add(io::fieldSpec("prob_miss", "prob-miss", "", "voxel: OctoMap miss probability",
+                      {0.0, 0.5, true, true}, &O::prob_miss));
+    add(io::fieldSpec("occupancy_threshold", "occupancy-threshold", "", "voxel: occupied above",
+                      probability, &O::occupancy_threshold));
+    add(io::fieldSpec("clamping_min", "clamping-min", "",
+                      "voxel: OctoMap's lower clamping bound (below the threshold)", probability,
+                      &O::clamping_min));
+    add(io::fieldSpec("clamping_max", "clamping-max", "",
+                      "voxel: OctoMap's upper clamping bound (above the threshold)", probability,
+                      &O::clamping_max));
+    add(io::fieldSpec("min_shared", "min-shared", "", "voxel: shared voxels a pair needs",
+                      {1.0, kInf}, &O::min_shared));
+    add(io::fieldSpec("min_score", "min-score", "", "voxel: minimum shared / min(voxels)",
+                      {0.0, 1.0}, &O::min_score));
+    add(io::fieldSpec("track", "track", "",
+                      "voxel: link detections of nearby frames into 2D tracks; pairs within a "
+                      "track score 1, voxels score pairs across tracks",
+                      {}, &O::track));
+    for (auto& spec : io::nestedSchema(trackerOptionSchema(), &O::tracker)) add(std::move(spec));
+    add(io::fieldSpec("track_support", "track-support", "",
+                      "voxel: fraction of a track's members that must contain a voxel",
+                      {0.0, 1.0, true, false}, &O::track_support));
+    return s;
+  }();
+  return schema;
+}
+
 void VoxelMinerOptions::validate() const {
-  const auto fmt = [](double v) { return io::formatDouble(v); };
-  if (!std::isfinite(voxel_size_m) || !(voxel_size_m > 0.0) || voxel_size_m > 1.0) {
-    throw OptionError("voxel_size_m", "must be in (0, 1] m", fmt(voxel_size_m));
+  io::checkRanges(voxelMinerOptionSchema(), *this);
+  if (near_m >= max_depth_m) {
+    throw OptionError("near_m", "must be in [0, max_depth_m)", io::formatDouble(near_m));
   }
-  if (!std::isfinite(max_depth_m) || !(max_depth_m > 0.0) || max_depth_m > 100.0) {
-    throw OptionError("max_depth_m", "must be in (0, 100] m", fmt(max_depth_m));
-  }
-  if (!std::isfinite(near_m) || near_m < 0.0 || near_m >= max_depth_m) {
-    throw OptionError("near_m", "must be in [0, max_depth_m)", fmt(near_m));
-  }
-  if (!std::isfinite(floor_z_m)) throw OptionError("floor_z_m", "must be finite", fmt(floor_z_m));
-  if (!std::isfinite(max_object_height_m) || !(max_object_height_m > 0.0)) {
-    throw OptionError("max_object_height_m", "must be positive", fmt(max_object_height_m));
-  }
-  if (!std::isfinite(max_object_depth_m) || !(max_object_depth_m > 0.0)) {
-    throw OptionError("max_object_depth_m", "must be positive", fmt(max_object_depth_m));
-  }
-  if (!std::isfinite(contact_margin_m) || contact_margin_m < 0.0) {
-    throw OptionError("contact_margin_m", "must be >= 0", fmt(contact_margin_m));
-  }
-  for (const auto& [p, name] :
-       {std::pair{prob_hit, "prob_hit"}, std::pair{prob_miss, "prob_miss"},
-        std::pair{occupancy_threshold, "occupancy_threshold"},
-        std::pair{clamping_min, "clamping_min"}, std::pair{clamping_max, "clamping_max"}}) {
-    if (!std::isfinite(p) || !(p > 0.0) || !(p < 1.0))
-      throw OptionError(name, "must be in (0, 1)", fmt(p));
-  }
-  if (!(prob_hit > 0.5))
-    throw OptionError("prob_hit", "must exceed 0.5 (a hit is evidence of occupancy)",
-                      fmt(prob_hit));
-  if (!(prob_miss < 0.5))
-    throw OptionError("prob_miss", "must be below 0.5 (a miss is evidence of free space)",
-                      fmt(prob_miss));
   if (!(clamping_min < occupancy_threshold && occupancy_threshold < clamping_max)) {
-    throw OptionError(
-        "clamping", "needs clamping_min < occupancy_threshold < clamping_max",
-        fmt(clamping_min) + " < " + fmt(occupancy_threshold) + " < " + fmt(clamping_max));
+    throw OptionError("clamping", "needs clamping_min < occupancy_threshold < clamping_max",
+                      io::formatDouble(clamping_min) + " < " +
+                          io::formatDouble(occupancy_threshold) + " < " +
+                          io::formatDouble(clamping_max));
   }
-  if (min_shared < 1) throw OptionError("min_shared", "must be >= 1", std::to_string(min_shared));
-  if (!std::isfinite(min_score) || min_score < 0.0 || min_score > 1.0) {
-    throw OptionError("min_score", "must be in [0, 1]", fmt(min_score));
-  }
-  if (min_frame_gap < 0)
-    throw OptionError("min_frame_gap", "must be >= 0", std::to_string(min_frame_gap));
-  if (!std::isfinite(track_support) || !(track_support > 0.0) || track_support > 1.0) {
-    throw OptionError("track_support", "must be in (0, 1]", fmt(track_support));
-  }
-  tracker.validate();
 }
 
 FrustumBounds VoxelMinerOptions::bounds() const {

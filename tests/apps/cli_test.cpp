@@ -190,6 +190,46 @@ TEST(Cli, MinesAndEvaluatesASimulatedHome) {
             test::readText(dir / "mined" / "pairs.csv"));
 }
 
+TEST(Cli, MineWritesARunManifestThatEvaluateAndMineReadBack) {
+  TempDir dir;
+  const auto data = dir / "sim";
+  ASSERT_EQ(run("simulate --preset tiny --out " + data.string(), dir).exit_code, 0);
+  Result r = run("mine " + data.string() + " --method voxel --max-depth 0.9 --no-carve --track" +
+                     " --no-maps --out " + (dir / "a").string(),
+                 dir);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const std::string manifest = test::readText(dir / "a" / "run.yaml");
+  EXPECT_THAT(manifest, ::testing::HasSubstr("method: voxel\nvoxel:\n  max_depth_m: 0.9\n"));
+  EXPECT_THAT(manifest, ::testing::HasSubstr("\n  carve: false\n"));
+  EXPECT_THAT(manifest, ::testing::HasSubstr("\n  track: true\n"));
+  // evaluate takes the miner's max depth from it unless told otherwise.
+  const auto depth = [&](const std::string& extra) {
+    const Result e = run("evaluate --json " + data.string() + " --pairs " +
+                             (dir / "a" / "pairs.csv").string() + extra,
+                         dir);
+    EXPECT_EQ(e.exit_code, 0) << e.err;
+    return nlohmann::json::parse(e.out)["max_depth_m"].get<double>();
+  };
+  EXPECT_EQ(depth(""), 0.9);
+  EXPECT_EQ(depth(" --max-depth 0.5"), 0.5);
+  // As a config it reproduces the run, byte for byte.
+  r = run("mine " + data.string() + " --config " + (dir / "a" / "run.yaml").string() +
+              " --no-maps --out " + (dir / "b").string(),
+          dir);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  for (const char* f : {"pairs.csv", "positives.jsonl", "groups.csv", "run.yaml"}) {
+    EXPECT_EQ(test::readText(dir / "b" / f), test::readText(dir / "a" / f)) << f;
+  }
+  // Pairs files of different max depths need --max-depth.
+  ASSERT_EQ(run("mine " + data.string() + " --out " + (dir / "c").string(), dir).exit_code, 0);
+  r = run("evaluate " + data.string() + " --pairs " + (dir / "a" / "pairs.csv").string() +
+              " --pairs " + (dir / "c" / "pairs.csv").string(),
+          dir);
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_THAT(r.err, ::testing::HasSubstr("option --max-depth: the pairs files were mined with "
+                                          "different max depths: give one (0.9, 0.7)"));
+}
+
 TEST(Cli, MineAndEvaluateRejectBadInput) {
   TempDir dir;
   const auto data = dir / "sim";
@@ -204,11 +244,14 @@ TEST(Cli, MineAndEvaluateRejectBadInput) {
   const std::string out = " --out " + (dir / "m").string();
   expect("mine " + data.string() + out + " --method octree",
          "option --method: must be polygon or voxel (octree)");
-  expect("mine " + data.string() + out + " --method voxel --voxel-size 0", "option voxel_size_m");
+  expect("mine " + data.string() + out + " --method voxel --voxel-size 0",
+         "option --voxel-size: must be in (0, 1] (0)");
   expect("mine " + data.string() + out + " --method voxel --near 0.9", "option near_m");
-  expect("mine " + data.string() + out + " --method voxel --prob-hit 1.2", "option prob_hit");
-  expect("mine " + data.string() + out + " --max-depth -1", "option max_depth_m");
-  expect("mine " + data.string() + out + " --min-iou 2", "option min_iou");
+  expect("mine " + data.string() + out + " --method voxel --prob-hit 1.2",
+         "option --prob-hit: must be in (0.5, 1) (1.2)");
+  expect("mine " + data.string() + out + " --max-depth -1",
+         "option --max-depth: must be in (0, 100]");
+  expect("mine " + data.string() + out + " --min-iou 2", "option --min-iou: must be in [0, 1] (2)");
   test::writeText(dir / "bad.yaml", "polygon:\n  max_depth: 0.7\n");
   expect("mine " + data.string() + out + " --config " + (dir / "bad.yaml").string(),
          "bad.yaml:2: unknown option (");
@@ -613,7 +656,7 @@ TEST(Cli, TracksTheKittiSampleAndExplainsItsWrongPairs) {
   // Bad tracking options: one line naming the option, no output.
   const Result support = mine(" --track --track-support 0", "bad1");
   EXPECT_EQ(support.exit_code, 1);
-  EXPECT_THAT(support.err, ::testing::HasSubstr("track_support"));
+  EXPECT_THAT(support.err, ::testing::HasSubstr("option --track-support: must be in (0, 1] (0)"));
   EXPECT_EQ(lines(support.err), 1u);
   const Result both = mine(" --track --no-track", "bad2");
   EXPECT_EQ(both.exit_code, 1);

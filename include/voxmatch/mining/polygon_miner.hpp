@@ -14,6 +14,7 @@
 #include <boost/geometry.hpp>
 #include <optional>
 
+#include "voxmatch/io/option_schema.hpp"
 #include "voxmatch/mining/miner.hpp"
 
 namespace voxmatch::mining {
@@ -36,10 +37,14 @@ struct PolygonMinerOptions {
   bool floor_below_body = false;
   int circle_segments = 64;  ///< vertices of the max-depth circle
 
-  /// Throws OptionError naming the field: max_depth_m outside (0, 100], min_iou outside
-  /// [0, 1], a negative min_frame_gap, a non-finite floor_z_m, circle_segments outside 8–1024.
+  /// Throws OptionError naming the field outside its range in polygonMinerOptionSchema():
+  /// max_depth_m outside (0, 100], min_iou outside [0, 1], a negative min_frame_gap, a
+  /// non-finite floor_z_m, circle_segments outside 8–1024.
   void validate() const;
 };
+
+/// Every option of PolygonMinerOptions: key, flag, unit, range, doc (io/option_schema.hpp).
+[[nodiscard]] const io::OptionSchema<PolygonMinerOptions>& polygonMinerOptionSchema();
 
 /// The floor polygon of a box seen by `camera` at `world_from_camera`, or std::nullopt when
 /// it is empty. Pure geometry, exact up to rounding for boxes inside the depth circle.

@@ -18,6 +18,7 @@
 #include <vector>
 
 #include "voxmatch/core/episode.hpp"
+#include "voxmatch/io/option_schema.hpp"
 
 namespace voxmatch::mining {
 
@@ -28,10 +29,14 @@ struct TrackerOptions {
   /// its last member: 1 links consecutive frames only.
   int max_frame_gap = 3;
 
-  /// Throws OptionError naming the field: min_iou not in (0, 1], max_frame_gap not in
-  /// [1, 1000].
+  /// Throws OptionError naming the field (by its schema key): track_min_iou not in (0, 1],
+  /// track_max_frame_gap not in [1, 1000].
   void validate() const;
 };
+
+/// Every option of TrackerOptions (io/option_schema.hpp), keyed track_min_iou and
+/// track_max_frame_gap as the voxel miner's options name them.
+[[nodiscard]] const io::OptionSchema<TrackerOptions>& trackerOptionSchema();
 
 /// Intersection over union of two boxes; 0 when either has no area.
 [[nodiscard]] double boxIou(const Box& a, const Box& b);

@@ -78,15 +78,19 @@ struct VoxelMinerOptions {
   /// to count for any of them (1: every member; a track of one member keeps its frustum).
   double track_support = 0.5;
 
-  /// Throws OptionError naming the field: voxel size not in (0, 1] m, near not in
-  /// [0, max depth), max depth above 100 m, slab height not positive, probabilities outside
-  /// (0, 1) or prob_hit ≤ 0.5 ≤ prob_miss violated, clamping not ordered around the
-  /// threshold, max_object_depth_m not positive, contact_margin_m negative, min_shared < 1,
-  /// min_score outside [0, 1], min_frame_gap < 0, track_support outside (0, 1], and the
-  /// tracker's options (TrackerOptions::validate).
+  /// Throws OptionError naming the field outside its range in voxelMinerOptionSchema() —
+  /// voxel size not in (0, 1] m, near negative, max depth not in (0, 100] m, slab height,
+  /// object depth not positive, contact margin negative, prob_hit not in (0.5, 1), prob_miss
+  /// not in (0, 0.5), threshold and clamping not in (0, 1), min_shared < 1, min_score not in
+  /// [0, 1], min_frame_gap < 0, track_support not in (0, 1], the tracker's options
+  /// (TrackerOptions::validate) — and when near is not below max depth or the clamping is not
+  /// ordered around the threshold.
   void validate() const;
   [[nodiscard]] FrustumBounds bounds() const;
 };
+
+/// Every option of VoxelMinerOptions: key, flag, unit, range, doc (io/option_schema.hpp).
+[[nodiscard]] const io::OptionSchema<VoxelMinerOptions>& voxelMinerOptionSchema();
 
 /// What mining one episode built: the fused map and the surviving attributions.
 struct CarvedMap {
