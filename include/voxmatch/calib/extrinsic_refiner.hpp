@@ -17,9 +17,7 @@
 //    spans the object from its top edge to its nearest floor contact: the contact — the centre's
 //    floor point (x, y, floor_z) moved a footprint radius r towards the camera — projects to the
 //    box's bottom centre and the top edge — at 2 z − floor_z, r nearer when the camera is
-//    below it, r farther when above — to the box's top centre. (Reading the box centre as
-//    the projection of the centre biased pitch and height on simulated homes, and reading a
-//    cuboid's box as a cylinder's biased yaw and the horizontal offsets: docs/calibration.md.)
+//    below it, r farther when above — to the box's top centre (why: docs/calibration.md).
 //  - without the floor residual: the landmark's centre projects to the box centre.
 // Boxes touching the image border (truncated) are left out, and (cuboid model) guided matching
 // leaves out views whose predicted box nears a border. A robust loss (Cauchy or Huber,
@@ -93,8 +91,7 @@ struct RefinerOptions {
   int max_iterations = 100;
 
   /// Drift model. A logged trajectory (VSLAM, odometry) drifts between revisits of an
-  /// object; taken as exact, that drift lands in the extrinsic (yaw and the horizontal
-  /// offsets on simulated homes: docs/calibration.md). With the model, each episode's
+  /// object; taken as exact, that drift lands in the extrinsic. With the model, each episode's
   /// trajectory gets a knot every drift_knot_interval_s carrying a planar correction —
   /// rotation θ about the vertical through the robot's logged position there and a
   /// horizontal shift, a rigid motion of the world — interpolated linearly between knots and
@@ -115,24 +112,22 @@ struct RefinerOptions {
   /// guided_gate in whitened RMS; each detection
   /// and each landmark taking its best match in a frame) is associated with that landmark,
   /// and the problem is rebuilt from those groups and solved again. The given associations
-  /// then only seed the landmarks: mined pairs cover an object's nearby views (within the
-  /// miner's max depth), chosen by their consistency with the logged extrinsic, which
-  /// pulled the estimate towards it (docs/calibration.md).
+  /// then only seed the landmarks, so that views beyond the miner's reach, and views the
+  /// logged extrinsic placed wrongly, count too.
   int guided_rounds = 1;
   double guided_gate = 2.0;
   /// With the cuboid model, guided matching also leaves out a view whose *predicted* box (at
   /// the first solve) comes within border_px + predicted_border_sigmas × its σ of an image
   /// border. The observed-box test alone keeps a truncated view whenever the detector's
   /// noise moved its cut edge inwards past border_px, and drops a view whose edge lies just
-  /// inside the border whenever the noise moved it outwards; views near the borders biased
-  /// the forward offset by −0.2 to −0.7 cm on simulated homes (docs/calibration.md).
+  /// inside the border whenever the noise moved it outwards, so that the views kept depend on
+  /// the noise of the boxes judged.
   bool drop_predicted_truncated = true;
   double predicted_border_sigmas = 2.0;  ///< the margin beyond border_px, in the view's σ
   /// Sparse linear algebra (SuiteSparse): SPARSE_SCHUR for the solves and SPARSE_QR for the
   /// covariance, instead of DENSE_SCHUR and DENSE_SVD. The drift knots stay in the reduced
   /// system once the landmarks are eliminated, so its dense form grows with the cube of the
-  /// knots: several sessions calibrated together take minutes (docs/calibration.md). Same
-  /// estimate within a fraction of its 1σ (the two stop at slightly different points of the
+  /// knots. Same estimate within a fraction of its 1σ (the two stop at slightly different points of the
   /// cuboid model's piecewise-smooth cost). Ignored (dense) when Ceres was built without
   /// SuiteSparse.
   bool sparse_linear_algebra = true;
