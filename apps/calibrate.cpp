@@ -3,11 +3,8 @@
 // --check, gives a verdict on the logged calibration.
 
 #include <cmath>
-#include <cstdio>
-#include <iomanip>
 #include <iostream>
 #include <memory>
-#include <nlohmann/json.hpp>
 #include <sstream>
 #include <string>
 
@@ -15,8 +12,7 @@
 
 #include "commands.hpp"
 #include "option_flags.hpp"
-#include "voxmatch/calib/check.hpp"
-#include "voxmatch/calib/extrinsic_refiner.hpp"
+#include "voxmatch/calib/calibrate.hpp"
 #include "voxmatch/core/error.hpp"
 #include "voxmatch/io/camera_yaml.hpp"
 #include "voxmatch/io/session.hpp"
@@ -59,26 +55,6 @@ struct CalibrateArgs {
   io::ReadOptions read;
 };
 
-// The episodes with another body_from_camera.
-std::vector<Episode> withMounting(const std::vector<Episode>& episodes,
-                                  const Eigen::Isometry3d& body_from_camera) {
-  std::vector<Episode> out;
-  out.reserve(episodes.size());
-  for (const Episode& e : episodes) {
-    Camera c = e.camera();
-    c.body_from_camera = body_from_camera;
-    out.emplace_back(e.id(), c, e.frames(), e.detections());
-  }
-  return out;
-}
-
-std::string formatAxis(std::size_t i, const std::optional<double>& v) {
-  if (!v) return "-";
-  char text[32];
-  std::snprintf(text, sizeof(text), i < 3 ? "%+.3f deg" : "%+.2f cm", i < 3 ? *v : *v * 100.0);
-  return text;
-}
-
 int runCalibrate(const CalibrateArgs& args) {
   if (args.rounds < 1) throw OptionError("--rounds", "must be >= 1", std::to_string(args.rounds));
   if (args.guided_rounds < 0) {
@@ -96,7 +72,11 @@ int runCalibrate(const CalibrateArgs& args) {
   tolerances.tolerance_m = args.tolerance_cm / 100.0;
   tolerances.axes = calib::parseAxes(args.axes, "--axes");
   tolerances.validate();
-  calib::RefinerOptions refiner;
+  calib::CalibrationOptions options;
+  options.check = tolerances;
+  options.rounds = args.rounds;
+  options.threads = args.threads;
+  calib::RefinerOptions& refiner = options.refiner;
   if (args.loss == "huber") {
     refiner.loss = calib::Loss::kHuber;
   } else if (args.loss != "cauchy") {
@@ -128,10 +108,9 @@ int runCalibrate(const CalibrateArgs& args) {
   io::OptionTable table = mining::miningOptionTable(mining_options);
   if (args.config) table.readYaml(*args.config);
   applyOptionFlags(args.mining, table);  // the command line overrides the config
-  const std::string& method = mining_options.method;
   refiner.floor_z_m = mining_options.voxel.floor_z_m;
   refiner.floor_below_body = mining_options.voxel.floor_below_body;
-  refiner.validate();
+  options.validate();
   if (args.out && std::filesystem::exists(*args.out) && !args.force) {
     throw DataError(*args.out, 0, "output already exists (pass --force to replace it)");
   }
@@ -139,162 +118,33 @@ int runCalibrate(const CalibrateArgs& args) {
 
   std::vector<io::SessionReport> reports;
   const std::vector<Episode> episodes = io::readDataset(args.dataset, args.read, &reports);
-  const Camera& camera = episodes.front().camera();
-  for (std::size_t i = 1; i < episodes.size(); ++i) {
-    if (!episodes[i].camera().body_from_camera.isApprox(camera.body_from_camera, 1e-12) ||
-        !episodes[i].camera().K.isApprox(camera.K, 1e-12)) {
-      throw DataError(reports[i].folder / "camera.yaml", 0,
-                      "every episode must share one camera to be calibrated together",
-                      reports[i].episode);
-    }
+  if (const auto other = calib::firstCameraMismatch(episodes)) {
+    throw DataError(reports[*other].folder / "camera.yaml", 0,
+                    "every episode must share one camera to be calibrated together",
+                    reports[*other].episode);
   }
-  // Alternate: mine with the current extrinsic, refine from the associations, until the
-  // estimate moves less than 0.01° and 1 mm or the rounds run out. A round takes from seconds
-  // to minutes: on a terminal, stderr says where it is.
+  // A round takes from seconds to minutes: on a terminal, stderr says where it is.
   const bool show_progress = ::isatty(STDERR_FILENO) != 0;
-  Eigen::Isometry3d current = camera.body_from_camera;
-  calib::RefinementResult result;
-  int rounds = 0;
-  for (int round = 0; round < args.rounds; ++round) {
-    const auto progress = [&](const std::string& what) {
-      if (show_progress) {
-        std::cerr << "round " << round + 1 << "/" << args.rounds << ": " << what << std::endl;
-      }
-    };
-    progress("mining");
-    const std::vector<Episode> mined_with = withMounting(episodes, current);
-    const mining::PairSet pairs = mining::mineDataset(*miner, mined_with, args.threads);
-    progress("refining");
-    std::vector<calib::Associations> associations;
-    for (std::size_t e = 0; e < episodes.size(); ++e) {
-      associations.push_back(
-          {&episodes[e], mining::groupDetections(episodes[e], mining::pairsOfEpisode(pairs, e))});
-    }
-    // From the previous round's estimate (the nominal stays the logged extrinsic).
-    result = calib::refineExtrinsic(
-        associations, refiner,
-        round == 0 ? std::nullopt : std::optional<Eigen::Isometry3d>(current));
-    ++rounds;
-    if (!result.ok()) {
-      progress("no estimate");
-      break;
-    }
-    const double moved_deg = calib::rotationDeltaBody(current, result.refined).norm() * 180 / M_PI;
-    const double moved_m = (result.refined.translation() - current.translation()).norm();
-    if (show_progress) {
-      std::ostringstream moved;
-      moved << std::fixed << std::setprecision(3) << moved_deg << " deg, " << std::setprecision(1)
-            << moved_m * 1000 << " mm";
-      progress("the estimate moved " + moved.str());
-    }
-    current = result.refined;
-    if (moved_deg < 0.01 && moved_m < 0.001) break;
-  }
-  const calib::CheckResult check = calib::checkCalibration(result, tolerances);
-
+  const calib::CalibrationReport report =
+      calib::calibrate(episodes, *miner, options, [&](int round, const std::string& what) {
+        if (show_progress)
+          std::cerr << "round " << round << "/" << args.rounds << ": " << what << std::endl;
+      });
+  const calib::RefinementResult& result = report.refinement;
+  calib::ReportContext context{args.dataset, mining_options.method, args.check, std::nullopt};
   if (args.out && result.ok()) {
-    Camera refined = camera;
+    Camera refined = episodes.front().camera();
     refined.body_from_camera = result.refined;
     io::writeCamera(*args.out, refined);
+    context.out = args.out->string();
   }
   std::ostringstream out;
-  if (args.json) {
-    nlohmann::json j;
-    j["dataset"] = args.dataset;
-    j["method"] = method;
-    j["estimate"] = result.ok();
-    if (!result.ok()) j["failure"] = result.failure;
-    j["landmarks"] = result.landmarks;
-    j["observations"] = result.observations;
-    j["box_model"] = !refiner.floor_residual                         ? "centre"
-                     : refiner.box_model == calib::BoxModel::kCuboid ? "cuboid"
-                                                                     : "cylinder";
-    j["residual_blocks"] = result.residual_blocks;
-    // The robust loss per box edge (cuboid model) or per residual block.
-    j["loss_per"] = refiner.lossPerEdge() ? "edge" : "block";
-    j["rounds"] = rounds;
-    j["solver_iterations"] = result.iterations;
-    j["converged"] = result.converged;
-    j["covariance"] = result.covariance_ok;
-    j["rms_before_px"] = result.rms_before_px;
-    j["rms_after_px"] = result.rms_after_px;
-    j["guided_rounds"] = result.guided_rounds;
-    j["near_border_views"] = result.near_border_views;
-    j["drift_knots"] = result.drift_knots;
-    j["max_drift_m"] = result.max_drift_m;
-    j["max_drift_deg"] = result.max_drift_deg;
-    j["axes"] = nlohmann::json::array();
-    for (std::size_t i = 0; i < 6; ++i) {
-      nlohmann::json axis{{"axis", calib::kAxisNames[i]},
-                          {"unit", i < 3 ? "deg" : "m"},
-                          {"held", result.held[i]},
-                          {"status", calib::toString(check.axes[i])}};
-      axis["delta"] = result.delta[i] ? nlohmann::json(*result.delta[i]) : nlohmann::json();
-      axis["sigma"] = result.sigma[i] ? nlohmann::json(*result.sigma[i]) : nlohmann::json();
-      j["axes"].push_back(axis);
-    }
-    const Eigen::Quaterniond q(result.refined.linear());
-    j["body_from_camera"] = {{"translation",
-                              {result.refined.translation().x(), result.refined.translation().y(),
-                               result.refined.translation().z()}},
-                             {"quaternion", {q.x(), q.y(), q.z(), q.w()}}};
-    if (args.check) {
-      j["verdict"] = calib::toString(check.verdict);
-      j["reason"] = check.reason;
-      j["tolerance_deg"] = tolerances.tolerance_deg;
-      j["tolerance_m"] = tolerances.tolerance_m;
-    }
-    if (args.out && result.ok()) j["out"] = args.out->string();
-    out << j.dump(2) << '\n';
-  } else {
-    out << "calibration of " << args.dataset << " from " << method
-        << " associations: " << result.landmarks << " objects, " << result.observations
-        << " observations, " << rounds << " round" << (rounds == 1 ? "" : "s") << ", "
-        << result.iterations << " solver iterations\n";
-    if (!result.ok()) {
-      out << "no estimate: " << result.failure << "\n";
-    } else {
-      char line[160];
-      std::snprintf(line, sizeof(line),
-                    "residual RMS %.2f px with the logged extrinsic, %.2f px refined%s%s\n",
-                    result.rms_before_px, result.rms_after_px,
-                    result.converged ? "" : " (solver did not converge)",
-                    result.covariance_ok ? "" : " (no covariance)");
-      out << line;
-      if (result.drift_knots > 0) {
-        std::snprintf(line, sizeof(line),
-                      "trajectory drift model: %zu knots, largest correction %.1f cm, %.2f deg\n",
-                      result.drift_knots, result.max_drift_m * 100.0, result.max_drift_deg);
-        out << line;
-      }
-      out << "guided matching: " << result.guided_rounds << " round"
-          << (result.guided_rounds == 1 ? "" : "s");
-      if (result.near_border_views > 0) {
-        out << ", " << result.near_border_views << " views left out near the image border";
-      }
-      out << "\n\n";
-      out << "  axis    change from logged      1 sigma     status\n";
-      for (std::size_t i = 0; i < 6; ++i) {
-        std::snprintf(
-            line, sizeof(line), "  %-6s %19s %12s     %s\n", calib::kAxisNames[i],
-            result.held[i] ? "held (unobservable)" : formatAxis(i, result.delta[i]).c_str(),
-            formatAxis(i, result.sigma[i]).c_str(), calib::toString(check.axes[i]));
-        out << line;
-      }
-    }
-    if (args.check) {
-      char line[160];
-      std::snprintf(line, sizeof(line),
-                    "\ncheck (tolerance %.2f deg, %.1f cm): ", tolerances.tolerance_deg,
-                    tolerances.tolerance_m * 100.0);
-      out << line << calib::toString(check.verdict) << " - " << check.reason << "\n";
-    }
-    if (args.out && result.ok()) out << "wrote " << args.out->string() << "\n";
-  }
+  out << (args.json ? calib::reportJson(report, options, context)
+                    : calib::reportText(report, options, context));
   std::cout << out.str();
   if (!result.ok()) return kExitInconclusive;
   if (!args.check) return kExitOk;
-  switch (check.verdict) {
+  switch (report.check.verdict) {
     case calib::Verdict::kPass:
       return kExitOk;
     case calib::Verdict::kFail:

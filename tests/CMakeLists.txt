@@ -16,6 +16,7 @@ add_executable(voxmatch_tests
   io/session_test.cpp
   io/text_test.cpp
   io/trajectory_io_test.cpp
+  calib/calibrate_test.cpp
   calib/check_test.cpp
   calib/extrinsic_refiner_test.cpp
   eval/comparison_test.cpp
