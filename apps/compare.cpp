@@ -1,20 +1,16 @@
 // voxmatch compare DATASET --out DIR: every miner on identical input, evaluated side by side,
 // optionally over a grid of settings; comparison.md/.csv/.json and PNG charts.
 //
-// Each run is a `voxmatch mine` child process (this same executable), so that its wall time
-// and peak resident memory (wait4) are its own and its pairs are exactly what `mine` writes;
-// the pairs are then evaluated here as `voxmatch evaluate` does.
+// Each run mines as `voxmatch mine` does (mineToFolder), in this process, timed and with the
+// process's resident-memory peak reset before it; its pairs are then read back and evaluated
+// as `voxmatch evaluate` does.
 
-#include <fcntl.h>
-#include <spawn.h>
+#include <malloc.h>
 #include <sys/resource.h>
-#include <sys/wait.h>
-#include <unistd.h>
 
-#include <cerrno>
 #include <chrono>
 #include <cstdio>
-#include <cstring>
+#include <cstdlib>
 #include <fstream>
 #include <iostream>
 #include <map>
@@ -23,6 +19,7 @@
 
 #include "commands.hpp"
 #include "ground_truth.hpp"
+#include "mine_job.hpp"
 #include "voxmatch/core/error.hpp"
 #include "voxmatch/eval/comparison.hpp"
 #include "voxmatch/io/atomic_file.hpp"
@@ -31,8 +28,6 @@
 #include "voxmatch/mining/mining_options.hpp"
 #include "voxmatch/mining/pair_io.hpp"
 #include "voxmatch/sim/simulator.hpp"
-
-extern char** environ;
 
 namespace voxmatch::cli {
 namespace {
@@ -153,47 +148,24 @@ eval::StudyConfig buildStudy(const CompareArgs& a) {
   return study;
 }
 
-struct ChildResult {
-  double seconds = 0.0;
-  double peak_rss_mib = 0.0;
-};
-
-// Runs this executable with `args`, stdout and stderr to `log`; throws DataError with the
-// log's last line when it fails.
-ChildResult runChild(const std::vector<std::string>& args, const fs::path& log) {
-  posix_spawn_file_actions_t actions;
-  posix_spawn_file_actions_init(&actions);
-  posix_spawn_file_actions_addopen(&actions, STDOUT_FILENO, log.c_str(),
-                                   O_WRONLY | O_CREAT | O_TRUNC, 0644);
-  posix_spawn_file_actions_adddup2(&actions, STDOUT_FILENO, STDERR_FILENO);
-  std::vector<char*> argv;
-  argv.push_back(const_cast<char*>("voxmatch"));
-  for (const auto& s : args) argv.push_back(const_cast<char*>(s.c_str()));
-  argv.push_back(nullptr);
-  const auto start = std::chrono::steady_clock::now();
-  pid_t pid = 0;
-  const int spawned = posix_spawn(&pid, "/proc/self/exe", &actions, nullptr, argv.data(), environ);
-  posix_spawn_file_actions_destroy(&actions);
-  if (spawned != 0) {
-    throw DataError("/proc/self/exe", 0, "cannot start a child process", std::strerror(spawned));
+// The process's peak resident memory since the last reset, MiB (Linux: VmHWM of
+// /proc/self/status; elsewhere the lifetime peak, getrusage).
+double peakResidentMib() {
+  std::ifstream status("/proc/self/status");
+  for (std::string line; std::getline(status, line);) {
+    if (line.rfind("VmHWM:", 0) == 0) return std::strtod(line.c_str() + 6, nullptr) / 1024.0;
   }
-  int status = 0;
   rusage usage{};
-  while (::wait4(pid, &status, 0, &usage) < 0) {
-    if (errno != EINTR) throw DataError(log, 0, "waiting for a child process failed");
-  }
-  ChildResult r;
-  r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  r.peak_rss_mib = static_cast<double>(usage.ru_maxrss) / 1024.0;  // ru_maxrss is in KiB
-  if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) {
-    std::string last, line;
-    std::ifstream in(log);
-    while (std::getline(in, line)) {
-      if (!line.empty()) last = line;
-    }
-    throw DataError(log, 0, "`voxmatch " + args.front() + "` failed", last);
-  }
-  return r;
+  ::getrusage(RUSAGE_SELF, &usage);
+  return static_cast<double>(usage.ru_maxrss) / 1024.0;  // ru_maxrss is in KiB
+}
+
+// Returns freed memory to the system and starts a new peak at the current resident size
+// (Linux: writing 5 to /proc/self/clear_refs); where that is not possible the peak is the
+// lifetime one.
+void resetPeakResident() {
+  ::malloc_trim(0);
+  std::ofstream("/proc/self/clear_refs") << "5";
 }
 
 int runCompare(const CompareArgs& args) {
@@ -209,7 +181,6 @@ int runCompare(const CompareArgs& args) {
   fs::create_directories(root / "runs");
   std::vector<eval::RunResult> results;
   std::size_t done = 0;
-  const std::string threads = std::to_string(args.threads);
   for (std::size_t di = 0; di < study.datasets.size(); ++di) {
     const eval::StudyDataset& d = study.datasets[di];
     fs::path folder = d.path;
@@ -217,45 +188,75 @@ int runCompare(const CompareArgs& args) {
       // Simulated as `voxmatch simulate` would, into DIR/data/NAME.
       folder = root / "data" / d.name;
       fs::create_directories(root / "data");
-      std::vector<std::string> sim = {"simulate",      "--preset",  d.preset, "--out",
-                                      folder.string(), "--threads", threads};
-      if (d.seed) sim.insert(sim.end(), {"--seed", std::to_string(*d.seed)});
-      if (d.homes) sim.insert(sim.end(), {"--homes", std::to_string(*d.homes)});
-      if (d.clutter) sim.insert(sim.end(), {"--clutter", *d.clutter});
+      sim::SimulatorOptions simulated = sim::SimulatorOptions::preset(*sim::parsePreset(d.preset));
+      if (d.seed) simulated.seed = *d.seed;
+      if (d.homes) simulated.homes = *d.homes;
+      if (d.clutter) simulated.home.clutter = *sim::parseClutterLevel(*d.clutter);
       std::cerr << "simulating " << d.name << " (" << d.preset << ")\n";
-      runChild(sim, root / "data" / (d.name + ".log"));
+      const sim::DatasetSummary summary =
+          sim::simulateDataset(simulated, folder, false, true, args.threads);
+      const std::string homes =
+          std::to_string(summary.homes) + (summary.homes == 1 ? " home" : " homes");
+      io::writeFileAtomically(
+          root / "data" / (d.name + ".log"),
+          "simulated " + homes + " (" + d.preset + ", seed " + std::to_string(simulated.seed) +
+              ") into " + (args.out / "data" / d.name).string() + ": " +
+              std::to_string(summary.frames) + " frames, " + std::to_string(summary.detections) +
+              " detections, " + std::to_string(summary.objects) + " objects\n");
     }
-    const GroundTruthDataset data = readGroundTruthDataset(folder, {}, "compare");
+    // The ground truth is read first, so that a dataset that cannot be evaluated fails before
+    // any mining, and again after the runs, so that it is not resident while they are measured.
+    (void)readGroundTruthDataset(folder, {}, "compare");
+    std::vector<eval::RunResult> mined;
     for (const eval::RunSetting& setting : runs[di]) {
       const std::string id = setting.id();
-      std::vector<std::string> mine = {
-          "mine",      folder.string(), "--out",       (root / "runs" / id).string(),
-          "--method",  setting.method,  "--max-depth", io::formatDouble(setting.max_depth_m),
-          "--threads", threads};
-      if (d.mine_config) mine.insert(mine.end(), {"--config", d.mine_config->string()});
-      if (setting.voxel_size_m) {
-        mine.insert(mine.end(), {"--voxel-size", io::formatDouble(*setting.voxel_size_m)});
-      }
-      if (setting.carve && !*setting.carve) mine.emplace_back("--no-carve");
-      if (setting.method == "voxel" && !args.maps) mine.emplace_back("--no-maps");
+      MineJob job;
+      job.dataset = folder.string();
+      job.out = root / "runs" / id;
+      job.report_as = args.out / "runs" / id;
+      job.threads = args.threads;
+      job.maps = args.maps;
+      io::OptionTable table = mining::miningOptionTable(job.options);
+      if (d.mine_config) table.readYaml(*d.mine_config);
+      const auto set = [&](const std::string& key, const std::string& value) {
+        table.set(key, value, [&](const std::string& message, const std::string& text) {
+          throw OptionError(key, message, text);
+        });
+      };
+      set("method", setting.method);
+      set("max_depth_m", io::formatDouble(setting.max_depth_m));
+      if (setting.voxel_size_m) set("voxel_size_m", io::formatDouble(*setting.voxel_size_m));
+      if (setting.carve && !*setting.carve) set("carve", "false");
       ++done;
       std::cerr << "[" << done << "/" << total << "] " << setting.dataset << ": "
                 << setting.variant() << ", max depth " << io::formatDouble(setting.max_depth_m)
                 << " m ... " << std::flush;
-      const ChildResult cost = runChild(mine, root / "runs" / (id + ".log"));
+      resetPeakResident();
+      const auto start = std::chrono::steady_clock::now();
+      const std::string log = mineToFolder(job);
       eval::RunResult r;
       r.setting = setting;
-      r.seconds = cost.seconds;
-      r.peak_rss_mib = cost.peak_rss_mib;
+      r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+      r.peak_rss_mib = peakResidentMib();
+      io::writeFileAtomically(root / "runs" / (id + ".log"), log);
       r.pairs_file = fs::path("runs") / id / "pairs.csv";
+      char line[80];
+      std::snprintf(line, sizeof(line), "%.1f s, %.0f MiB\n", r.seconds, r.peak_rss_mib);
+      std::cerr << line;
+      mined.push_back(std::move(r));
+    }
+    const GroundTruthDataset data = readGroundTruthDataset(folder, {}, "compare");
+    for (eval::RunResult& r : mined) {
       const mining::PairSet pairs = mining::readPairsCsv(root / r.pairs_file, data.episodes);
       eval::EvaluationOptions options;
-      options.max_depth_m = setting.max_depth_m;
+      options.max_depth_m = r.setting.max_depth_m;
       options.target_precision = study.target_precision;
       r.evaluation = eval::evaluate(data.episodes, pairs, data.objects, options);
       char line[160];
-      std::snprintf(line, sizeof(line), "precision %.3f, recall %.3f, %.1f s, %.0f MiB\n",
-                    r.evaluation.precision, r.evaluation.recall, r.seconds, r.peak_rss_mib);
+      std::snprintf(line, sizeof(line), "  %s: %s, max depth %s m: precision %.3f, recall %.3f\n",
+                    r.setting.dataset.c_str(), r.setting.variant().c_str(),
+                    io::formatDouble(r.setting.max_depth_m).c_str(), r.evaluation.precision,
+                    r.evaluation.recall);
       std::cerr << line;
       results.push_back(std::move(r));
     }

@@ -14,6 +14,7 @@
 
 #include "commands.hpp"
 #include "map_output.hpp"
+#include "mine_job.hpp"
 #include "option_flags.hpp"
 #include "voxmatch/core/error.hpp"
 #include "voxmatch/io/atomic_file.hpp"
@@ -27,65 +28,48 @@
 
 namespace voxmatch::cli {
 
-namespace {
-
-struct MineArgs {
-  std::string dataset;
-  std::filesystem::path out;
-  std::optional<std::filesystem::path> config;
-  OptionFlags options;
-  bool no_maps = false;
-  int threads = 0;
-  bool force = false;
-  io::ReadOptions read;
-};
-
-// Options: the YAML config (mining_options.hpp) first, then the flags.
-int runMine(const MineArgs& args) {
-  mining::MiningOptions options;
-  io::OptionTable table = mining::miningOptionTable(options);
-  if (args.config) table.readYaml(*args.config);
-  applyOptionFlags(args.options, table);
-  if (args.threads < 0) {
-    throw OptionError("--threads", "must be >= 0 (0: every core)", std::to_string(args.threads));
+std::string mineToFolder(const MineJob& job) {
+  if (job.threads < 0) {
+    throw OptionError("--threads", "must be >= 0 (0: every core)", std::to_string(job.threads));
   }
-  const std::unique_ptr<mining::Miner> chosen = options.makeMiner();
-  auto* voxel_miner = dynamic_cast<mining::VoxelMiner*>(chosen.get());
-  const std::string& method = options.method;
-  const mining::VoxelMinerOptions& voxel = options.voxel;
-  const mining::Miner& miner = *chosen;
-  const double max_depth = options.maxDepth();
-  io::StagedFolder staged(args.out, args.force);
+  const mining::MiningOptions& options = job.options;
+  const std::unique_ptr<mining::Miner> miner = options.makeMiner();
+  const bool voxel = options.method == "voxel";
+  const bool maps = voxel && job.maps;
+  io::StagedFolder staged(job.out, job.force);
   const auto start = std::chrono::steady_clock::now();
   std::vector<io::SessionReport> reports;
-  const std::vector<Episode> episodes = io::readDataset(args.dataset, args.read, &reports);
-  if (voxel_miner && !args.no_maps) {
-    // Simulated homes carry scene.json: the bird's-eye picture then shows the true objects.
-    // Read them all before mining so that a malformed one fails before any work is done.
-    auto scenes = std::make_shared<std::map<std::string, sim::Scene>>();
+  const std::vector<Episode> episodes = io::readDataset(job.dataset, job.read, &reports);
+  // Simulated homes carry scene.json: the bird's-eye picture then shows the true objects.
+  // Read them all before mining so that a malformed one fails before any work is done.
+  std::map<std::string, sim::Scene> scenes;
+  mining::MiningRun run;
+  run.threads = job.threads;
+  if (maps) {
     for (const io::SessionReport& r : reports) {
       const auto file = r.folder / "scene.json";
-      if (std::filesystem::exists(file)) scenes->emplace(r.episode, sim::readSceneJson(file));
+      if (std::filesystem::exists(file)) scenes.emplace(r.episode, sim::readSceneJson(file));
     }
-    const auto maps = staged.path() / "maps";
-    std::filesystem::create_directories(maps);
-    voxel_miner->setMapSink([maps, scenes, size = voxel.voxel_size_m](
-                                const Episode& e, std::span<const mining::Pair> pairs,
-                                const mining::CarvedMap& map, octomap::OcTree& tree) {
-      const auto folder = maps / e.id();
+    std::filesystem::create_directories(staged.path() / "maps");
+    run.request.with_map = true;
+    run.each = [&](std::size_t e, mining::EpisodeMining& result) {
+      const auto folder = staged.path() / "maps" / episodes[e].id();
       std::filesystem::create_directories(folder);
-      const auto scene = scenes->find(e.id());
-      mining::writeVoxelMap(folder, e, pairs, map, tree, size,
-                            scene == scenes->end() ? nullptr : &scene->second);
-    });
+      const auto scene = scenes.find(episodes[e].id());
+      mining::writeVoxelMap(folder, episodes[e], result.pairs, *result.map, *result.tree,
+                            options.voxel.voxel_size_m,
+                            scene == scenes.end() ? nullptr : &scene->second);
+    };
   }
-  const bool show_progress = ::isatty(STDERR_FILENO) != 0;
+  if (job.progress) {
+    run.progress = [](std::size_t done, std::size_t total) {
+      std::cerr << "\rmining episodes: " << done << "/" << total << std::flush;
+    };
+  }
   const auto mining_start = std::chrono::steady_clock::now();
-  const mining::PairSet pairs =
-      mining::mineDataset(miner, episodes, args.threads, [&](std::size_t done, std::size_t total) {
-        if (show_progress) std::cerr << "\rmining episodes: " << done << "/" << total << std::flush;
-      });
-  if (show_progress) std::cerr << "\n";
+  const mining::DatasetMining mined = mining::mineDataset(*miner, episodes, run);
+  if (job.progress) std::cerr << "\n";
+  const mining::PairSet& pairs = mined.pairs;
   const double mining_seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - mining_start).count();
   mining::writeMiningFiles(staged.path(), episodes, pairs);
@@ -120,14 +104,14 @@ int runMine(const MineArgs& args) {
   out.setf(std::ios::fixed);
   out.precision(1);
   out << "mined " << episodes.size() << " episode" << (episodes.size() == 1 ? "" : "s") << " with "
-      << method << " matching (max depth " << max_depth << " m): " << detections << " detections, "
-      << pairs.pairs.size() << " pairs, " << with_positive << " detections with >= 1 positive ("
+      << options.method << " matching (max depth " << options.maxDepth() << " m): " << detections
+      << " detections, " << pairs.pairs.size() << " pairs, " << with_positive
+      << " detections with >= 1 positive ("
       << (detections > 0
               ? 100.0 * static_cast<double>(with_positive) / static_cast<double>(detections)
               : 0.0)
       << " %), median " << median << " positives per detection, in " << seconds << " s\n";
-  if (voxel_miner) {
-    const auto totals = voxel_miner->totals();
+  if (voxel) {
     const auto count = [](double n) {
       char text[32];
       if (n >= 1e6) {
@@ -139,16 +123,37 @@ int runMine(const MineArgs& args) {
       }
       return std::string(text);
     };
-    const auto incidences = static_cast<double>(totals.incidences);
+    const auto incidences = static_cast<double>(mined.statistics.incidences);
     out << "voxels: " << count(incidences) << " incidences ("
         << count(mining_seconds > 0 ? incidences / mining_seconds : 0.0) << "/s while mining), "
-        << count(static_cast<double>(totals.voxels)) << " distinct voxels, "
-        << count(static_cast<double>(totals.carved_voxels)) << " carved or below the threshold\n";
+        << count(static_cast<double>(mined.statistics.voxels)) << " distinct voxels, "
+        << count(static_cast<double>(mined.statistics.carved_voxels))
+        << " carved or below the threshold\n";
   }
-  out << "wrote " << (args.out / "pairs.csv").string() << ", positives.jsonl, groups.csv, run.yaml"
-      << (voxel_miner && !args.no_maps ? ", and maps/EPISODE/map.bt, voxels.ply, voxels.png" : "")
-      << "\n";
-  std::cout << out.str();
+  out << "wrote " << (job.report_as.value_or(job.out) / "pairs.csv").string()
+      << ", positives.jsonl, groups.csv, run.yaml"
+      << (maps ? ", and maps/EPISODE/map.bt, voxels.ply, voxels.png" : "") << "\n";
+  return out.str();
+}
+
+namespace {
+
+struct MineArgs {
+  MineJob job;
+  std::optional<std::filesystem::path> config;
+  OptionFlags options;
+  bool no_maps = false;
+};
+
+// Options: the YAML config (mining_options.hpp) first, then the flags.
+int runMine(const MineArgs& args) {
+  MineJob job = args.job;
+  io::OptionTable table = mining::miningOptionTable(job.options);
+  if (args.config) table.readYaml(*args.config);
+  applyOptionFlags(args.options, table);
+  job.maps = !args.no_maps;
+  job.progress = ::isatty(STDERR_FILENO) != 0;
+  std::cout << mineToFolder(job);
   return kExitOk;
 }
 
@@ -158,19 +163,19 @@ void registerMine(CLI::App& app, Runner& runner) {
   auto args = std::make_shared<MineArgs>();
   CLI::App* sub = app.add_subcommand(
       "mine", "Mine positive pairs of detections (pairs.csv, positives.jsonl, groups.csv)");
-  sub->add_option("dataset", args->dataset, "session folder, or folder of session folders")
+  sub->add_option("dataset", args->job.dataset, "session folder, or folder of session folders")
       ->required();
-  sub->add_option("--out", args->out, "output folder")->required();
+  sub->add_option("--out", args->job.out, "output folder")->required();
   sub->add_option("--config", args->config, "YAML file with the options below (flags override it)")
       ->check(CLI::ExistingFile);
   mining::MiningOptions defaults;
   addOptionFlags(*sub, mining::miningOptionTable(defaults), args->options);
   sub->add_flag("--no-maps", args->no_maps, "voxel: skip maps/EPISODE/map.bt and voxels.ply");
-  sub->add_option("--threads", args->threads, "worker threads (0: every core)")
+  sub->add_option("--threads", args->job.threads, "worker threads (0: every core)")
       ->capture_default_str();
-  sub->add_flag("--drop-frames-outside-trajectory", args->read.drop_frames_outside_trajectory,
+  sub->add_flag("--drop-frames-outside-trajectory", args->job.read.drop_frames_outside_trajectory,
                 "drop (and count) frames outside the trajectory's time span instead of failing");
-  sub->add_flag("--force", args->force, "replace an existing output folder");
+  sub->add_flag("--force", args->job.force, "replace an existing output folder");
   sub->callback([args, &runner] { runner = [args] { return runMine(*args); }; });
 }
 

@@ -58,7 +58,7 @@ awk '
 echo
 
 # --- End to end ---------------------------------------------------------------------------
-# `compare` runs each miner as a child process and reports its wall time and peak RSS.
+# `compare` times each miner run and reports the process's peak resident memory during it.
 incidence_rate() {  # the voxel run's "N incidences (X/s while mining)" from its log
   grep -o 'voxels: [^(]*([^)]*)' "$1" | sed 's/voxels: //; s/ while mining//' || true
 }

@@ -124,7 +124,7 @@ Overlap overlap(const FloorPolygon& a, const FloorPolygon& b) {
 
 PolygonMiner::PolygonMiner(PolygonMinerOptions options) : options_(options) { options_.validate(); }
 
-std::vector<Pair> PolygonMiner::mineEpisode(const Episode& episode) const {
+EpisodeMining PolygonMiner::mine(const Episode& episode, const MineRequest& /*request*/) const {
   std::vector<FloorPolygon> polygons;
   std::vector<std::size_t> frame_of;
   std::vector<const Detection*> owner;
@@ -152,7 +152,9 @@ std::vector<Pair> PolygonMiner::mineEpisode(const Episode& episode) const {
     p.extra = o.intersection_m2;
     pairs.push_back(p);
   }
-  return pairs;
+  EpisodeMining result;
+  result.pairs = std::move(pairs);
+  return result;
 }
 
 }  // namespace voxmatch::mining

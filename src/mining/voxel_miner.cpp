@@ -146,15 +146,6 @@ FrustumBounds VoxelMinerOptions::bounds() const {
 
 VoxelMiner::VoxelMiner(VoxelMinerOptions options) : options_(options) { options_.validate(); }
 
-std::vector<Pair> VoxelMiner::mineEpisode(const Episode& episode) const {
-  if (!sink_) return mineEpisode(episode, nullptr, nullptr);
-  CarvedMap map;
-  octomap::OcTree tree(options_.voxel_size_m);
-  const std::vector<Pair> pairs = mineEpisode(episode, &map, &tree);
-  sink_(episode, pairs, map, tree);
-  return pairs;
-}
-
 VoxelIndex VoxelIncidences::voxel(std::size_t v) const { return unpackKey(voxels[v]); }
 
 VoxelIncidences enumerateIncidences(const Episode& episode, const VoxelMinerOptions& o) {
@@ -412,43 +403,37 @@ std::vector<Pair> scoreVoxelPairs(const Episode& episode, const VoxelIncidences&
   return pairs;
 }
 
-std::vector<Pair> VoxelMiner::mineEpisode(const Episode& episode, CarvedMap* map_out,
-                                          octomap::OcTree* tree_out) const {
+EpisodeMining VoxelMiner::mine(const Episode& episode, const MineRequest& request) const {
   const VoxelIncidences table = enumerateIncidences(episode, options_);
   const std::vector<std::uint32_t> misses = carveMisses(episode, table, options_);
-  octomap::OcTree local_tree(options_.voxel_size_m);
-  const std::vector<bool> occupied =
-      fuseIntoOctree(table, misses, options_, tree_out ? *tree_out : local_tree);
+  auto tree = std::make_shared<octomap::OcTree>(options_.voxel_size_m);
+  const std::vector<bool> occupied = fuseIntoOctree(table, misses, options_, *tree);
   const std::vector<std::uint32_t> tracks =
       options_.track ? trackDetections(episode, options_.tracker) : std::vector<std::uint32_t>{};
-  std::vector<Pair> pairs = scoreVoxelPairs(episode, table, occupied, options_, tracks);
+  EpisodeMining result;
+  result.pairs = scoreVoxelPairs(episode, table, occupied, options_, tracks);
 
   const std::size_t m = table.voxels.size();
-  CarvedMap summary;
-  summary.incidences = table.detection.size();
-  summary.voxels = m;
-  for (std::size_t v = 0; v < m; ++v) {
-    summary.observed_voxels += table.pairable[v] ? 1 : 0;
-    summary.carved_voxels += occupied[v] ? 0 : 1;
-    summary.misses += misses[v];
-  }
-  incidences_ += summary.incidences;
-  voxels_ += summary.voxels;
-  carved_voxels_ += summary.carved_voxels;
-  if (map_out) {
-    *map_out = std::move(summary);
+  result.statistics.incidences = table.detection.size();
+  result.statistics.voxels = m;
+  for (std::size_t v = 0; v < m; ++v) result.statistics.carved_voxels += occupied[v] ? 0 : 1;
+  if (request.with_map) {
+    auto map = std::make_shared<CarvedMap>();
+    map->incidences = result.statistics.incidences;
+    map->voxels = m;
+    map->carved_voxels = result.statistics.carved_voxels;
     for (std::size_t v = 0; v < m; ++v) {
+      map->observed_voxels += table.pairable[v] ? 1 : 0;
+      map->misses += misses[v];
       if (!occupied[v]) continue;
-      map_out->occupied.push_back(table.voxel(v));
-      map_out->occupied_detections.emplace_back(table.detection.begin() + table.start[v],
-                                                table.detection.begin() + table.start[v + 1]);
+      map->occupied.push_back(table.voxel(v));
+      map->occupied_detections.emplace_back(table.detection.begin() + table.start[v],
+                                            table.detection.begin() + table.start[v + 1]);
     }
+    result.map = std::move(map);
+    result.tree = std::move(tree);
   }
-  return pairs;
-}
-
-VoxelMiner::Totals VoxelMiner::totals() const {
-  return {incidences_.load(), voxels_.load(), carved_voxels_.load()};
+  return result;
 }
 
 }  // namespace voxmatch::mining

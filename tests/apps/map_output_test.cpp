@@ -25,9 +25,10 @@ TEST(MapOutput, WritesTheOctoMapAndAColouredPointCloudOfTheOccupiedVoxels) {
   TempDir dir;
   const Episode e = sim::simulateHome(sim::SimulatorOptions::preset(sim::Preset::kTiny), 0).episode;
   const VoxelMiner miner({});
-  CarvedMap map;
-  octomap::OcTree tree(0.02);
-  const auto pairs = miner.mineEpisode(e, &map, &tree);
+  const EpisodeMining mined = miner.mine(e, {.with_map = true});
+  const CarvedMap& map = *mined.map;
+  octomap::OcTree& tree = *mined.tree;
+  const std::vector<Pair>& pairs = mined.pairs;
   ASSERT_FALSE(map.occupied.empty());
   writeVoxelMap(dir.path(), e, pairs, map, tree, 0.02);
   pcl::PointCloud<pcl::PointXYZRGB> cloud;

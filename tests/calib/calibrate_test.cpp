@@ -19,12 +19,14 @@ class TruthMiner : public mining::Miner {
  public:
   [[nodiscard]] std::string name() const override { return "truth"; }
   [[nodiscard]] std::string extraColumn() const override { return "none"; }
-  [[nodiscard]] std::vector<mining::Pair> mineEpisode(const Episode& episode) const override {
+  [[nodiscard]] mining::EpisodeMining mine(const Episode& episode,
+                                           const mining::MineRequest& /*request*/) const override {
     {
       const std::lock_guard<std::mutex> lock(mutex_);
       mountings_.push_back(episode.camera().body_from_camera);
     }
-    std::vector<mining::Pair> pairs;
+    mining::EpisodeMining result;
+    std::vector<mining::Pair>& pairs = result.pairs;
     const auto& dets = episode.detections();
     for (std::size_t a = 0; a < dets.size(); ++a) {
       for (std::size_t b = a + 1; b < dets.size(); ++b) {
@@ -41,7 +43,7 @@ class TruthMiner : public mining::Miner {
         pairs.push_back(p);
       }
     }
-    return pairs;
+    return result;
   }
   [[nodiscard]] std::vector<Eigen::Isometry3d> mountings() const { return mountings_; }
 

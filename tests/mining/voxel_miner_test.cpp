@@ -109,11 +109,19 @@ TEST(VoxelMiner, CrossingFrustaMakeAFalsePairThatCarvingRemoves) {
   const Episode e = crossing(true);
   const auto kept = VoxelMiner(options(false)).mineEpisode(e);
   ASSERT_TRUE(hasPair(kept, 0, 1)) << "the frusta must cross for this test";
-  CarvedMap map;
-  const auto carved = VoxelMiner(options(true)).mineEpisode(e, &map, nullptr);
-  EXPECT_FALSE(hasPair(carved, 0, 1));
-  EXPECT_GT(map.carved_voxels, 0u);
-  EXPECT_GT(map.misses, 0u);
+  const EpisodeMining carved = VoxelMiner(options(true)).mine(e, {.with_map = true});
+  EXPECT_FALSE(hasPair(carved.pairs, 0, 1));
+  ASSERT_NE(carved.map, nullptr);
+  EXPECT_GT(carved.map->carved_voxels, 0u);
+  EXPECT_GT(carved.map->misses, 0u);
+  EXPECT_EQ(carved.statistics.carved_voxels, carved.map->carved_voxels);
+  EXPECT_EQ(carved.statistics.incidences, carved.map->incidences);
+  // Without a request there is no map, and the same pairs and statistics.
+  const EpisodeMining plain = VoxelMiner(options(true)).mine(e, {});
+  EXPECT_EQ(plain.map, nullptr);
+  EXPECT_EQ(plain.tree, nullptr);
+  EXPECT_EQ(plain.pairs, carved.pairs);
+  EXPECT_EQ(plain.statistics.voxels, carved.statistics.voxels);
   // Without views of the crossing there is nothing to carve it with.
   EXPECT_TRUE(hasPair(VoxelMiner(options(true)).mineEpisode(crossing(false)), 0, 1));
 }
@@ -123,8 +131,9 @@ TEST(VoxelMiner, TheFloorContactBoundRemovesACrossingInFrontOfBothObjects) {
   // meets the floor: the bound excludes it even without carving.
   const Episode e = crossing(false);
   ASSERT_TRUE(hasPair(VoxelMiner(options(false)).mineEpisode(e), 0, 1));
-  CarvedMap map;
-  EXPECT_FALSE(hasPair(VoxelMiner(options(false, true)).mineEpisode(e, &map, nullptr), 0, 1));
+  const EpisodeMining bounded = VoxelMiner(options(false, true)).mine(e, {.with_map = true});
+  EXPECT_FALSE(hasPair(bounded.pairs, 0, 1));
+  const CarvedMap& map = *bounded.map;
   // What is left of each frustum lies around its object: within 5 cm before its front face
   // and 25 cm beyond the contact line.
   for (std::size_t v = 0; v < map.occupied.size(); ++v) {
@@ -163,9 +172,9 @@ INSTANTIATE_TEST_SUITE_P(FloorContact, OneObjectSeenFromManyAngles, ::testing::B
 TEST(VoxelMiner, FusedOctoMapWritesAndReadsBackTheSameOccupiedVoxels) {
   TempDir dir;
   const Episode e = crossing(true);
-  octomap::OcTree tree(0.02);
-  CarvedMap map;
-  (void)VoxelMiner(options(true)).mineEpisode(e, &map, &tree);
+  const EpisodeMining mined = VoxelMiner(options(true)).mine(e, {.with_map = true});
+  const CarvedMap& map = *mined.map;
+  octomap::OcTree& tree = *mined.tree;
   ASSERT_FALSE(map.occupied.empty());
   ASSERT_TRUE(tree.writeBinary((dir / "map.bt").string()));
   octomap::OcTree back(0.02);
@@ -186,11 +195,10 @@ TEST(VoxelMiner, FusedOctoMapWritesAndReadsBackTheSameOccupiedVoxels) {
 
 TEST(VoxelMiner, SlabLimitsTheVoxelsEnumerated) {
   const Episode e = crossing(false);
-  CarvedMap with, without;
   VoxelMinerOptions o = options(false);
-  (void)VoxelMiner(o).mineEpisode(e, &with, nullptr);
+  const MiningStatistics with = VoxelMiner(o).mine(e, {}).statistics;
   o.floor_slab = false;
-  (void)VoxelMiner(o).mineEpisode(e, &without, nullptr);
+  const MiningStatistics without = VoxelMiner(o).mine(e, {}).statistics;
   EXPECT_GT(without.incidences, with.incidences);
 }
 

@@ -1,7 +1,9 @@
 #pragma once
 // The interface every miner implements, and running one over a dataset.
 
+#include <cstddef>
 #include <functional>
+#include <memory>
 #include <span>
 #include <string>
 #include <vector>
@@ -9,7 +11,36 @@
 #include "voxmatch/core/episode.hpp"
 #include "voxmatch/mining/pair_set.hpp"
 
+namespace octomap {
+class OcTree;
+}
+
 namespace voxmatch::mining {
+
+struct CarvedMap;  // voxel_miner.hpp
+
+/// The work mining did (the voxel miner's counts; zero for miners without voxels).
+struct MiningStatistics {
+  std::size_t incidences = 0;     ///< (voxel, detection) pairs enumerated
+  std::size_t voxels = 0;         ///< distinct voxels hit
+  std::size_t carved_voxels = 0;  ///< voxels carved or at or below the occupancy threshold
+  MiningStatistics& operator+=(const MiningStatistics& other);
+};
+
+/// What a caller wants beside the pairs.
+struct MineRequest {
+  bool with_map = false;  ///< the carved map and the fused tree (miners that build one)
+};
+
+/// What mining one episode gave.
+struct EpisodeMining {
+  std::vector<Pair> pairs;  ///< Pair::episode left 0; any order
+  MiningStatistics statistics;
+  /// With MineRequest::with_map, from a miner that builds them (the voxel miner): the
+  /// surviving voxels and their detections, and the fused OctoMap; else null.
+  std::shared_ptr<CarvedMap> map;
+  std::shared_ptr<octomap::OcTree> tree;
+};
 
 class Miner {
  public:
@@ -18,14 +49,40 @@ class Miner {
   [[nodiscard]] virtual std::string name() const = 0;
   /// Name of Pair::extra in pairs.csv.
   [[nodiscard]] virtual std::string extraColumn() const = 0;
-  /// Pairs of one episode (Pair::episode is left 0; any order). Must be thread-safe: episodes
-  /// are mined concurrently.
-  [[nodiscard]] virtual std::vector<Pair> mineEpisode(const Episode& episode) const = 0;
+  /// Mines one episode. Must be thread-safe and keep no state: episodes are mined
+  /// concurrently, and the result depends on the episode and the options alone.
+  [[nodiscard]] virtual EpisodeMining mine(const Episode& episode,
+                                           const MineRequest& request) const = 0;
+  /// The pairs of one episode (mine() without a map).
+  [[nodiscard]] std::vector<Pair> mineEpisode(const Episode& episode) const {
+    return mine(episode, {}).pairs;
+  }
 };
 
-/// Mines every episode (in parallel with TBB; `threads` ≤ 0 uses every core) and returns the
-/// normalised PairSet — the same whatever the thread count. `progress` (may be empty) is
-/// called with (episodes done, total), serialised.
+/// What mining a dataset gave.
+struct DatasetMining {
+  PairSet pairs;                ///< normalised: the same whatever the thread count
+  MiningStatistics statistics;  ///< summed over the episodes
+};
+
+/// How to mine a dataset.
+struct MiningRun {
+  int threads = 0;  ///< ≤ 0: every core
+  MineRequest request;
+  /// Called (may be empty) with (episodes done, total), serialised.
+  std::function<void(std::size_t, std::size_t)> progress;
+  /// Called (may be empty) with each episode's index and result as soon as it is mined, from
+  /// the worker that mined it (concurrently: it must be thread-safe), in any order — for
+  /// example to write its map; the map and tree are released after it returns, so that they
+  /// are never all held at once.
+  std::function<void(std::size_t, EpisodeMining&)> each;
+};
+
+/// Mines every episode in parallel (TBB).
+[[nodiscard]] DatasetMining mineDataset(const Miner& miner, std::span<const Episode> episodes,
+                                        const MiningRun& run);
+
+/// The pairs alone: mineDataset(miner, episodes, {threads, {}, progress}).pairs.
 [[nodiscard]] PairSet mineDataset(
     const Miner& miner, std::span<const Episode> episodes, int threads = 0,
     const std::function<void(std::size_t, std::size_t)>& progress = {});

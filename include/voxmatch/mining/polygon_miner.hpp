@@ -74,8 +74,9 @@ class PolygonMiner : public Miner {
   [[nodiscard]] std::string name() const override { return "polygon"; }
   [[nodiscard]] std::string extraColumn() const override { return "overlap_area"; }
   /// Pairs whose floor polygons overlap with positive area and IoU ≥ min_iou; score = IoU,
-  /// extra = intersection area (m²).
-  [[nodiscard]] std::vector<Pair> mineEpisode(const Episode& episode) const override;
+  /// extra = intersection area (m²). No statistics, no map.
+  [[nodiscard]] EpisodeMining mine(const Episode& episode,
+                                   const MineRequest& request) const override;
 
  private:
   PolygonMinerOptions options_;

@@ -21,9 +21,7 @@
 // track's views, taken from a moving camera, localise its object along the rays; and stage 4
 // scores only pairs of different tracks, which 3D association joins across revisits.
 
-#include <atomic>
 #include <cstdint>
-#include <functional>
 #include <optional>
 #include <span>
 #include <string>
@@ -151,35 +149,15 @@ class VoxelMiner : public Miner {
   explicit VoxelMiner(VoxelMinerOptions options);
   [[nodiscard]] std::string name() const override { return "voxel"; }
   [[nodiscard]] std::string extraColumn() const override { return "shared_voxels"; }
-  [[nodiscard]] std::vector<Pair> mineEpisode(const Episode& episode) const override;
-
-  /// Mining with everything it built: the pairs, the carved map and (when `tree` is not
-  /// null) the fused OctoMap, which the caller owns.
-  [[nodiscard]] std::vector<Pair> mineEpisode(const Episode& episode, CarvedMap* map,
-                                              octomap::OcTree* tree) const;
+  /// The pairs, the statistics (from the CarvedMap's counts) and, with request.with_map, the
+  /// carved map and the fused OctoMap.
+  [[nodiscard]] EpisodeMining mine(const Episode& episode,
+                                   const MineRequest& request) const override;
 
   [[nodiscard]] const VoxelMinerOptions& options() const { return options_; }
 
-  /// Called, when set, after each episode mined through the Miner interface with its pairs,
-  /// carved map and fused tree (e.g. to write map files); must be thread-safe.
-  using MapSink = std::function<void(const Episode&, std::span<const Pair>, const CarvedMap&,
-                                     octomap::OcTree&)>;
-  void setMapSink(MapSink sink) { sink_ = std::move(sink); }
-
-  /// Sums over every episode this miner has mined (for progress and summaries).
-  struct Totals {
-    std::size_t incidences = 0;
-    std::size_t voxels = 0;
-    std::size_t carved_voxels = 0;
-  };
-  [[nodiscard]] Totals totals() const;
-
  private:
   VoxelMinerOptions options_;
-  MapSink sink_;
-  mutable std::atomic<std::size_t> incidences_{0};
-  mutable std::atomic<std::size_t> voxels_{0};
-  mutable std::atomic<std::size_t> carved_voxels_{0};
 };
 
 }  // namespace voxmatch::mining
