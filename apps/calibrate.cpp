@@ -15,7 +15,7 @@
 #include "voxmatch/calib/calibrate.hpp"
 #include "voxmatch/core/error.hpp"
 #include "voxmatch/io/camera_yaml.hpp"
-#include "voxmatch/io/session.hpp"
+#include "voxmatch/io/dataset.hpp"
 #include "voxmatch/io/text.hpp"
 #include "voxmatch/mining/miner.hpp"
 #include "voxmatch/mining/mining_options.hpp"
@@ -116,12 +116,12 @@ int runCalibrate(const CalibrateArgs& args) {
   }
   const std::unique_ptr<mining::Miner> miner = mining_options.makeMiner();
 
-  std::vector<io::SessionReport> reports;
-  const std::vector<Episode> episodes = io::readDataset(args.dataset, args.read, &reports);
+  const io::Dataset dataset = io::loadDataset(args.dataset, args.read);
+  const std::vector<Episode>& episodes = dataset.episodes;
   if (const auto other = calib::firstCameraMismatch(episodes)) {
-    throw DataError(reports[*other].folder / "camera.yaml", 0,
+    throw DataError(dataset.sessions[*other].folder / "camera.yaml", 0,
                     "every episode must share one camera to be calibrated together",
-                    reports[*other].episode);
+                    dataset.sessions[*other].episode);
   }
   // A round takes from seconds to minutes: on a terminal, stderr says where it is.
   const bool show_progress = ::isatty(STDERR_FILENO) != 0;

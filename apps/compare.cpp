@@ -18,11 +18,11 @@
 #include <sstream>
 
 #include "commands.hpp"
-#include "ground_truth.hpp"
 #include "mine_job.hpp"
 #include "voxmatch/core/error.hpp"
 #include "voxmatch/eval/comparison.hpp"
 #include "voxmatch/io/atomic_file.hpp"
+#include "voxmatch/io/dataset.hpp"
 #include "voxmatch/io/session.hpp"
 #include "voxmatch/io/text.hpp"
 #include "voxmatch/mining/mining_options.hpp"
@@ -206,7 +206,7 @@ int runCompare(const CompareArgs& args) {
     }
     // The ground truth is read first, so that a dataset that cannot be evaluated fails before
     // any mining, and again after the runs, so that it is not resident while they are measured.
-    (void)readGroundTruthDataset(folder, {}, "compare");
+    io::loadDataset(folder, {}, io::Objects::kRead).requireGroundTruth("compare");
     std::vector<eval::RunResult> mined;
     for (const eval::RunSetting& setting : runs[di]) {
       const std::string id = setting.id();
@@ -245,7 +245,7 @@ int runCompare(const CompareArgs& args) {
       std::cerr << line;
       mined.push_back(std::move(r));
     }
-    const GroundTruthDataset data = readGroundTruthDataset(folder, {}, "compare");
+    const io::Dataset data = io::loadDataset(folder, {}, io::Objects::kRead);
     for (eval::RunResult& r : mined) {
       const mining::PairSet pairs = mining::readPairsCsv(root / r.pairs_file, data.episodes);
       eval::EvaluationOptions options;

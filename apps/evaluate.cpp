@@ -13,11 +13,11 @@
 #include <sstream>
 
 #include "commands.hpp"
-#include "ground_truth.hpp"
 #include "voxmatch/core/error.hpp"
 #include "voxmatch/eval/explain.hpp"
 #include "voxmatch/eval/metrics.hpp"
 #include "voxmatch/eval/plot.hpp"
+#include "voxmatch/io/dataset.hpp"
 #include "voxmatch/io/session.hpp"
 #include "voxmatch/io/text.hpp"
 #include "voxmatch/mining/mining_options.hpp"
@@ -232,7 +232,8 @@ int runEvaluate(const EvaluateArgs& args_in) {
   if (args.pr_png && args.pr_png->extension() != ".png") {
     throw OptionError("--pr-png", "must name a .png file", args.pr_png->string());
   }
-  const GroundTruthDataset data = readGroundTruthDataset(args.dataset, args.read, "evaluate");
+  const io::Dataset data = io::loadDataset(args.dataset, args.read, io::Objects::kRead);
+  data.requireGroundTruth("evaluate");
   const std::vector<Episode>& episodes = data.episodes;
   const auto& objects = data.objects;
   // Read every pairs file before evaluating any, so a bad one fails before any output.

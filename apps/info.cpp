@@ -8,6 +8,7 @@
 
 #include "commands.hpp"
 #include "voxmatch/core/summary.hpp"
+#include "voxmatch/io/dataset.hpp"
 #include "voxmatch/io/session.hpp"
 
 namespace voxmatch::cli {
@@ -71,8 +72,9 @@ std::string row(const EpisodeSummary& s, std::size_t dropped_frames) {
 }
 
 int runInfo(const InfoArgs& args) {
-  std::vector<io::SessionReport> reports;
-  const std::vector<Episode> episodes = io::readDataset(args.dataset, args.read, &reports);
+  const io::Dataset dataset = io::loadDataset(args.dataset, args.read);
+  const std::vector<Episode>& episodes = dataset.episodes;
+  const std::vector<io::SessionReport>& reports = dataset.sessions;
   std::vector<EpisodeSummary> summaries;
   for (const Episode& e : episodes) summaries.push_back(summarize(e));
   const EpisodeSummary total = summarizeTotal(episodes);

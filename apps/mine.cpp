@@ -18,6 +18,7 @@
 #include "option_flags.hpp"
 #include "voxmatch/core/error.hpp"
 #include "voxmatch/io/atomic_file.hpp"
+#include "voxmatch/io/dataset.hpp"
 #include "voxmatch/io/session.hpp"
 #include "voxmatch/io/text.hpp"
 #include "voxmatch/mining/mining_options.hpp"
@@ -38,15 +39,15 @@ std::string mineToFolder(const MineJob& job) {
   const bool maps = voxel && job.maps;
   io::StagedFolder staged(job.out, job.force);
   const auto start = std::chrono::steady_clock::now();
-  std::vector<io::SessionReport> reports;
-  const std::vector<Episode> episodes = io::readDataset(job.dataset, job.read, &reports);
+  const io::Dataset dataset = io::loadDataset(job.dataset, job.read);
+  const std::vector<Episode>& episodes = dataset.episodes;
   // Simulated homes carry scene.json: the bird's-eye picture then shows the true objects.
   // Read them all before mining so that a malformed one fails before any work is done.
   std::map<std::string, sim::Scene> scenes;
   mining::MiningRun run;
   run.threads = job.threads;
   if (maps) {
-    for (const io::SessionReport& r : reports) {
+    for (const io::SessionReport& r : dataset.sessions) {
       const auto file = r.folder / "scene.json";
       if (std::filesystem::exists(file)) scenes.emplace(r.episode, sim::readSceneJson(file));
     }

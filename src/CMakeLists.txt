@@ -9,6 +9,7 @@ add_library(voxmatch
   io/camera_yaml.cpp
   io/coco_json.cpp
   io/csv.cpp
+  io/dataset.cpp
   calib/calibrate.cpp
   calib/check.cpp
   calib/extrinsic_refiner.cpp

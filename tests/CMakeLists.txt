@@ -12,6 +12,7 @@ add_executable(voxmatch_tests
   io/camera_yaml_test.cpp
   io/coco_json_test.cpp
   io/csv_test.cpp
+  io/dataset_test.cpp
   io/kitti_test.cpp
   io/session_test.cpp
   io/text_test.cpp
@@ -43,10 +44,8 @@ add_executable(voxmatch_tests
   sim/scene_test.cpp
   sim/simulator_test.cpp
   apps/cli_test.cpp
-  apps/ground_truth_test.cpp
   apps/map_output_test.cpp
   apps/option_flags_test.cpp
-  ../apps/ground_truth.cpp
   ../apps/map_output.cpp
   ../apps/option_flags.cpp
 )
