@@ -5,6 +5,7 @@ add_executable(voxmatch_tests
   core/camera_test.cpp
   core/episode_test.cpp
   core/error_test.cpp
+  core/image_border_test.cpp
   core/summary_test.cpp
   core/trajectory_test.cpp
   core/transform_test.cpp

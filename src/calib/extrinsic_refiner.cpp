@@ -15,6 +15,7 @@
 
 #include "residuals.hpp"
 #include "voxmatch/core/error.hpp"
+#include "voxmatch/core/image_border.hpp"
 #include "voxmatch/core/transform.hpp"
 #include "voxmatch/io/text.hpp"
 
@@ -229,8 +230,7 @@ double sigmaOf(const Box& box, const RefinerOptions& o) {
 }
 
 bool truncated(const Box& box, const Camera& camera, double border_px) {
-  return box.x_min <= border_px || box.y_min <= border_px ||
-         box.x_max >= camera.width_px - border_px || box.y_max >= camera.height_px - border_px;
+  return borderCut(box, camera, border_px).any();
 }
 
 // An observation of `box` in `frame` (landmark, top-edge side and knots left to the caller):

@@ -13,6 +13,8 @@
 
 #include "voxmatch/core/error.hpp"
 #include "voxmatch/io/text.hpp"
+#include "voxmatch/sim/home.hpp"
+#include "voxmatch/sim/simulator.hpp"
 
 namespace voxmatch::eval {
 namespace {
@@ -211,14 +213,13 @@ void StudyConfig::validate() const {
     if (d.path.empty() == d.preset.empty()) {
       throw OptionError(where, "give exactly one of path and preset");
     }
-    if (!d.preset.empty() && d.preset != "tiny" && d.preset != "demo" && d.preset != "paper") {
+    if (!d.preset.empty() && !sim::parsePreset(d.preset)) {
       throw OptionError(where, "preset must be tiny, demo or paper", d.preset);
     }
     if (!d.path.empty() && (d.clutter || d.seed || d.homes)) {
       throw OptionError(where, "clutter, seed and homes apply to presets only", d.path.string());
     }
-    if (d.clutter && *d.clutter != "sparse" && *d.clutter != "normal" &&
-        *d.clutter != "cluttered" && *d.clutter != "mixed") {
+    if (d.clutter && !sim::parseClutterLevel(*d.clutter)) {
       throw OptionError(where, "clutter must be sparse, normal, cluttered or mixed", *d.clutter);
     }
     if (d.homes && *d.homes < 1) {

@@ -10,13 +10,11 @@
 
 #include "shared_options.hpp"
 #include "voxmatch/core/error.hpp"
+#include "voxmatch/core/image_border.hpp"
 #include "voxmatch/io/text.hpp"
 
 namespace voxmatch::mining {
 namespace {
-
-// A box whose bottom edge lies this close to the image's bottom border is cut by it.
-constexpr double kBorderPx = 2.0;
 
 // OctoMap keys cover 2¹⁶ voxels per axis, centred on the origin: key = index + 2¹⁵.
 constexpr int kKeyOffset = 32768;
@@ -163,7 +161,7 @@ VoxelIncidences enumerateIncidences(const Episode& episode, const VoxelMinerOpti
     Frustum frustum = makeFrustum(episode.camera(), episode.worldFromCamera(frame), dets[d].box_px);
     if (o.floor_contact) {
       // A box cut by the image's bottom border hides its contact: bound only the far side.
-      const bool truncated = dets[d].box_px.y_max >= episode.camera().height_px - kBorderPx;
+      const bool truncated = borderCut(dets[d].box_px, episode.camera()).bottom;
       boundByFloorContact(frustum, bounds.floor_z_m, o.max_object_depth_m,
                           truncated ? std::nullopt : std::optional<double>(o.contact_margin_m));
     }

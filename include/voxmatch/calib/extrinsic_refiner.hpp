@@ -44,6 +44,7 @@
 #include <vector>
 
 #include "voxmatch/core/episode.hpp"
+#include "voxmatch/core/image_border.hpp"
 
 namespace voxmatch::calib {
 
@@ -80,10 +81,10 @@ struct RefinerOptions {
   /// than to the box as a whole. An occluder (furniture, another object) moves one or two
   /// edges of a box inwards; the others still locate the object (docs/calibration.md).
   bool edge_wise_loss = true;
-  double border_px = 2.0;        ///< a box within this of an image border is truncated
-  int min_observations = 3;      ///< usable detections (distinct frames) a landmark needs
-  int min_landmarks = 3;         ///< below this the refinement gives up (too few objects)
-  double min_baseline_m = 0.05;  ///< spread of camera centres a landmark's views need
+  double border_px = kImageBorderPx;  ///< a box within this of a border is cut (image_border.hpp)
+  int min_observations = 3;           ///< usable detections (distinct frames) a landmark needs
+  int min_landmarks = 3;              ///< below this the refinement gives up (too few objects)
+  double min_baseline_m = 0.05;       ///< spread of camera centres a landmark's views need
   /// An axis whose marginal 1σ exceeds these (with every other free axis estimated jointly)
   /// is unobservable and held at its nominal value.
   double max_observable_sigma_deg = 1.0;
@@ -127,8 +128,8 @@ struct RefinerOptions {
   /// Sparse linear algebra (SuiteSparse): SPARSE_SCHUR for the solves and SPARSE_QR for the
   /// covariance, instead of DENSE_SCHUR and DENSE_SVD. The drift knots stay in the reduced
   /// system once the landmarks are eliminated, so its dense form grows with the cube of the
-  /// knots. Same estimate within a fraction of its 1σ (the two stop at slightly different points of the
-  /// cuboid model's piecewise-smooth cost). Ignored (dense) when Ceres was built without
+  /// knots. Same estimate within a fraction of its 1σ (the two stop at slightly different points of
+  /// the cuboid model's piecewise-smooth cost). Ignored (dense) when Ceres was built without
   /// SuiteSparse.
   bool sparse_linear_algebra = true;
 
