@@ -7,6 +7,14 @@
 
 namespace voxmatch::test {
 
+Camera pinholeCamera(double f_px) {
+  Camera c;
+  c.width_px = 640;
+  c.height_px = 480;
+  c.K << f_px, 0, 320, 0, f_px, 240, 0, 0, 1;
+  return c;
+}
+
 TempDir::TempDir() {
   static std::atomic<int> counter{0};
   path_ = std::filesystem::temp_directory_path() /

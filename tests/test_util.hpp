@@ -9,9 +9,14 @@
 #include <fstream>
 #include <string>
 
+#include "voxmatch/core/camera.hpp"
 #include "voxmatch/core/error.hpp"
 
 namespace voxmatch::test {
+
+/// A 640×480 pinhole camera (no distortion) with focal length `f_px` and the principal point
+/// at the image centre; body_from_camera the identity.
+[[nodiscard]] Camera pinholeCamera(double f_px);
 
 /// A fresh folder under the system temp folder, removed with everything in it at scope end.
 class TempDir {

@@ -2,19 +2,15 @@
 
 #include <gtest/gtest.h>
 
+#include "test_util.hpp"
+
 #include <opencv2/calib3d.hpp>
 #include <random>
 
 namespace voxmatch {
 namespace {
 
-Camera pinhole() {
-  Camera c;
-  c.width_px = 640;
-  c.height_px = 480;
-  c.K << 500, 0, 320, 0, 500, 240, 0, 0, 1;
-  return c;
-}
+Camera pinhole() { return test::pinholeCamera(500); }
 
 Camera distorted() {
   Camera c = pinhole();

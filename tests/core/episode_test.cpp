@@ -2,14 +2,13 @@
 
 #include <gtest/gtest.h>
 
+#include "test_util.hpp"
+
 namespace voxmatch {
 namespace {
 
 Camera camera() {
-  Camera c;
-  c.width_px = 640;
-  c.height_px = 480;
-  c.K << 400, 0, 320, 0, 400, 240, 0, 0, 1;
+  Camera c = test::pinholeCamera(400);
   c.body_from_camera.translation() = Eigen::Vector3d(0.1, 0, 0.05);
   return c;
 }

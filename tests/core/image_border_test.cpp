@@ -2,19 +2,13 @@
 
 #include <gtest/gtest.h>
 
+#include "test_util.hpp"
+
 namespace voxmatch {
 namespace {
 
-Camera camera640x480() {
-  Camera c;
-  c.width_px = 640;
-  c.height_px = 480;
-  c.K << 320, 0, 320, 0, 320, 240, 0, 0, 1;
-  return c;
-}
-
 TEST(ImageBorder, AnEdgeWithinTheMarginIsCutThere) {
-  const Camera c = camera640x480();
+  const Camera c = test::pinholeCamera(320);
   EXPECT_FALSE(borderCut({100, 100, 200, 200}, c).any());
   const BorderCut left = borderCut({2.0, 100, 200, 200}, c);
   EXPECT_TRUE(left.left);

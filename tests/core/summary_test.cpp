@@ -2,16 +2,12 @@
 
 #include <gtest/gtest.h>
 
+#include "test_util.hpp"
+
 namespace voxmatch {
 namespace {
 
-Camera camera() {
-  Camera c;
-  c.width_px = 640;
-  c.height_px = 480;
-  c.K << 400, 0, 320, 0, 400, 240, 0, 0, 1;
-  return c;
-}
+Camera camera() { return test::pinholeCamera(400); }
 
 // Four frames on an L-shaped path (3 m then 4 m), 2 s long.
 Episode episode(std::string id, bool truth) {

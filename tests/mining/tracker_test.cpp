@@ -2,18 +2,14 @@
 
 #include <gtest/gtest.h>
 
+#include "test_util.hpp"
+
 #include "voxmatch/core/error.hpp"
 
 namespace voxmatch::mining {
 namespace {
 
-Camera camera() {
-  Camera c;
-  c.width_px = 640;
-  c.height_px = 480;
-  c.K << 320, 0, 320, 0, 320, 240, 0, 0, 1;
-  return c;
-}
+Camera camera() { return test::pinholeCamera(320); }
 
 struct Boxed {
   std::int64_t frame;
