@@ -80,6 +80,7 @@ voxmatch_module(calib
   calib/calibrate.cpp
   calib/check.cpp
   calib/extrinsic_refiner.cpp
+  calib/observability.cpp
   PUBLIC voxmatch_mining
   PRIVATE Ceres::ceres nlohmann_json::nlohmann_json)
 voxmatch_module(eval

@@ -21,6 +21,7 @@ add_executable(voxmatch_tests
   calib/calibrate_test.cpp
   calib/check_test.cpp
   calib/extrinsic_refiner_test.cpp
+  calib/observability_test.cpp
   eval/comparison_test.cpp
   eval/explain_test.cpp
   eval/metrics_test.cpp

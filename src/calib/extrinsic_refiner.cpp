@@ -13,6 +13,7 @@
 #include <tuple>
 #include <type_traits>
 
+#include "observability.hpp"
 #include "residuals.hpp"
 #include "voxmatch/core/error.hpp"
 #include "voxmatch/core/image_border.hpp"
@@ -37,6 +38,10 @@ ObservationModel makeObservationModel(const Camera& camera,
   m.sigma_px = sigma_px;
   return m;
 }
+
+using detail::InformationLayout;
+using detail::reducedInformation;
+using detail::unobservableAxes;
 
 namespace {
 
@@ -384,100 +389,61 @@ struct Solution {
   Eigen::Matrix<double, 6, 6> reduced_information = Eigen::Matrix<double, 6, 6>::Zero();
 };
 
-// The reduced information of the six extrinsic axes (tangent units: half-angle rotation,
-// metres): the Gauss–Newton information with every landmark and drift knot eliminated. Columns
-// of `crs` are the extrinsic's 6, then the free knots' (3 each, in `knot_columns` order), then
-// the landmarks' (landmark_size each). Landmarks are eliminated one by one, then each episode's
-// knots together (they couple only through the extrinsic once its landmarks are gone).
-Eigen::Matrix<double, 6, 6> reducedInformation(const ceres::CRSMatrix& crs, const Data& data,
-                                               const std::vector<std::size_t>& knot_columns,
-                                               int landmark_size) {
-  const std::size_t episodes = std::max<std::size_t>(1, data.episode_knots.size());
-  // Column → (kind, owner, local index).
-  enum Kind { kExtrinsic, kKnot, kLandmark };
-  struct Column {
-    Kind kind;
-    std::size_t owner;  // episode (knot) or landmark
-    int local;          // within the episode's knot columns, or the landmark's
-  };
-  std::vector<Column> columns;
-  for (int i = 0; i < 6; ++i) columns.push_back({kExtrinsic, 0, i});
-  std::vector<int> knots_of_episode(episodes, 0);
-  for (const std::size_t knot : knot_columns) {
-    std::size_t episode = 0;
-    while (episode + 1 < data.episode_knots.size() &&
-           data.episode_knots[episode + 1].first <= knot) {
-      ++episode;
-    }
-    for (int c = 0; c < 3; ++c) columns.push_back({kKnot, episode, knots_of_episode[episode]++});
-  }
-  for (std::size_t l = 0; l < data.landmarks.size(); ++l) {
-    for (int c = 0; c < landmark_size; ++c) columns.push_back({kLandmark, l, c});
-  }
-  Eigen::Matrix<double, 6, 6> hee = Eigen::Matrix<double, 6, 6>::Zero();
-  std::vector<Eigen::MatrixXd> hek(episodes), hkk(episodes);
-  for (std::size_t e = 0; e < episodes; ++e) {
-    hek[e] = Eigen::MatrixXd::Zero(6, knots_of_episode[e]);
-    hkk[e] = Eigen::MatrixXd::Zero(knots_of_episode[e], knots_of_episode[e]);
-  }
-  const std::size_t n = data.landmarks.size();
-  std::vector<Eigen::MatrixXd> hel(n), hkl(n), hll(n);
-  const auto episode_of = [&](std::size_t landmark) {
-    return data.episode_knots.empty() ? 0 : data.landmark_episode[landmark];
-  };
-  for (std::size_t l = 0; l < n; ++l) {
-    hel[l] = Eigen::MatrixXd::Zero(6, landmark_size);
-    hkl[l] = Eigen::MatrixXd::Zero(knots_of_episode[episode_of(l)], landmark_size);
-    hll[l] = Eigen::MatrixXd::Zero(landmark_size, landmark_size);
-  }
-  for (int r = 0; r < crs.num_rows; ++r) {
-    for (int a = crs.rows[r]; a < crs.rows[r + 1]; ++a) {
-      const Column& ca = columns[static_cast<std::size_t>(crs.cols[a])];
-      for (int b = crs.rows[r]; b < crs.rows[r + 1]; ++b) {
-        const Column& cb = columns[static_cast<std::size_t>(crs.cols[b])];
-        const double v = crs.values[a] * crs.values[b];
-        if (ca.kind == kExtrinsic && cb.kind == kExtrinsic) {
-          hee(ca.local, cb.local) += v;
-        } else if (ca.kind == kExtrinsic && cb.kind == kKnot) {
-          hek[cb.owner](ca.local, cb.local) += v;
-        } else if (ca.kind == kKnot && cb.kind == kKnot) {
-          hkk[ca.owner](ca.local, cb.local) += v;
-        } else if (ca.kind == kExtrinsic && cb.kind == kLandmark) {
-          hel[cb.owner](ca.local, cb.local) += v;
-        } else if (ca.kind == kKnot && cb.kind == kLandmark) {
-          hkl[cb.owner](ca.local, cb.local) += v;
-        } else if (ca.kind == kLandmark && cb.kind == kLandmark) {
-          hll[ca.owner](ca.local, cb.local) += v;
-        }
-      }
-    }
-  }
-  for (std::size_t l = 0; l < n; ++l) {
-    const Eigen::MatrixXd inverse = hll[l].completeOrthogonalDecomposition().pseudoInverse();
-    const std::size_t e = episode_of(l);
-    hee -= hel[l] * inverse * hel[l].transpose();
-    hek[e] -= hel[l] * inverse * hkl[l].transpose();
-    hkk[e] -= hkl[l] * inverse * hkl[l].transpose();
-  }
-  for (std::size_t e = 0; e < episodes; ++e) {
-    if (hkk[e].rows() == 0) continue;
-    hee -= hek[e] * hkk[e].completeOrthogonalDecomposition().pseudoInverse() * hek[e].transpose();
-  }
-  return hee;
+// The columns of a solve's Jacobian for reducedInformation.
+InformationLayout layoutOf(const Data& data, const std::vector<std::size_t>& knot_columns,
+                           int landmark_size) {
+  InformationLayout layout;
+  for (const EpisodeKnots& k : data.episode_knots) layout.episode_first_knot.push_back(k.first);
+  layout.knot_columns = knot_columns;
+  layout.landmark_episode = data.episode_knots.empty()
+                                ? std::vector<std::size_t>(data.landmarks.size(), 0)
+                                : data.landmark_episode;
+  layout.landmark_size = landmark_size;
+  return layout;
 }
 
-// Solves with the axes in `held` fixed at the values in q, t. `fix_extrinsic` holds all six
-// and the drift (landmarks only: the costs are LandmarkOnly, and q, t and the knots are not
-// parameter blocks). Fills the reduced information of the extrinsic (angles in
-// radians) when nothing is held, and the covariance of the free axes.
-Solution solve(const Data& data, const RefinerOptions& o, Eigen::Quaterniond q0, Eigen::Vector3d t0,
-               std::vector<LandmarkVector> landmarks0, std::vector<Eigen::Vector3d> knots0,
-               const std::array<bool, 6>& held, bool fix_extrinsic, bool want_covariance) {
+// What a solve starts from and what it may move.
+struct SolveRequest {
+  Eigen::Quaterniond q = Eigen::Quaterniond::Identity();
+  Eigen::Vector3d t = Eigen::Vector3d::Zero();
+  std::vector<LandmarkVector> landmarks;
+  std::vector<Eigen::Vector3d> knots;  ///< fewer than the data's: the rest start at zero drift
+  /// Only the landmarks move: the costs are LandmarkOnly, and q, t and the knots are not
+  /// parameter blocks.
+  bool landmarks_only = false;
+  std::array<bool, 6> held{};  ///< axes held at q, t (when the extrinsic moves)
+  bool covariance = false;     ///< compute the covariance of the free axes
+};
+
+// A solve from (q, t, landmarks, knots), everything free.
+SolveRequest startingAt(const Eigen::Quaterniond& q, const Eigen::Vector3d& t,
+                        std::vector<LandmarkVector> landmarks,
+                        std::vector<Eigen::Vector3d> knots = {}) {
+  SolveRequest r;
+  r.q = q;
+  r.t = t;
+  r.landmarks = std::move(landmarks);
+  r.knots = std::move(knots);
+  return r;
+}
+
+// The same with only the landmarks free.
+SolveRequest landmarksOnly(SolveRequest r) {
+  r.landmarks_only = true;
+  return r;
+}
+
+// Solves as requested. Fills the reduced information of the extrinsic (angles in radians)
+// when nothing is held, and with `covariance` the covariance of the free axes.
+Solution solve(const Data& data, const RefinerOptions& o, SolveRequest request) {
+  const bool fix_extrinsic = request.landmarks_only;
+  const std::array<bool, 6>& held = request.held;
+  const bool want_covariance = request.covariance;
   Solution s;
-  s.q = q0.normalized();
-  s.t = t0;
-  s.landmarks = std::move(landmarks0);
-  s.knots = std::move(knots0);
+  s.q = request.q.normalized();
+  s.t = request.t;
+  s.landmarks = std::move(request.landmarks);
+  s.knots = std::move(request.knots);
   s.knots.resize(data.knot_anchors.size(), Eigen::Vector3d::Zero());
   ceres::Problem::Options problem_options;
   problem_options.loss_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
@@ -618,7 +584,7 @@ Solution solve(const Data& data, const RefinerOptions& o, Eigen::Quaterniond q0,
     ceres::CRSMatrix crs;
     problem.Evaluate(eval, nullptr, nullptr, nullptr, &crs);
     const Eigen::Matrix<double, 6, 6> reduced =
-        reducedInformation(crs, data, free_knots, landmarkSize(o));
+        reducedInformation(crs, layoutOf(data, free_knots, landmarkSize(o)));
     // Tangent rotation δ is half the angle: information per radian is a quarter.
     Eigen::Matrix<double, 6, 1> scale;
     scale << 0.5, 0.5, 0.5, 1, 1, 1;
@@ -661,51 +627,6 @@ Solution solve(const Data& data, const RefinerOptions& o, Eigen::Quaterniond q0,
     }
   }
   return s;
-}
-
-// Axes to hold: greedily the axis whose marginal σ (scaled by its limit) is worst, until every
-// remaining one is within its limit.
-std::array<bool, 6> unobservableAxes(const Eigen::Matrix<double, 6, 6>& information,
-                                     const RefinerOptions& o) {
-  std::array<bool, 6> held{};
-  Eigen::Matrix<double, 6, 1> limit;
-  const double r = o.max_observable_sigma_deg * kDeg, m = o.max_observable_sigma_m;
-  limit << r, r, r, m, m, m;
-  // In units of the limits: σ_i ≤ 1 is observable.
-  const Eigen::Matrix<double, 6, 6> scaled = limit.asDiagonal() * information * limit.asDiagonal();
-  for (int round = 0; round < 6; ++round) {
-    std::vector<int> free;
-    for (int i = 0; i < 6; ++i) {
-      if (!held[i]) free.push_back(i);
-    }
-    if (free.empty()) break;
-    const auto k = static_cast<Eigen::Index>(free.size());
-    Eigen::MatrixXd sub(k, k);
-    for (Eigen::Index a = 0; a < k; ++a) {
-      for (Eigen::Index b = 0; b < k; ++b) sub(a, b) = scaled(free[a], free[b]);
-    }
-    const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eigen(sub);
-    const double largest = std::max(eigen.eigenvalues().cwiseAbs().maxCoeff(), 1e-300);
-    Eigen::VectorXd inverse_values(k);
-    for (Eigen::Index i = 0; i < k; ++i) {
-      const double v = eigen.eigenvalues()(i);
-      inverse_values(i) = v > 1e-12 * largest ? 1.0 / v : 1e24;
-    }
-    const Eigen::MatrixXd cov =
-        eigen.eigenvectors() * inverse_values.asDiagonal() * eigen.eigenvectors().transpose();
-    int worst = -1;
-    double worst_sigma = 1.0;
-    for (Eigen::Index i = 0; i < k; ++i) {
-      const double sigma = std::sqrt(std::max(0.0, cov(i, i)));
-      if (sigma > worst_sigma) {
-        worst_sigma = sigma;
-        worst = free[i];
-      }
-    }
-    if (worst < 0) break;
-    held[worst] = true;
-  }
-  return held;
 }
 
 // Evaluates one residual of an observation on its frame's pose — drift-corrected by the
@@ -756,13 +677,13 @@ std::vector<double> landmarkCosts(const Data& data, const RefinerOptions& o, con
 Solution fitLandmarks(const Data& data, const RefinerOptions& o, const Eigen::Quaterniond& q,
                       const Eigen::Vector3d& t, const std::vector<LandmarkVector>& landmarks0,
                       const std::vector<Eigen::Vector3d>& knots) {
-  Solution best = solve(data, o, q, t, landmarks0, knots, {}, true, false);
+  Solution best = solve(data, o, landmarksOnly(startingAt(q, t, landmarks0, knots)));
   if (!usesCuboid(o)) return best;
   std::vector<double> best_cost = landmarkCosts(data, o, best);
   for (int start = 1; start < kHeadingStarts; ++start) {
     std::vector<LandmarkVector> turned = landmarks0;
     for (LandmarkVector& l : turned) l(5) += start * (M_PI / 2) / kHeadingStarts;
-    const Solution other = solve(data, o, q, t, turned, knots, {}, true, false);
+    const Solution other = solve(data, o, landmarksOnly(startingAt(q, t, turned, knots)));
     const std::vector<double> cost = landmarkCosts(data, o, other);
     for (std::size_t l = 0; l < cost.size(); ++l) {
       if (cost[l] < best_cost[l]) {
@@ -789,7 +710,7 @@ std::optional<Solution> polishLandmarks(const Data& data, const RefinerOptions& 
     improved = improved || refit_cost[l] < cost[l] - 1e-6 * (1.0 + cost[l]);
   }
   if (!improved) return std::nullopt;
-  return solve(data, o, s.q, s.t, refit.landmarks, s.knots, {}, false, false);
+  return solve(data, o, startingAt(s.q, s.t, refit.landmarks, s.knots));
 }
 
 // RMS pixel error of the residuals the refinement uses: top edge and floor contact with the
@@ -1067,7 +988,7 @@ RefinementResult refineExtrinsic(std::span<const Associations> associations,
   const Solution first =
       start ? fitLandmarks(data, options, q_start, from.translation(), data.landmarks, {}) : before;
   Solution all_free =
-      solve(data, options, q_start, from.translation(), first.landmarks, {}, {}, false, false);
+      solve(data, options, startingAt(q_start, from.translation(), first.landmarks));
   int iterations = all_free.iterations;
   // Guided matching: every detection that matches a landmark's prediction joins it, and the
   // problem is rebuilt from those groups (the given ones only seeded the landmarks).
@@ -1082,10 +1003,11 @@ RefinementResult refineExtrinsic(std::span<const Associations> associations,
     dropUnevaluable(rebuilt, options, all_free);
     dropUnevaluable(rebuilt, options, before);  // the logged extrinsic and trajectory
     if (too_few(rebuilt)) break;
-    const Solution fit = solve(rebuilt, options, all_free.q, all_free.t, rebuilt.landmarks,
-                               all_free.knots, {}, true, false);
-    all_free = solve(rebuilt, options, all_free.q, all_free.t, fit.landmarks, all_free.knots, {},
-                     false, false);
+    const Solution fit =
+        solve(rebuilt, options,
+              landmarksOnly(startingAt(all_free.q, all_free.t, rebuilt.landmarks, all_free.knots)));
+    all_free =
+        solve(rebuilt, options, startingAt(all_free.q, all_free.t, fit.landmarks, all_free.knots));
     iterations += all_free.iterations;
     data = std::move(rebuilt);
     ++result.guided_rounds;
@@ -1111,7 +1033,7 @@ RefinementResult refineExtrinsic(std::span<const Associations> associations,
     for (std::size_t l = 0; l < cost.size(); ++l) {
       if (!std::isfinite(cost[l])) start.landmarks[l] = data.landmarks[l];
     }
-    before = solve(data, options, q_nominal, t_nominal, start.landmarks, {}, {}, true, false);
+    before = solve(data, options, landmarksOnly(startingAt(q_nominal, t_nominal, start.landmarks)));
   }
   result.landmarks = data.landmarks.size();
   result.observations = data.observations.size();
@@ -1120,15 +1042,19 @@ RefinementResult refineExtrinsic(std::span<const Associations> associations,
       (options.floor_residual && options.box_model == BoxModel::kCylinder ? 2 : 1);
   result.drift_knots = data.knot_anchors.size();
   result.rms_before_px = rmsPx(data, options, before);
-  result.held = unobservableAxes(all_free.reduced_information, options);
+  result.held =
+      unobservableAxes(all_free.reduced_information, options.max_observable_sigma_deg * kDeg,
+                       options.max_observable_sigma_m);
   // Again with the unobservable axes held at nominal (or, when none is, from the first
   // solution), now with the covariance.
   const bool any_held =
       std::any_of(result.held.begin(), result.held.end(), [](bool h) { return h; });
-  const Solution s = any_held ? solve(data, options, q_nominal, t_nominal, before.landmarks, {},
-                                      result.held, false, true)
-                              : solve(data, options, all_free.q, all_free.t, all_free.landmarks,
-                                      all_free.knots, result.held, false, true);
+  SolveRequest last = any_held
+                          ? startingAt(q_nominal, t_nominal, before.landmarks)
+                          : startingAt(all_free.q, all_free.t, all_free.landmarks, all_free.knots);
+  last.held = result.held;
+  last.covariance = true;
+  const Solution s = solve(data, options, std::move(last));
   result.iterations = iterations + (any_held ? s.iterations : 0);
   result.converged = s.converged;
   result.covariance_ok = s.covariance_ok;
