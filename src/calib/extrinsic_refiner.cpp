@@ -28,12 +28,7 @@ ObservationModel makeObservationModel(const Camera& camera,
   ObservationModel m;
   m.body_from_world_rotation = world_from_body.linear().transpose();
   m.world_from_body_translation = world_from_body.translation();
-  m.fx = camera.K(0, 0);
-  m.fy = camera.K(1, 1);
-  m.cx = camera.K(0, 2);
-  m.cy = camera.K(1, 2);
-  m.distorted = camera.hasDistortion();
-  m.k = camera.distortion;
+  m.intrinsics = camera.intrinsics();
   m.observed_px = observed_px;
   m.sigma_px = sigma_px;
   return m;

@@ -30,9 +30,7 @@ using LandmarkVector = Eigen::Matrix<double, 6, 1>;
 struct ObservationModel {
   Eigen::Matrix3d body_from_world_rotation = Eigen::Matrix3d::Identity();
   Eigen::Vector3d world_from_body_translation = Eigen::Vector3d::Zero();
-  double fx = 1, fy = 1, cx = 0, cy = 0;
-  bool distorted = false;
-  std::array<double, 5> k{};  ///< k1 k2 p1 p2 k3
+  Intrinsics intrinsics;
   Eigen::Vector2d observed_px = Eigen::Vector2d::Zero();
   double sigma_px = 1.0;
 };
@@ -130,23 +128,15 @@ double scalarOf(const ceres::Jet<T, N>& x) {
   return x.a;
 }
 
-/// Projects a camera-frame point with the camera's closed-form plumb_bob model; false when
-/// the point is behind the camera.
+/// Projects a camera-frame point with the camera's closed-form model (projectIntrinsics);
+/// false when the point is behind the camera (within 1 µm of its plane).
 template <typename T>
 bool projectCameraPoint(const ObservationModel& m, const Eigen::Matrix<T, 3, 1>& p_camera,
                         T* pixel) {
   if (!(p_camera.z() > T(1e-6))) return false;
-  const T x = p_camera.x() / p_camera.z();
-  const T y = p_camera.y() / p_camera.z();
-  T xd = x, yd = y;
-  if (m.distorted) {
-    const T r2 = x * x + y * y;
-    const T radial = T(1) + r2 * (T(m.k[0]) + r2 * (T(m.k[1]) + r2 * T(m.k[4])));
-    xd = x * radial + T(2 * m.k[2]) * x * y + T(m.k[3]) * (r2 + T(2) * x * x);
-    yd = y * radial + T(m.k[2]) * (r2 + T(2) * y * y) + T(2 * m.k[3]) * x * y;
-  }
-  pixel[0] = T(m.fx) * xd + T(m.cx);
-  pixel[1] = T(m.fy) * yd + T(m.cy);
+  const Eigen::Matrix<T, 2, 1> uv = projectIntrinsics(m.intrinsics, p_camera);
+  pixel[0] = uv.x();
+  pixel[1] = uv.y();
   return true;
 }
 

@@ -22,11 +22,6 @@ cv::Mat distortionCoefficients(const Camera& camera) {
   return d;
 }
 
-Eigen::Vector2d pinholeProject(const Eigen::Matrix3d& k, const Eigen::Vector3d& p_in_camera) {
-  const Eigen::Vector3d h = k * (p_in_camera / p_in_camera.z());
-  return h.head<2>();
-}
-
 void require(bool condition, const std::string& message) {
   if (!condition) throw std::invalid_argument(message);
 }
@@ -78,16 +73,7 @@ void Camera::validate() const {
 
 std::optional<Eigen::Vector2d> Camera::project(const Eigen::Vector3d& p_in_camera) const {
   if (!(p_in_camera.z() > 0.0)) return std::nullopt;
-  if (!hasDistortion()) return pinholeProject(K, p_in_camera);
-  // Brown–Conrady radial-tangential model, as OpenCV and ROS plumb_bob define it.
-  const double x = p_in_camera.x() / p_in_camera.z();
-  const double y = p_in_camera.y() / p_in_camera.z();
-  const auto& [k1, k2, p1, p2, k3] = distortion;
-  const double r2 = x * x + y * y;
-  const double radial = 1.0 + r2 * (k1 + r2 * (k2 + r2 * k3));
-  const double xd = x * radial + 2.0 * p1 * x * y + p2 * (r2 + 2.0 * x * x);
-  const double yd = y * radial + p1 * (r2 + 2.0 * y * y) + 2.0 * p2 * x * y;
-  return Eigen::Vector2d(K(0, 0) * xd + K(0, 2), K(1, 1) * yd + K(1, 2));
+  return projectIntrinsics(intrinsics(), p_in_camera);
 }
 
 std::vector<std::optional<Eigen::Vector2d>> Camera::project(

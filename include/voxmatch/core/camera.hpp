@@ -23,6 +23,35 @@ namespace voxmatch {
 
 enum class DistortionModel { kNone, kPlumbBob };
 
+/// What projection needs of a camera: focal lengths, principal point (pixels) and, when
+/// `distorted`, the plumb_bob coefficients k1 k2 p1 p2 k3.
+struct Intrinsics {
+  double fx = 1.0, fy = 1.0, cx = 0.0, cy = 0.0;
+  bool distorted = false;
+  std::array<double, 5> k{};
+};
+
+/// The closed-form projection (pinhole, then plumb_bob distortion when `in.distorted`) of a
+/// camera-frame point with z ≠ 0, for any scalar type T: doubles for Camera::project, Ceres
+/// Jets for the calibration's residuals — one model for both. The caller decides which
+/// depths count as in front.
+template <typename T>
+[[nodiscard]] Eigen::Matrix<T, 2, 1> projectIntrinsics(const Intrinsics& in,
+                                                       const Eigen::Matrix<T, 3, 1>& p_in_camera) {
+  const T x = p_in_camera.x() / p_in_camera.z();
+  const T y = p_in_camera.y() / p_in_camera.z();
+  T xd = x, yd = y;
+  if (in.distorted) {
+    // Brown–Conrady radial-tangential model, as OpenCV and ROS plumb_bob define it.
+    const auto& [k1, k2, p1, p2, k3] = in.k;
+    const T r2 = x * x + y * y;
+    const T radial = T(1.0) + r2 * (T(k1) + r2 * (T(k2) + r2 * T(k3)));
+    xd = x * radial + T(2.0 * p1) * x * y + T(p2) * (r2 + T(2.0) * x * x);
+    yd = y * radial + T(p1) * (r2 + T(2.0) * y * y) + T(2.0 * p2) * x * y;
+  }
+  return {T(in.fx) * xd + T(in.cx), T(in.fy) * yd + T(in.cy)};
+}
+
 /// "none" or "plumb_bob" (ROS spelling; "radtan" is accepted as an alias when parsing).
 [[nodiscard]] std::string_view toString(DistortionModel model);
 [[nodiscard]] std::optional<DistortionModel> parseDistortionModel(std::string_view text);
@@ -66,6 +95,10 @@ struct Camera {
   [[nodiscard]] bool contains(const Eigen::Vector2d& pixel) const;
 
   [[nodiscard]] bool hasDistortion() const { return distortion_model != DistortionModel::kNone; }
+  /// The intrinsics projectIntrinsics() uses.
+  [[nodiscard]] Intrinsics intrinsics() const {
+    return {K(0, 0), K(1, 1), K(0, 2), K(1, 2), hasDistortion(), distortion};
+  }
 };
 
 }  // namespace voxmatch
