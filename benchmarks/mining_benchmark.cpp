@@ -7,6 +7,8 @@
 #include <benchmark/benchmark.h>
 #include <octomap/OcTree.h>
 
+#include "voxmatch/mining/detail/floor_polygon.hpp"
+#include "voxmatch/mining/detail/voxel_stages.hpp"
 #include "voxmatch/mining/frustum.hpp"
 #include "voxmatch/mining/polygon_miner.hpp"
 #include "voxmatch/mining/voxel_miner.hpp"

@@ -1,4 +1,5 @@
 #include "voxmatch/mining/voxel_miner.hpp"
+#include "voxmatch/mining/detail/voxel_stages.hpp"
 
 #include <octomap/OcTree.h>
 

@@ -1,4 +1,5 @@
 #include "voxmatch/mining/polygon_miner.hpp"
+#include "voxmatch/mining/detail/floor_polygon.hpp"
 
 #include <gtest/gtest.h>
 
