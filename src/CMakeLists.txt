@@ -79,8 +79,11 @@ voxmatch_module(calib
   SOURCES
   calib/calibrate.cpp
   calib/check.cpp
+  calib/drift_model.cpp
   calib/extrinsic_refiner.cpp
+  calib/guided_matching.cpp
   calib/observability.cpp
+  calib/problem.cpp
   PUBLIC voxmatch_mining
   PRIVATE Ceres::ceres nlohmann_json::nlohmann_json)
 voxmatch_module(eval

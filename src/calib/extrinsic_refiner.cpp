@@ -13,7 +13,9 @@
 #include <tuple>
 #include <type_traits>
 
+#include "guided_matching.hpp"
 #include "observability.hpp"
+#include "problem.hpp"
 #include "residuals.hpp"
 #include "voxmatch/core/error.hpp"
 #include "voxmatch/core/image_border.hpp"
@@ -34,14 +36,10 @@ ObservationModel makeObservationModel(const Camera& camera,
   return m;
 }
 
-using detail::InformationLayout;
-using detail::reducedInformation;
-using detail::unobservableAxes;
+using namespace detail;  // NOLINT: the refiner's private parts (problem.hpp and siblings)
 
 namespace {
 
-constexpr double kDeg = M_PI / 180.0;
-constexpr double kInitialRadiusM = 0.05;
 constexpr int kHeadingStarts = 3;         // cuboid headings 0°, 30°, 60° (fitLandmarks)
 constexpr double kHeadingPriorRad = 2.0;  // σ of a cuboid's heading prior (FootprintPrior)
 constexpr int kPolishPasses = 3;          // polishLandmarks after the solve, at most
@@ -87,47 +85,6 @@ class HeldAxesQuaternionManifold final : public ceres::Manifold {
   ceres::EigenQuaternionManifold base_;
 };
 
-struct Observation {
-  std::size_t landmark = 0;
-  ObservationModel centre;
-  ObservationModel bottom;
-  ObservationModel top;         ///< the box's top centre
-  std::array<double, 4> box{};  ///< x_min, x_max, y_min, y_max (cuboid model)
-  double top_side = -1.0;  ///< −1: the top edge in view is the near one (camera below the top)
-  double floor_z_m = 0.0;  ///< the floor under the object, as seen from this frame
-  // Drift model: the knots the frame lies between (global indices) and where.
-  std::size_t knot_a = 0, knot_b = 0;
-  DriftInterpolation drift;
-};
-
-// An episode's trajectory knots (drift model): count knots from index `first`, evenly spaced
-// in time from t0_s by step_s.
-struct EpisodeKnots {
-  std::size_t first = 0;
-  std::size_t count = 0;
-  double t0_s = 0.0;
-  double step_s = 1.0;
-};
-
-struct KnotPrior {
-  std::size_t a = 0, b = 0;
-  DriftPrior cost;
-};
-
-struct Data {
-  // Initial landmarks: centre triangulated with the nominal extrinsic, footprint half extents
-  // (or radius) 5 cm, heading 0.
-  std::vector<LandmarkVector> landmarks;
-  std::vector<std::size_t> landmark_episode;
-  std::vector<Observation> observations;
-  // Drift model (empty without it): knots of every episode, their anchors, the priors
-  // between consecutive knots. Each episode's first knot is held at zero (the gauge).
-  std::vector<EpisodeKnots> episode_knots;
-  std::vector<Eigen::Vector2d> knot_anchors;
-  std::vector<bool> knot_held;
-  std::vector<KnotPrior> priors;
-};
-
 // The refinement's robust loss (RefinerOptions::loss, loss_scale).
 std::unique_ptr<ceres::LossFunction> makeLoss(const RefinerOptions& o) {
   if (o.loss == Loss::kCauchy) return std::make_unique<ceres::CauchyLoss>(o.loss_scale);
@@ -155,234 +112,12 @@ bool useSparse(const RefinerOptions& o) {
          ceres::IsSparseLinearAlgebraLibraryTypeAvailable(ceres::SUITE_SPARSE);
 }
 
-double wrapAngle(double a) { return std::remainder(a, 2.0 * M_PI); }
-
-// Knots every drift_knot_interval_s (at least two per episode) and the priors between them.
-void buildKnots(std::span<const Associations> associations, const RefinerOptions& o, Data& data) {
-  for (const Associations& a : associations) {
-    const Episode& e = *a.episode;
-    EpisodeKnots k;
-    k.first = data.knot_anchors.size();
-    const double t0 = e.frames().empty() ? 0.0 : e.frames().front().timestamp_s;
-    const double t1 = e.frames().empty() ? 0.0 : e.frames().back().timestamp_s;
-    const auto intervals = std::max<std::size_t>(
-        1, static_cast<std::size_t>(std::ceil((t1 - t0) / o.drift_knot_interval_s)));
-    k.count = intervals + 1;
-    k.t0_s = t0;
-    k.step_s = t1 > t0 ? (t1 - t0) / static_cast<double>(intervals) : 1.0;
-    data.episode_knots.push_back(k);
-    // Anchor: the logged body position of the last frame at or before the knot.
-    std::size_t frame = 0;
-    std::vector<double> travelled(k.count, 0.0), turned(k.count, 0.0);
-    for (std::size_t i = 0; i < k.count; ++i) {
-      const double time = t0 + static_cast<double>(i) * k.step_s;
-      while (frame + 1 < e.frames().size() && e.frames()[frame + 1].timestamp_s <= time + 1e-9) {
-        ++frame;
-      }
-      const Eigen::Vector3d p =
-          e.frames().empty() ? Eigen::Vector3d(Eigen::Vector3d::Zero())
-                             : Eigen::Vector3d(e.frames()[frame].world_from_body.translation());
-      data.knot_anchors.emplace_back(p.x(), p.y());
-      data.knot_held.push_back(i == 0);
-    }
-    // Motion between consecutive knots.
-    for (std::size_t f = 1; f < e.frames().size(); ++f) {
-      const Frame& previous = e.frames()[f - 1];
-      const Frame& current = e.frames()[f];
-      const double mid = 0.5 * (previous.timestamp_s + current.timestamp_s);
-      const auto interval = std::min<std::size_t>(
-          k.count - 2, static_cast<std::size_t>(std::max(0.0, std::floor((mid - t0) / k.step_s))));
-      travelled[interval] +=
-          (current.world_from_body.translation() - previous.world_from_body.translation())
-              .head<2>()
-              .norm();
-      turned[interval] += std::abs(
-          wrapAngle(headingOf(current.world_from_body) - headingOf(previous.world_from_body)));
-    }
-    for (std::size_t i = 0; i + 1 < k.count; ++i) {
-      KnotPrior prior;
-      prior.a = k.first + i;
-      prior.b = k.first + i + 1;
-      prior.cost.anchor_a = data.knot_anchors[prior.a];
-      prior.cost.anchor_b = data.knot_anchors[prior.b];
-      prior.cost.sigma_m = o.drift_position_fraction * travelled[i] + 0.001;
-      prior.cost.sigma_rad = o.drift_heading_deg_per_m * kDeg * travelled[i] +
-                             o.drift_turn_fraction * turned[i] + 0.01 * kDeg;
-      data.priors.push_back(prior);
-    }
-  }
-}
-
-// The knots a frame of episode `episode` at time_s lies between.
-void placeOnKnots(const Data& data, std::size_t episode, double time_s, Observation& obs) {
-  const EpisodeKnots& k = data.episode_knots[episode];
-  const double u = std::clamp((time_s - k.t0_s) / k.step_s, 0.0, static_cast<double>(k.count - 1));
-  const auto i = std::min<std::size_t>(k.count - 2, static_cast<std::size_t>(std::floor(u)));
-  obs.knot_a = k.first + i;
-  obs.knot_b = k.first + i + 1;
-  obs.drift.alpha = std::clamp(u - static_cast<double>(i), 0.0, 1.0);
-  obs.drift.anchor_a = data.knot_anchors[obs.knot_a];
-  obs.drift.anchor_b = data.knot_anchors[obs.knot_b];
-}
-
-double sigmaOf(const Box& box, const RefinerOptions& o) {
-  return o.sigma_px + o.sigma_box_fraction * std::hypot(box.width(), box.height());
-}
-
-bool truncated(const Box& box, const Camera& camera, double border_px) {
-  return borderCut(box, camera, border_px).any();
-}
-
-// An observation of `box` in `frame` (landmark, top-edge side and knots left to the caller):
-// the box centre, its top and bottom centres, σ, the floor under the object from this frame.
-Observation observationOf(const Camera& camera, const Frame& frame, const Box& box,
-                          const RefinerOptions& o) {
-  Observation obs;
-  const double sigma = sigmaOf(box, o);
-  const double u = 0.5 * (box.x_min + box.x_max);
-  obs.centre = makeObservationModel(camera, frame.world_from_body, box.center(), sigma);
-  obs.top = makeObservationModel(camera, frame.world_from_body, {u, box.y_min}, sigma);
-  obs.bottom = makeObservationModel(camera, frame.world_from_body, {u, box.y_max}, sigma);
-  obs.box = {box.x_min, box.x_max, box.y_min, box.y_max};
-  obs.floor_z_m = frame.floorZ(o.floor_z_m, o.floor_below_body);
-  return obs;
-}
-
-// The residuals the refinement uses for an observation, passed to f in order: with the floor
-// residual, the cuboid's box (cuboid model) or the top edge and floor contact (cylinder
-// model); the box centre without it.
-template <typename F>
-void forEachResidual(const Observation& obs, const RefinerOptions& o, F&& f) {
-  if (!o.floor_residual) {
-    f(CentreResidual{obs.centre});
-  } else if (o.box_model == BoxModel::kCuboid) {
-    f(CuboidBoxResidual{obs.centre, obs.box, obs.floor_z_m});
-  } else {
-    // An object on the floor: its box spans its top edge to its nearest floor contact.
-    f(TopEdgeResidual{obs.top, obs.floor_z_m, obs.top_side});
-    f(FloorContactResidual{obs.bottom, obs.floor_z_m});
-  }
-}
-
 // The landmark's parameters that its residuals read (tangent size of its block): 3 for the
 // centre residual, 4 for the cylinder model, 6 for the cuboid.
 int landmarkSize(const RefinerOptions& o) {
   if (!o.floor_residual) return 3;
   return usesCuboid(o) ? 6 : 4;
 }
-
-// Least-squares point closest to the rays c + s d (d unit); std::nullopt when ill-conditioned.
-std::optional<Eigen::Vector3d> triangulate(const std::vector<Eigen::Vector3d>& centres,
-                                           const std::vector<Eigen::Vector3d>& directions) {
-  Eigen::Matrix3d a = Eigen::Matrix3d::Zero();
-  Eigen::Vector3d b = Eigen::Vector3d::Zero();
-  for (std::size_t i = 0; i < centres.size(); ++i) {
-    const Eigen::Matrix3d p =
-        Eigen::Matrix3d::Identity() - directions[i] * directions[i].transpose();
-    a += p;
-    b += p * centres[i];
-  }
-  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eigen(a);
-  if (!(eigen.eigenvalues()(0) > 1e-4 * static_cast<double>(centres.size()))) return std::nullopt;
-  return a.ldlt().solve(b);
-}
-
-// Landmarks are triangulated, and each observation's top-edge side decided, with the mounting
-// `body_from_camera` (the logged one at first, the current estimate when rebuilt).
-// A group id below `footprints.size()` takes its footprint (entries 3–5) from there (guided
-// groups are numbered by the landmark they matched); the others start at 5 cm, heading 0.
-Data collect(std::span<const Associations> associations, const Camera& camera,
-             const RefinerOptions& o, const Eigen::Isometry3d& body_from_camera,
-             const std::vector<LandmarkVector>& footprints = {}) {
-  Data data;
-  if (o.model_drift) buildKnots(associations, o, data);
-  const Eigen::Matrix3d k_inverse = camera.K.inverse();
-  for (std::size_t episode_index = 0; episode_index < associations.size(); ++episode_index) {
-    const Associations& a = associations[episode_index];
-    const Episode& e = *a.episode;
-    // Usable detections by group, in detection order (deterministic).
-    std::map<std::size_t, std::vector<std::size_t>> by_group;
-    for (std::size_t d = 0; d < e.detections().size(); ++d) {
-      // (Ground truth, where a dataset has it, is not looked at: the refinement sees what a
-      // fleet sees.)
-      if (truncated(e.detections()[d].box_px, camera, o.border_px)) continue;
-      by_group[a.group[d]].push_back(d);
-    }
-    for (const auto& [group, members] : by_group) {
-      // One detection per frame: a group with two boxes in one frame is ambiguous there.
-      std::map<std::size_t, int> per_frame;
-      for (const std::size_t d : members) ++per_frame[*e.frameIndex(e.detections()[d].frame_id)];
-      std::vector<std::size_t> used;
-      for (const std::size_t d : members) {
-        if (per_frame[*e.frameIndex(e.detections()[d].frame_id)] == 1) used.push_back(d);
-      }
-      if (static_cast<int>(used.size()) < o.min_observations) continue;
-      std::vector<Eigen::Vector3d> centres, directions;
-      Eigen::AlignedBox3d spread;
-      for (const std::size_t d : used) {
-        const Detection& det = e.detections()[d];
-        const Eigen::Isometry3d world_from_camera =
-            e.frame(det.frame_id).world_from_body * body_from_camera;
-        const Eigen::Vector2d centre = camera.undistort(det.box_px.center());
-        centres.push_back(world_from_camera.translation());
-        directions.push_back(
-            (world_from_camera.linear() * (k_inverse * centre.homogeneous())).normalized());
-        spread.extend(centres.back());
-      }
-      if (spread.sizes().norm() < o.min_baseline_m) continue;
-      const auto landmark = triangulate(centres, directions);
-      if (!landmark) continue;
-      bool in_front = true;
-      for (std::size_t i = 0; i < centres.size(); ++i) {
-        in_front = in_front && directions[i].dot(*landmark - centres[i]) > 0.0;
-      }
-      if (!in_front) continue;
-      // Every observation must be evaluable at the start (Ceres stops when the first
-      // evaluation fails): the centre and its floor point well in front of each camera.
-      for (const std::size_t d : used) {
-        const Detection& det = e.detections()[d];
-        const Frame& f = e.frame(det.frame_id);
-        const Eigen::Isometry3d camera_from_world =
-            (f.world_from_body * body_from_camera).inverse();
-        const Eigen::Vector3d floor_point(landmark->x(), landmark->y(),
-                                          f.floorZ(o.floor_z_m, o.floor_below_body));
-        in_front = in_front && (camera_from_world * *landmark).z() > 0.05 &&
-                   (camera_from_world * floor_point).z() > 0.05;
-      }
-      if (!in_front) continue;
-      const std::size_t index = data.landmarks.size();
-      LandmarkVector initial;
-      initial << landmark->x(), landmark->y(), landmark->z(), kInitialRadiusM,
-          o.box_model == BoxModel::kCuboid ? kInitialRadiusM : 0.0, 0.0;
-      if (group < footprints.size()) initial.tail<3>() = footprints[group].tail<3>();
-      data.landmarks.push_back(initial);
-      data.landmark_episode.push_back(episode_index);
-      for (const std::size_t d : used) {
-        const Detection& det = e.detections()[d];
-        const Frame& frame = e.frame(det.frame_id);
-        Observation obs = observationOf(camera, frame, det.box_px, o);
-        obs.landmark = index;
-        const double eye_z = (frame.world_from_body * body_from_camera).translation().z();
-        obs.top_side = eye_z < 2.0 * landmark->z() - obs.floor_z_m ? -1.0 : 1.0;
-        if (o.model_drift) placeOnKnots(data, episode_index, frame.timestamp_s, obs);
-        data.observations.push_back(obs);
-      }
-    }
-  }
-  return data;
-}
-
-struct Solution {
-  Eigen::Quaterniond q;
-  Eigen::Vector3d t;
-  std::vector<LandmarkVector> landmarks;
-  std::vector<Eigen::Vector3d> knots;  ///< drift corrections [dx, dy, θ]
-  int iterations = 0;
-  bool converged = false;
-  bool covariance_ok = false;
-  std::array<std::optional<double>, 6> sigma;  // radians / metres
-  Eigen::Matrix<double, 6, 6> reduced_information = Eigen::Matrix<double, 6, 6>::Zero();
-};
 
 // The columns of a solve's Jacobian for reducedInformation.
 InformationLayout layoutOf(const Data& data, const std::vector<std::size_t>& knot_columns,
@@ -624,18 +359,6 @@ Solution solve(const Data& data, const RefinerOptions& o, SolveRequest request) 
   return s;
 }
 
-// Evaluates one residual of an observation on its frame's pose — drift-corrected by the
-// solution's knots when the drift model is on.
-template <typename Residual>
-bool evaluateOn(const Residual& residual, const Observation& obs, const Solution& s,
-                const double* landmark, double* out) {
-  const double* q = s.q.coeffs().data();
-  const double* t = s.t.data();
-  if (s.knots.empty()) return residual(q, t, landmark, out);
-  return Drifting<Residual>{residual, obs.drift}(q, t, landmark, s.knots[obs.knot_a].data(),
-                                                 s.knots[obs.knot_b].data(), out);
-}
-
 // Each landmark's robustified cost: Σ ρ(‖r‖²) over its observations (residuals in whitened
 // units, the refinement's loss), at solution `s`.
 std::vector<double> landmarkCosts(const Data& data, const RefinerOptions& o, const Solution& s) {
@@ -758,108 +481,6 @@ void dropUnevaluable(Data& data, const RefinerOptions& o, Solution state) {
   data.landmarks = std::move(landmarks);
   data.landmark_episode = std::move(landmark_episode);
   data.observations = std::move(observations);
-}
-
-// Whether a cuboid's predicted box — the observed edges moved by the whitened residuals `r` —
-// comes within border_px + predicted_border_sigmas × σ of an image border
-// (RefinerOptions::drop_predicted_truncated).
-bool predictedNearBorder(const CuboidBoxResidual& residual, const std::array<double, 4>& r,
-                         const Camera& camera, const RefinerOptions& o) {
-  const double sigma = residual.model.sigma_px;
-  const auto edge = [&](std::size_t i) { return residual.box[i] + sigma * r[i]; };
-  return truncated({edge(0), edge(2), edge(1), edge(3)}, camera,
-                   o.border_px + o.predicted_border_sigmas * sigma);
-}
-
-// Guided matching's associations: per episode, the group of each detection.
-struct GuidedMatches {
-  std::vector<std::vector<std::size_t>> groups;
-  std::size_t near_border = 0;  ///< matched a landmark, predicted near a border: left out
-};
-
-// Guided matching: the detections (untruncated) whose box matches a landmark's prediction in
-// its frame — the top and bottom centres with the floor residual, the centre without, within
-// guided_gate in whitened RMS, and (cuboid model) its predicted box not near an image border —
-// become that landmark's group, each detection and landmark taking its best match in a frame;
-// the others become groups of one. For collect().
-GuidedMatches guidedGroups(std::span<const Associations> associations, const Camera& camera,
-                           const RefinerOptions& o, const Data& data, const Solution& s) {
-  GuidedMatches matches;
-  std::size_t next = s.landmarks.size();  // group ids of unmatched detections
-  for (std::size_t episode = 0; episode < associations.size(); ++episode) {
-    const Episode& e = *associations[episode].episode;
-    std::vector<std::size_t> group(e.detections().size());
-    std::vector<std::vector<std::size_t>> by_frame(e.frames().size());
-    for (std::size_t d = 0; d < e.detections().size(); ++d) {
-      group[d] = next++;
-      by_frame[*e.frameIndex(e.detections()[d].frame_id)].push_back(d);
-    }
-    std::vector<std::size_t> landmarks;
-    for (std::size_t l = 0; l < s.landmarks.size(); ++l) {
-      if (data.landmark_episode[l] == episode) landmarks.push_back(l);
-    }
-    for (std::size_t f = 0; f < e.frames().size(); ++f) {
-      const Frame& frame = e.frames()[f];
-      std::vector<std::tuple<double, std::size_t, std::size_t>> candidates;  // rms, d, l
-      std::vector<std::size_t> near_border;  // detections matching a landmark near a border
-      for (const std::size_t d : by_frame[f]) {
-        const Box& box = e.detections()[d].box_px;
-        if (truncated(box, camera, o.border_px)) continue;
-        Observation obs = observationOf(camera, frame, box, o);
-        if (!s.knots.empty()) placeOnKnots(data, episode, frame.timestamp_s, obs);
-        const Eigen::Vector3d eye = frame.world_from_body * s.t;
-        for (const std::size_t l : landmarks) {
-          const LandmarkVector& landmark = s.landmarks[l];
-          obs.top_side = eye.z() < 2.0 * landmark.z() - obs.floor_z_m ? -1.0 : 1.0;
-          // RMS of the whitened residual components.
-          double squares = 0.0;
-          int components = 0;
-          bool ok = true;
-          bool at_border = false;
-          forEachResidual(obs, o, [&](const auto& residual) {
-            using Residual = std::decay_t<decltype(residual)>;
-            std::array<double, Residual::kSize> r;
-            if (!ok || !evaluateOn(residual, obs, s, landmark.data(), r.data())) {
-              ok = false;
-              return;
-            }
-            for (const double v : r) squares += v * v;
-            components += static_cast<int>(r.size());
-            if constexpr (std::is_same_v<Residual, CuboidBoxResidual>) {
-              at_border = o.drop_predicted_truncated && predictedNearBorder(residual, r, camera, o);
-            }
-          });
-          if (!ok) continue;
-          const double rms = std::sqrt(squares / components);
-          if (rms >= o.guided_gate) continue;
-          if (at_border) {
-            near_border.push_back(d);
-          } else {
-            candidates.emplace_back(rms, d, l);
-          }
-        }
-      }
-      std::sort(candidates.begin(), candidates.end());
-      std::vector<std::size_t> taken_detections, taken_landmarks;
-      for (const auto& [rms, d, l] : candidates) {
-        if (std::find(taken_detections.begin(), taken_detections.end(), d) !=
-                taken_detections.end() ||
-            std::find(taken_landmarks.begin(), taken_landmarks.end(), l) != taken_landmarks.end()) {
-          continue;
-        }
-        taken_detections.push_back(d);
-        taken_landmarks.push_back(l);
-        group[d] = l;
-      }
-      std::sort(near_border.begin(), near_border.end());
-      near_border.erase(std::unique(near_border.begin(), near_border.end()), near_border.end());
-      for (const std::size_t d : near_border) {
-        if (group[d] >= s.landmarks.size()) ++matches.near_border;  // left unmatched
-      }
-    }
-    matches.groups.push_back(std::move(group));
-  }
-  return matches;
 }
 
 }  // namespace
