@@ -12,8 +12,10 @@ void addOptionFlags(CLI::App& sub, const io::OptionTable& table, OptionFlags& fl
     const std::string unit = e.unit.empty() ? "" : ", " + e.unit;
     if (e.type == io::OptionType::kBoolean) {
       auto& [on, off] = flags.switches[e.key];
+      const std::string off_flag = e.off_flag.empty() ? "no-" + e.flag : e.off_flag;
+      flags.off_flag_of[e.key] = off_flag;
       sub.add_flag("--" + e.flag, on, e.doc + " (default " + e.default_text + ")");
-      sub.add_flag("--no-" + e.flag, off, "the opposite of --" + e.flag);
+      sub.add_flag("--" + off_flag, off, "the opposite of --" + e.flag);
       continue;
     }
     const char* type = e.type == io::OptionType::kNumber    ? "FLOAT"
@@ -37,9 +39,10 @@ void applyOptionFlags(const OptionFlags& flags, io::OptionTable& table) {
     const auto [on, off] = given;
     if (!on && !off) continue;
     const std::string& flag = flags.flag_of.at(key);
-    if (on && off) throw OptionError("--" + flag + "/--no-" + flag, "choose one");
+    const std::string& off_flag = flags.off_flag_of.at(key);
+    if (on && off) throw OptionError("--" + flag + "/--" + off_flag, "choose one");
     table.set(key, on ? "true" : "false", [&](const std::string& message, const std::string& text) {
-      throw OptionError("--" + flag, message, text);
+      throw OptionError("--" + (on ? flag : off_flag), message, text);
     });
   }
 }

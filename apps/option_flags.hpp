@@ -17,11 +17,13 @@ struct OptionFlags {
   std::map<std::string, std::optional<std::string>> values;  ///< --FLAG VALUE
   std::map<std::string, std::pair<bool, bool>> switches;     ///< --FLAG, --no-FLAG
   std::map<std::string, std::string> flag_of;                ///< key → flag, without "--"
+  std::map<std::string, std::string> off_flag_of;            ///< key → a boolean's flag for false
 };
 
 /// Registers on `sub` one flag per option of `table` (only those keyed in `only`, when not
 /// empty): --FLAG VALUE
-/// (numbers, integers, choices), or --FLAG and --no-FLAG (booleans); the help shows the
+/// (numbers, integers, choices), or --FLAG and --no-FLAG (booleans; OptionInfo::off_flag
+/// names the second when it is not no-FLAG); the help shows the
 /// option's doc, unit and default. `table` describes the options (its bindings are not used);
 /// `flags` must outlive `sub`.
 void addOptionFlags(CLI::App& sub, const io::OptionTable& table, OptionFlags& flags,

@@ -485,67 +485,103 @@ void dropUnevaluable(Data& data, const RefinerOptions& o, Solution state) {
 
 }  // namespace
 
-void RefinerOptions::validate() const {
-  const auto fmt = [](double v) { return io::formatDouble(v); };
-  if (!std::isfinite(floor_z_m)) throw OptionError("floor_z_m", "must be finite", fmt(floor_z_m));
-  if (!std::isfinite(max_footprint_radius_m) || !(max_footprint_radius_m > 0.0) ||
-      max_footprint_radius_m > 10.0) {
-    throw OptionError("max_footprint_radius_m", "must be in (0, 10] m",
-                      fmt(max_footprint_radius_m));
-  }
-  if (!std::isfinite(sigma_px) || !(sigma_px > 0.0)) {
-    throw OptionError("sigma_px", "must be positive", fmt(sigma_px));
-  }
-  if (!std::isfinite(sigma_box_fraction) || sigma_box_fraction < 0.0) {
-    throw OptionError("sigma_box_fraction", "must be >= 0", fmt(sigma_box_fraction));
-  }
-  if (!std::isfinite(loss_scale) || !(loss_scale > 0.0)) {
-    throw OptionError("loss_scale", "must be positive", fmt(loss_scale));
-  }
-  if (!std::isfinite(border_px) || border_px < 0.0) {
-    throw OptionError("border_px", "must be >= 0", fmt(border_px));
-  }
-  if (min_observations < 2) {
-    throw OptionError("min_observations", "must be >= 2", std::to_string(min_observations));
-  }
-  if (min_landmarks < 1) {
-    throw OptionError("min_landmarks", "must be >= 1", std::to_string(min_landmarks));
-  }
-  if (!std::isfinite(min_baseline_m) || min_baseline_m < 0.0) {
-    throw OptionError("min_baseline_m", "must be >= 0", fmt(min_baseline_m));
-  }
-  if (!std::isfinite(max_observable_sigma_deg) || !(max_observable_sigma_deg > 0.0)) {
-    throw OptionError("max_observable_sigma_deg", "must be positive",
-                      fmt(max_observable_sigma_deg));
-  }
-  if (!std::isfinite(max_observable_sigma_m) || !(max_observable_sigma_m > 0.0)) {
-    throw OptionError("max_observable_sigma_m", "must be positive", fmt(max_observable_sigma_m));
-  }
-  if (max_iterations < 1) {
-    throw OptionError("max_iterations", "must be >= 1", std::to_string(max_iterations));
-  }
-  if (!std::isfinite(drift_knot_interval_s) || !(drift_knot_interval_s > 0.0)) {
-    throw OptionError("drift_knot_interval_s", "must be positive", fmt(drift_knot_interval_s));
-  }
-  if (!std::isfinite(drift_position_fraction) || !(drift_position_fraction > 0.0)) {
-    throw OptionError("drift_position_fraction", "must be positive", fmt(drift_position_fraction));
-  }
-  if (!std::isfinite(drift_heading_deg_per_m) || !(drift_heading_deg_per_m > 0.0)) {
-    throw OptionError("drift_heading_deg_per_m", "must be positive", fmt(drift_heading_deg_per_m));
-  }
-  if (!std::isfinite(drift_turn_fraction) || !(drift_turn_fraction > 0.0)) {
-    throw OptionError("drift_turn_fraction", "must be positive", fmt(drift_turn_fraction));
-  }
-  if (guided_rounds < 0) {
-    throw OptionError("guided_rounds", "must be >= 0", std::to_string(guided_rounds));
-  }
-  if (!std::isfinite(guided_gate) || !(guided_gate > 0.0)) {
-    throw OptionError("guided_gate", "must be positive", fmt(guided_gate));
-  }
-  if (!std::isfinite(predicted_border_sigmas) || predicted_border_sigmas < 0.0) {
-    throw OptionError("predicted_border_sigmas", "must be >= 0", fmt(predicted_border_sigmas));
-  }
+const io::OptionSchema<RefinerOptions>& refinerOptionSchema() {
+  static const io::OptionSchema<RefinerOptions> schema = [] {
+    using O = RefinerOptions;
+    constexpr double kInf = std::numeric_limits<double>::infinity();
+    const io::OptionRange positive{0.0, kInf, true, false};
+    const io::OptionRange non_negative{0.0, kInf};
+    io::OptionSchema<O> s;
+    const auto add = [&](auto spec) { s.push_back(std::move(spec)); };
+    add(io::fieldSpec("floor_residual", "floor-residual", "",
+                      "objects rest on the floor: their boxes bound their floor contact", {},
+                      &O::floor_residual));
+    add(io::choiceSpec("box_model", "box-model",
+                       "with the floor residual, how an object fills its box: cuboid or cylinder",
+                       {"cuboid", "cylinder"}, &O::box_model));
+    add(io::fieldSpec("floor_z_m", "floor-z", "m", "floor height in the world frame", {},
+                      &O::floor_z_m));
+    add(io::fieldSpec("floor_below_body", "floor-below-body", "",
+                      "measure floor_z_m from each frame's body origin", {}, &O::floor_below_body));
+    add(io::fieldSpec("max_footprint_radius_m", "max-footprint-radius", "m",
+                      "largest distance from an object's centre to its nearest floor contact "
+                      "(cars: 3)",
+                      {0.0, 10.0, true, false}, &O::max_footprint_radius_m));
+    add(io::fieldSpec("sigma_px", "sigma", "px", "observation noise of a box edge", positive,
+                      &O::sigma_px));
+    add(io::fieldSpec("sigma_box_fraction", "sigma-box-fraction", "",
+                      "observation noise growing with the box diagonal", non_negative,
+                      &O::sigma_box_fraction));
+    add(io::choiceSpec("loss", "loss", "robust loss: cauchy or huber", {"cauchy", "huber"},
+                       &O::loss));
+    add(io::fieldSpec("loss_scale", "loss-scale", "", "robust loss scale, whitened units", positive,
+                      &O::loss_scale));
+    io::OptionSpec<O> edge_wise = io::fieldSpec(
+        "edge_wise_loss", "edge-wise-loss", "",
+        "cuboid model: the robust loss on each box edge by itself (off, --whole-box-loss: on "
+        "the four edges together)",
+        {}, &O::edge_wise_loss);
+    edge_wise.off_flag = "whole-box-loss";
+    add(std::move(edge_wise));
+    add(io::fieldSpec("border_px", "border", "px", "a box within this of an image border is cut",
+                      non_negative, &O::border_px));
+    add(io::fieldSpec("min_observations", "min-observations", "",
+                      "usable detections (distinct frames) a landmark needs", {2.0, kInf},
+                      &O::min_observations));
+    add(io::fieldSpec("min_landmarks", "min-landmarks", "",
+                      "objects below which the refinement gives up", {1.0, kInf},
+                      &O::min_landmarks));
+    add(io::fieldSpec("min_baseline_m", "min-baseline", "m",
+                      "spread of camera centres a landmark's views need", non_negative,
+                      &O::min_baseline_m));
+    add(io::fieldSpec("max_observable_sigma_deg", "max-observable-sigma-deg", "deg",
+                      "a rotation axis with a larger 1 sigma is held", positive,
+                      &O::max_observable_sigma_deg));
+    add(io::fieldSpec("max_observable_sigma_m", "max-observable-sigma", "m",
+                      "a translation axis with a larger 1 sigma is held", positive,
+                      &O::max_observable_sigma_m));
+    add(io::fieldSpec("max_iterations", "max-iterations", "", "solver iterations per solve",
+                      {1.0, kInf}, &O::max_iterations));
+    add(io::fieldSpec("model_drift", "drift-model", "",
+                      "correct the logged trajectory by a smooth planar drift model", {},
+                      &O::model_drift));
+    add(io::fieldSpec("drift_knot_interval_s", "drift-knot-interval", "s",
+                      "drift model: knot spacing", positive, &O::drift_knot_interval_s));
+    add(io::fieldSpec("drift_position_fraction", "drift-position-fraction", "",
+                      "drift model: 1 sigma of the position drift between knots, as a fraction "
+                      "of the distance travelled",
+                      positive, &O::drift_position_fraction));
+    add(io::fieldSpec("drift_heading_deg_per_m", "drift-heading-deg-per-m", "deg/m",
+                      "drift model: 1 sigma of the heading drift per metre travelled", positive,
+                      &O::drift_heading_deg_per_m));
+    add(io::fieldSpec("drift_turn_fraction", "drift-turn-fraction", "",
+                      "drift model: 1 sigma of the heading drift per angle turned", positive,
+                      &O::drift_turn_fraction));
+    add(io::fieldSpec("guided_rounds", "guided-rounds", "",
+                      "guided matching rounds after the first solve (0: the mined groups alone)",
+                      non_negative, &O::guided_rounds));
+    add(io::fieldSpec("guided_gate", "guided-gate", "",
+                      "guided matching: whitened RMS within which a detection matches", positive,
+                      &O::guided_gate));
+    io::OptionSpec<O> drop = io::fieldSpec(
+        "drop_predicted_truncated", "drop-predicted-truncated", "",
+        "cuboid model: guided matching leaves out views whose predicted box nears a border "
+        "(off, --keep-predicted-truncated: keeps them)",
+        {}, &O::drop_predicted_truncated);
+    drop.off_flag = "keep-predicted-truncated";
+    add(std::move(drop));
+    add(io::fieldSpec("predicted_border_sigmas", "predicted-border-sigmas", "",
+                      "the margin beyond border_px, in the view's sigma", non_negative,
+                      &O::predicted_border_sigmas));
+    add(io::fieldSpec("sparse_linear_algebra", "sparse", "",
+                      "SuiteSparse (SPARSE_SCHUR, SPARSE_QR) rather than dense solvers", {},
+                      &O::sparse_linear_algebra));
+    return s;
+  }();
+  return schema;
 }
+
+void RefinerOptions::validate() const { io::checkRanges(refinerOptionSchema(), *this); }
 
 Eigen::Vector3d rotationDeltaBody(const Eigen::Isometry3d& nominal,
                                   const Eigen::Isometry3d& estimate) {

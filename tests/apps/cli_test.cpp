@@ -420,11 +420,12 @@ TEST(Cli, CalibratesASimulatedHomeAndChecksIt) {
            {" --tolerance-deg 0", "option tolerance_deg"},
            {" --rounds 0", "option --rounds"},
            {" --guided-rounds -1", "option --guided-rounds: must be >= 0 (-1)"},
-           {" --drift-knot-interval 0", "option --drift-knot-interval: must be a positive"},
-           {" --drift-position-fraction 0", "option --drift-position-fraction: must be a positive"},
-           {" --drift-heading-deg-per-m nan",
-            "option --drift-heading-deg-per-m: must be a positive"},
-           {" --loss-scale -1", "option loss_scale"}}) {
+           {" --drift-knot-interval 0", "option --drift-knot-interval: must be positive"},
+           {" --drift-position-fraction 0", "option --drift-position-fraction: must be positive"},
+           {" --drift-heading-deg-per-m nan", "option --drift-heading-deg-per-m: not finite (nan)"},
+           {" --loss-scale -1", "option --loss-scale: must be positive (-1)"},
+           {" --whole-box-loss --edge-wise-loss",
+            "option --edge-wise-loss/--whole-box-loss: choose one"}}) {
     r = run("calibrate " + data.string() + args, dir);
     EXPECT_EQ(r.exit_code, 1) << args;
     EXPECT_THAT(r.err, ::testing::HasSubstr(message)) << args;

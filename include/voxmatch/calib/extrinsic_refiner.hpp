@@ -45,6 +45,7 @@
 
 #include "voxmatch/core/episode.hpp"
 #include "voxmatch/core/image_border.hpp"
+#include "voxmatch/io/option_schema.hpp"
 
 namespace voxmatch::calib {
 
@@ -133,12 +134,11 @@ struct RefinerOptions {
   /// SuiteSparse.
   bool sparse_linear_algebra = true;
 
-  /// Throws OptionError naming the field: non-positive sigma_px, negative
-  /// sigma_box_fraction, non-positive loss_scale, negative border_px, min_observations < 2,
-  /// min_landmarks < 1, negative min_baseline_m, non-positive observability limits,
-  /// max_iterations < 1, a non-finite floor_z_m, max_footprint_radius_m not in (0, 10],
-  /// non-positive drift options or guided_gate, guided_rounds < 0, negative
-  /// predicted_border_sigmas.
+  /// Throws OptionError naming the field outside its range in refinerOptionSchema()
+  /// (max_footprint_radius_m in (0, 10] m, σ, scales, gates and drift priors positive,
+  /// sigma_box_fraction, border_px, min_baseline_m and predicted_border_sigmas ≥ 0,
+  /// min_observations ≥ 2, min_landmarks ≥ 1, max_iterations ≥ 1, guided_rounds ≥ 0,
+  /// floor_z_m finite).
   void validate() const;
   /// Whether the loss applies to each box edge: the cuboid model, with the floor residual,
   /// and edge_wise_loss.
@@ -151,6 +151,9 @@ struct RefinerOptions {
 /// 0.3): the refinement wants few, clean objects, and a group that joins two objects pulls
 /// the estimate. `voxmatch calibrate` mines with it unless a config sets its own.
 inline constexpr double kAssociationMinScore = 0.7;
+
+/// Every option of RefinerOptions: key, flag, unit, range, doc (io/option_schema.hpp).
+[[nodiscard]] const io::OptionSchema<RefinerOptions>& refinerOptionSchema();
 
 /// The axes, in report order.
 inline constexpr std::array<const char*, 6> kAxisNames = {"roll", "pitch", "yaw", "x", "y", "z"};

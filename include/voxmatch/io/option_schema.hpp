@@ -49,6 +49,7 @@ struct OptionInfo {
   std::string doc;   ///< one line, for --help and docs
   OptionRange range;
   std::vector<std::string> choices;  ///< names of a kChoice option
+  std::string off_flag;  ///< a boolean's flag for false, without "--" (empty: no-<flag>)
 };
 
 /// One option of the struct `Options`.
@@ -65,6 +66,23 @@ using OptionSchema = std::vector<OptionSpec<Options>>;
 template <typename Options, typename T>
 OptionSpec<Options> fieldSpec(std::string key, std::string flag, std::string unit, std::string doc,
                               OptionRange range, T Options::*member);
+
+/// The spec of an enum field whose values 0, 1, … are named `choices` (in that order).
+template <typename Options, typename Enum>
+OptionSpec<Options> choiceSpec(std::string key, std::string flag, std::string doc,
+                               std::vector<std::string> choices, Enum Options::*member) {
+  static_assert(std::is_enum_v<Enum>, "choiceSpec: an enum field");
+  OptionSpec<Options> spec;
+  spec.key = std::move(key);
+  spec.flag = std::move(flag);
+  spec.type = OptionType::kChoice;
+  spec.doc = std::move(doc);
+  spec.range = {0.0, static_cast<double>(choices.size() - 1)};
+  spec.choices = std::move(choices);
+  spec.get = [member](const Options& o) { return static_cast<double>(o.*member); };
+  spec.set = [member](Options& o, double v) { o.*member = static_cast<Enum>(static_cast<int>(v)); };
+  return spec;
+}
 
 /// The specs of an inner struct's schema, re-targeted at `Outer` through `inner`.
 template <typename Outer, typename Inner>
