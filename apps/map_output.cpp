@@ -6,11 +6,10 @@
 #include <pcl/point_types.h>
 
 #include <fstream>
-#include <opencv2/imgcodecs.hpp>
-#include <opencv2/imgproc.hpp>
 
 #include "voxmatch/core/error.hpp"
 #include "voxmatch/io/atomic_file.hpp"
+#include "voxmatch/sim/birds_eye.hpp"
 
 namespace voxmatch::mining {
 
@@ -38,89 +37,59 @@ std::vector<std::uint8_t> renderVoxelMapPng(const Episode& episode,
   // Keep the picture within a sane size whatever the extent (8000 px a side).
   const double ppm = std::min(pixels_per_m, 8000.0 / std::max(1.0, extent.sizes().maxCoeff()));
   constexpr int kMargin = 30;
-  constexpr int kLegend = 230;
-  const int w = static_cast<int>(std::ceil(extent.sizes().x() * ppm)) + 2 * kMargin + kLegend;
-  const int h = std::max(static_cast<int>(std::ceil(extent.sizes().y() * ppm)) + 2 * kMargin, 200);
-  cv::Mat image(h, w, CV_8UC3, cv::Scalar(235, 235, 235));
-  const auto px = [&](const Eigen::Vector2d& p) {
-    const Eigen::Vector2d rel = p - extent.min();
-    return cv::Point(kMargin + static_cast<int>(std::lround(rel.x() * ppm)),
-                     kMargin + static_cast<int>(std::lround((extent.sizes().y() - rel.y()) * ppm)));
-  };
-  const auto polygon = [&](const sim::OrientedBox& b) {
-    std::vector<cv::Point> pts;
-    for (const auto& c : b.footprint()) pts.push_back(px(c));
-    return pts;
-  };
+  sim::BirdsEye canvas(extent, ppm, kMargin, 230, 200, {235, 235, 235});
   if (scene) {
-    for (const sim::Room& r : scene->rooms) {
-      cv::rectangle(image, px({r.bounds.min().x(), r.bounds.max().y()}),
-                    px({r.bounds.max().x(), r.bounds.min().y()}), cv::Scalar(255, 255, 255),
-                    cv::FILLED);
-    }
-    for (const sim::Furniture& f : scene->furniture) {
-      cv::fillConvexPoly(image, polygon(f.extent), cv::Scalar(215, 215, 215), cv::LINE_AA);
-    }
+    canvas.rooms(*scene, {255, 255, 255});
+    for (const sim::Furniture& f : scene->furniture) canvas.fill(f.extent, {215, 215, 215});
   }
+  const sim::Bgr path_colour{235, 200, 160};
   {
-    std::vector<cv::Point> path;
+    std::vector<Eigen::Vector2d> path;
     for (const Frame& f : episode.frames())
-      path.push_back(px(f.world_from_body.translation().head<2>()));
-    cv::polylines(image, std::vector<std::vector<cv::Point>>{path}, false,
-                  cv::Scalar(235, 200, 160), 1, cv::LINE_AA);
+      path.push_back(f.world_from_body.translation().head<2>());
+    canvas.polyline(path, path_colour);
   }
+  const auto bgr = [](const std::array<std::uint8_t, 3>& rgb) {
+    return sim::Bgr{rgb[2], rgb[1], rgb[0]};
+  };
   // Columns: the first voxel of each (x, y) column in sorted order is its lowest.
   const int cell = std::max(1, static_cast<int>(std::lround(voxel_size_m * ppm)));
   for (std::size_t v = 0; v < map.occupied.size(); ++v) {
     if (v > 0 && map.occupied[v].head<2>() == map.occupied[v - 1].head<2>()) continue;
     const Eigen::Vector3d c = voxelCenter(map.occupied[v], voxel_size_m);
     const auto rgb = groupColor(group[map.occupied_detections[v].front()]);
-    const cv::Point corner = px(c.head<2>() + Eigen::Vector2d(-0.5, 0.5) * voxel_size_m);
-    cv::rectangle(image, corner, corner + cv::Point(cell - 1, cell - 1),
-                  cv::Scalar(rgb[2], rgb[1], rgb[0]), cv::FILLED);
+    const Eigen::Vector2i corner =
+        canvas.px(c.head<2>() + Eigen::Vector2d(-0.5, 0.5) * voxel_size_m);
+    canvas.rectangle(corner, corner + Eigen::Vector2i(cell - 1, cell - 1), bgr(rgb), -1);
   }
+  const sim::Bgr black{0, 0, 0};
   if (scene) {
     for (const sim::SceneObject& o : scene->objects) {
-      for (const auto& part : o.parts) {
-        cv::polylines(image, std::vector<std::vector<cv::Point>>{polygon(part)}, true,
-                      cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
-      }
+      for (const auto& part : o.parts) canvas.outline(part, black, 1);
     }
-    const int wall_px = std::max(2, static_cast<int>(std::lround(0.1 * ppm)));
-    for (const sim::Wall& wall : scene->walls) {
-      cv::line(image, px(wall.a), px(wall.b), cv::Scalar(30, 30, 30), wall_px);
-    }
+    canvas.walls(*scene, {30, 30, 30});
   }
   // Legend and scale bar.
-  const int x = w - kLegend + 10;
+  const int x = canvas.legendX();
   int y = kMargin;
-  const auto text = [&](const std::string& s, cv::Point at) {
-    cv::putText(image, s, at, cv::FONT_HERSHEY_SIMPLEX, 0.45, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
-  };
-  text("episode " + episode.id(), {x, y});
+  canvas.text("episode " + episode.id(), {x, y}, black);
   y += 22;
   for (std::size_t g = 0; g < 3; ++g) {
-    const auto rgb = groupColor(g);
-    cv::rectangle(image, {x + 6 * static_cast<int>(g), y - 10},
-                  {x + 6 * static_cast<int>(g) + 5, y + 2}, cv::Scalar(rgb[2], rgb[1], rgb[0]),
-                  cv::FILLED);
+    const int dx = 6 * static_cast<int>(g);
+    canvas.rectangle({x + dx, y - 10}, {x + dx + 5, y + 2}, bgr(groupColor(g)), -1);
   }
-  text("occupied voxels by group", {x + 22, y});
+  canvas.text("occupied voxels by group", {x + 22, y}, black);
   y += 20;
   if (scene) {
-    cv::rectangle(image, {x, y - 10}, {x + 14, y + 2}, cv::Scalar(0, 0, 0), 1);
-    text("true objects", {x + 22, y});
+    canvas.rectangle({x, y - 10}, {x + 14, y + 2}, black, 1);
+    canvas.text("true objects", {x + 22, y}, black);
     y += 20;
   }
-  cv::line(image, {x, y - 4}, {x + 14, y - 4}, cv::Scalar(235, 200, 160), 2);
-  text("robot path (logged)", {x + 22, y});
+  canvas.lineInPixels({x, y - 4}, {x + 14, y - 4}, path_colour, 2);
+  canvas.text("robot path (logged)", {x + 22, y}, black);
   y += 30;
-  const int bar = static_cast<int>(std::lround(ppm));
-  cv::line(image, {x, y}, {x + bar, y}, cv::Scalar(0, 0, 0), 2);
-  text("1 m", {x + bar + 6, y + 4});
-  std::vector<std::uint8_t> png;
-  cv::imencode(".png", image, png);
-  return png;
+  canvas.scaleBar({x, y});
+  return canvas.png();
 }
 
 void writeVoxelMap(const std::filesystem::path& folder, const Episode& episode,

@@ -47,6 +47,7 @@ voxmatch_module(io
   PRIVATE opencv_core yaml-cpp nlohmann_json::nlohmann_json)
 voxmatch_module(sim
   SOURCES
+  sim/birds_eye.cpp
   sim/coverage.cpp
   sim/detector.cpp
   sim/home.cpp

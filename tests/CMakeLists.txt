@@ -36,6 +36,7 @@ add_executable(voxmatch_tests
   mining/polygon_miner_test.cpp
   mining/tracker_test.cpp
   mining/voxel_miner_test.cpp
+  sim/birds_eye_test.cpp
   sim/coverage_test.cpp
   sim/detector_test.cpp
   sim/home_test.cpp
