@@ -383,7 +383,9 @@ TEST(Cli, CalibratesASimulatedHomeAndChecksIt) {
           .exit_code,
       0);
   const auto camera = dir / "refined.yaml";
-  Result r = run("calibrate " + data.string() + " --out " + camera.string(), dir);
+  // One mine-and-refine round: the alternation itself is tested in the library
+  // (Calibrate.AlternatesMiningWithTheCurrentEstimateUntilItSettlesAndFindsTheBump).
+  Result r = run("calibrate --rounds 1 " + data.string() + " --out " + camera.string(), dir);
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_EQ(r.err, "");
   EXPECT_THAT(r.out, ::testing::HasSubstr("residual RMS"));
@@ -393,8 +395,7 @@ TEST(Cli, CalibratesASimulatedHomeAndChecksIt) {
   const Camera refined = io::readCamera(camera);
   EXPECT_EQ(refined.K, logged.K);
   EXPECT_FALSE(refined.body_from_camera.isApprox(logged.body_from_camera, 1e-9));
-  // Refusing to overwrite, then the JSON report with a verdict: the 2° pitch is found (one
-  // mine-and-refine round is enough for that; the run above went through all three).
+  // Refusing to overwrite, then the JSON report with a verdict: the 2° pitch is found.
   EXPECT_EQ(run("calibrate " + data.string() + " --out " + camera.string(), dir).exit_code, 1);
   r = run("calibrate --json --check --rounds 1 " + data.string(), dir);
   ASSERT_TRUE(r.exit_code == 3 || r.exit_code == 4) << r.out << r.err;
