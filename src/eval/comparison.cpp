@@ -13,6 +13,7 @@
 
 #include "voxmatch/core/error.hpp"
 #include "voxmatch/io/text.hpp"
+#include "voxmatch/mining/miner.hpp"
 #include "voxmatch/sim/home.hpp"
 #include "voxmatch/sim/simulator.hpp"
 
@@ -108,8 +109,8 @@ struct YamlReader {
   }
   [[nodiscard]] bool boolean(const YAML::Node& node, const std::string& key) const {
     const std::string text = scalar(node, key);
-    if (text == "true" || text == "on") return true;
-    if (text == "false" || text == "off") return false;
+    if (text == "true") return true;
+    if (text == "false") return false;
     throw DataError(file, line(node), key + ": expected true or false", text);
   }
   // A sequence of values, or one value.
@@ -164,8 +165,8 @@ void StudyGrid::validate() const {
   if (hasRepeats(methods)) throw OptionError("methods", "a method is listed twice");
   if (max_depths_m.empty()) throw OptionError("max_depth_m", "list at least one max depth");
   for (double d : max_depths_m) {
-    if (!std::isfinite(d) || !(d > 0.0) || d > 100.0) {
-      throw OptionError("max_depth_m", "must be in (0, 100] m", io::formatDouble(d));
+    if (!mining::kMaxDepthRange.contains(d)) {
+      throw OptionError("max_depth_m", mining::kMaxDepthRange.requirement(), io::formatDouble(d));
     }
   }
   if (hasRepeats(max_depths_m)) {

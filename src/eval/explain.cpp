@@ -7,6 +7,7 @@
 
 #include "voxmatch/core/error.hpp"
 #include "voxmatch/io/text.hpp"
+#include "voxmatch/mining/miner.hpp"
 
 namespace voxmatch::eval {
 namespace {
@@ -40,8 +41,8 @@ bool seenInBox(const Episode& e, const Detection& d, const Eigen::Vector3d& p_in
 void ExplainOptions::validate() const {
   for (const auto& [v, name] :
        {std::pair{same_place_m, "same_place_m"}, std::pair{max_depth_m, "max_depth_m"}}) {
-    if (!std::isfinite(v) || !(v > 0.0) || v > 100.0) {
-      throw OptionError(name, "must be in (0, 100] m", io::formatDouble(v));
+    if (!mining::kMaxDepthRange.contains(v)) {
+      throw OptionError(name, mining::kMaxDepthRange.requirement(), io::formatDouble(v));
     }
   }
 }

@@ -8,6 +8,7 @@
 
 #include "voxmatch/core/error.hpp"
 #include "voxmatch/io/text.hpp"
+#include "voxmatch/mining/miner.hpp"
 
 namespace voxmatch::eval {
 namespace {
@@ -47,8 +48,9 @@ double crossFramePairs(const std::vector<std::int64_t>& key, const std::vector<s
 }  // namespace
 
 void EvaluationOptions::validate() const {
-  if (!std::isfinite(max_depth_m) || !(max_depth_m > 0.0) || max_depth_m > 100.0) {
-    throw OptionError("max_depth_m", "must be in (0, 100]", io::formatDouble(max_depth_m));
+  if (!mining::kMaxDepthRange.contains(max_depth_m)) {
+    throw OptionError("max_depth_m", mining::kMaxDepthRange.requirement(),
+                      io::formatDouble(max_depth_m));
   }
   if (curve_points < 2 || curve_points > 10000) {
     throw OptionError("curve_points", "must be in [2, 10000]", std::to_string(curve_points));

@@ -4,6 +4,7 @@
 #include <limits>
 
 #include "voxmatch/io/option_schema.hpp"
+#include "voxmatch/mining/miner.hpp"
 
 namespace voxmatch::mining::detail {
 
@@ -12,7 +13,7 @@ void addSharedOptions(io::OptionSchema<Options>& schema) {
   constexpr double kInf = std::numeric_limits<double>::infinity();
   schema.push_back(io::fieldSpec("max_depth_m", "max-depth", "m",
                                  "maximum depth, horizontal distance from the camera",
-                                 {0.0, 100.0, true, false}, &Options::max_depth_m));
+                                 kMaxDepthRange, &Options::max_depth_m));
   schema.push_back(io::fieldSpec("min_frame_gap", "min-frame-gap", "",
                                  "pairs need frames at least this far apart",
                                  {0.0, kInf, false, false}, &Options::min_frame_gap));

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "voxmatch/core/episode.hpp"
+#include "voxmatch/io/option_schema.hpp"
 #include "voxmatch/mining/pair_set.hpp"
 
 namespace octomap {
@@ -18,6 +19,10 @@ class OcTree;
 namespace voxmatch::mining {
 
 struct CarvedMap;  // voxel_miner.hpp
+
+/// The admissible max depths (horizontal distance from the camera, m) of every miner and of
+/// the evaluation: (0, 100].
+inline const io::OptionRange kMaxDepthRange{0.0, 100.0, true, false};
 
 /// The work mining did (the voxel miner's counts; zero for miners without voxels).
 struct MiningStatistics {
