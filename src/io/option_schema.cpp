@@ -2,6 +2,7 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include <algorithm>
 #include <cstdint>
 #include <sstream>
 
@@ -41,6 +42,15 @@ int flowNesting(const std::string& text) {
     }
   }
   return deepest;
+}
+
+// The entry of `key` in a table's entries (const or not), or null.
+template <typename Entries>
+auto lookup(Entries& entries, const std::string& key) -> decltype(&entries.front()) {
+  for (auto& e : entries) {
+    if (e.key == key) return &e;
+  }
+  return nullptr;
 }
 
 }  // namespace
@@ -91,10 +101,7 @@ void throwOutOfRange(const std::string& key, const OptionRange& range, OptionTyp
 }
 
 const OptionTable::Entry* OptionTable::find(const std::string& key) const {
-  for (const Entry& e : entries_) {
-    if (e.key == key) return &e;
-  }
-  return nullptr;
+  return lookup(entries_, key);
 }
 
 void OptionTable::set(const std::string& key, const std::string& text, const ErrorFn& error,
@@ -103,18 +110,15 @@ void OptionTable::set(const std::string& key, const std::string& text, const Err
     error(message, text);
     throw std::logic_error("OptionTable::set: the error function must throw");
   };
-  Entry* entry = nullptr;
-  for (Entry& e : entries_) {
-    if (e.key == key) entry = &e;
-  }
+  Entry* entry = lookup(entries_, key);
   if (entry == nullptr) fail("unknown option");
-  std::size_t only = entry->sections.size();
-  if (!section.empty()) {
-    for (std::size_t i = 0; i < entry->sections.size(); ++i) {
-      if (entry->sections[i] == section) only = i;
-    }
-    if (only == entry->sections.size()) fail("not an option of " + section);
-  }
+  const std::vector<std::string>& sections = entry->sections;
+  const std::size_t only =
+      section.empty()
+          ? sections.size()
+          : static_cast<std::size_t>(std::find(sections.begin(), sections.end(), section) -
+                                     sections.begin());
+  if (!section.empty() && only == sections.size()) fail("not an option of " + section);
   double value = 0.0;
   switch (entry->type) {
     case OptionType::kBoolean:
@@ -127,13 +131,16 @@ void OptionTable::set(const std::string& key, const std::string& text, const Err
       }
       break;
     case OptionType::kChoice: {
-      std::string names;
-      for (std::size_t i = 0; i < entry->choices.size(); ++i) {
-        if (entry->choices[i] == text) value = static_cast<double>(i) + 0.5;
-        names += (i == 0 ? "" : i + 1 == entry->choices.size() ? " or " : ", ") + entry->choices[i];
+      const auto& choices = entry->choices;
+      const auto it = std::find(choices.begin(), choices.end(), text);
+      if (it == choices.end()) {
+        std::string names;
+        for (std::size_t i = 0; i < choices.size(); ++i) {
+          names += (i == 0 ? "" : i + 1 == choices.size() ? " or " : ", ") + choices[i];
+        }
+        fail("must be " + names);
       }
-      if (value == 0.0) fail("must be " + names);
-      value -= 0.5;
+      value = static_cast<double>(it - choices.begin());
       break;
     }
     case OptionType::kInteger: {
