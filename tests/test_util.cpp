@@ -1,5 +1,7 @@
 #include "test_util.hpp"
 
+#include "voxmatch/core/transform.hpp"
+
 #include <unistd.h>
 
 #include <atomic>
@@ -12,6 +14,13 @@ Camera pinholeCamera(double f_px) {
   c.width_px = 640;
   c.height_px = 480;
   c.K << f_px, 0, 320, 0, f_px, 240, 0, 0, 1;
+  return c;
+}
+
+Camera forwardCamera(double f_px, double height_m) {
+  Camera c = pinholeCamera(f_px);
+  c.body_from_camera =
+      makeRigid(Eigen::Quaterniond(0.5, -0.5, 0.5, -0.5), Eigen::Vector3d(0, 0, height_m));
   return c;
 }
 

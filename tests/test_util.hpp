@@ -18,6 +18,10 @@ namespace voxmatch::test {
 /// at the image centre; body_from_camera the identity.
 [[nodiscard]] Camera pinholeCamera(double f_px);
 
+/// pinholeCamera(f_px) mounted `height_m` above the body origin, looking along body x (camera
+/// z = body x, camera x = −body y, camera y = −body z).
+[[nodiscard]] Camera forwardCamera(double f_px, double height_m);
+
 /// A fresh folder under the system temp folder, removed with everything in it at scope end.
 class TempDir {
  public:

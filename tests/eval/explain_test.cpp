@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include "test_util.hpp"
+
 #include "voxmatch/core/error.hpp"
 #include "voxmatch/core/transform.hpp"
 
@@ -10,15 +12,7 @@ namespace {
 
 // A pinhole camera 10 cm up on the body, looking along body x; frame 0 at the origin facing
 // +x, frame 1 at (0, 1) facing +x.
-Camera camera() {
-  Camera c;
-  c.width_px = 640;
-  c.height_px = 480;
-  c.K << 320, 0, 320, 0, 320, 240, 0, 0, 1;
-  c.body_from_camera =
-      makeRigid(Eigen::Quaterniond(0.5, -0.5, 0.5, -0.5), Eigen::Vector3d(0, 0, 0.1));
-  return c;
-}
+Camera camera() { return test::forwardCamera(320, 0.1); }
 
 io::ObjectTruth at(double x, double y) { return {"toy", Eigen::Vector3d(x, y, 0.1)}; }
 

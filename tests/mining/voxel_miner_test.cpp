@@ -16,16 +16,8 @@ namespace {
 
 using test::TempDir;
 
-Camera pinhole() {
-  Camera c;
-  c.width_px = 640;
-  c.height_px = 480;
-  c.K << 320, 0, 320, 0, 320, 240, 0, 0, 1;
-  // The camera 10 cm up on the body, looking along body x.
-  c.body_from_camera =
-      makeRigid(Eigen::Quaterniond(0.5, -0.5, 0.5, -0.5), Eigen::Vector3d(0, 0, 0.1));
-  return c;
-}
+// The camera 10 cm up on the body, looking along body x.
+Camera pinhole() { return test::forwardCamera(320, 0.1); }
 
 Eigen::Isometry3d bodyAt(double x, double y, double yaw) {
   return makeRigid(Eigen::Quaterniond(Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ())),

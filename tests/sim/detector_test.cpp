@@ -9,13 +9,7 @@ namespace voxmatch::sim {
 namespace {
 
 // An ideal 640×480 camera, fx = fy = 320, 8 cm above the world origin, looking along +x.
-Camera pinhole() {
-  Camera c;
-  c.width_px = 640;
-  c.height_px = 480;
-  c.K << 320, 0, 320, 0, 320, 240, 0, 0, 1;
-  return c;
-}
+Camera pinhole() { return test::pinholeCamera(320); }
 
 Eigen::Isometry3d lookingAlongX(const Eigen::Vector3d& position) {
   // Camera z = world x, camera x = world −y, camera y = world −z.
