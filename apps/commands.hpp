@@ -23,5 +23,6 @@ void registerMine(CLI::App& app, Runner& runner);
 void registerEvaluate(CLI::App& app, Runner& runner);
 void registerCalibrate(CLI::App& app, Runner& runner);
 void registerCompare(CLI::App& app, Runner& runner);
+void registerCrops(CLI::App& app, Runner& runner);
 
 }  // namespace voxmatch::cli

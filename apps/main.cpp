@@ -24,6 +24,7 @@ int main(int argc, char** argv) {
   cli::registerEvaluate(app, runner);
   cli::registerCalibrate(app, runner);
   cli::registerCompare(app, runner);
+  cli::registerCrops(app, runner);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

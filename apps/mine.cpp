@@ -73,7 +73,12 @@ std::string mineToFolder(const MineJob& job) {
   const mining::PairSet& pairs = mined.pairs;
   const double mining_seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - mining_start).count();
-  mining::writeMiningFiles(staged.path(), episodes, pairs);
+  std::vector<std::filesystem::path> crop_folders;
+  for (const io::SessionReport& r : dataset.sessions) {
+    crop_folders.push_back(job.crops ? *job.crops / r.episode : r.folder);
+  }
+  const io::CropIndex crops = io::CropIndex::scan(episodes, crop_folders);
+  mining::writeMiningFiles(staged.path(), episodes, pairs, &crops);
   io::writeFileAtomically(staged.path() / "run.yaml", mining::miningManifest(options));
   staged.commit();
   const double seconds =
@@ -171,6 +176,9 @@ void registerMine(CLI::App& app, Runner& runner) {
       ->check(CLI::ExistingFile);
   mining::MiningOptions defaults;
   addOptionFlags(*sub, mining::miningOptionTable(defaults), args->options);
+  sub->add_option("--crops", args->job.crops,
+                  "crop root written by `voxmatch crops` (default: the sessions' own crops/)")
+      ->check(CLI::ExistingDirectory);
   sub->add_flag("--no-maps", args->no_maps, "voxel: skip maps/EPISODE/map.bt and voxels.ply");
   sub->add_option("--threads", args->job.threads, "worker threads (0: every core)")
       ->capture_default_str();

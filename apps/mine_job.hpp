@@ -20,6 +20,9 @@ struct MineJob {
   bool force = false;  ///< replace an existing `out`
   io::ReadOptions read;
   bool progress = false;  ///< episodes mined, on stderr
+  /// Where the crops are (CROP_ROOT/EPISODE/crops/ID.png, as `voxmatch crops` writes them);
+  /// default: each session folder's own crops/ (simulate --appearance).
+  std::optional<std::filesystem::path> crops;
   /// The folder the summary names, when `out` is a staging folder renamed later (default:
   /// `out`).
   std::optional<std::filesystem::path> report_as;

@@ -3,6 +3,7 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <cstdlib>
 #include <iostream>
 #include <memory>
 #include <sstream>
@@ -31,10 +32,32 @@ struct SimulateArgs {
   std::optional<std::filesystem::path> camera;
   std::vector<double> perturb_rotation;
   std::vector<double> perturb_translation;
+  std::optional<std::string> appearance;
+  std::optional<std::filesystem::path> appearance_root;
+  std::optional<std::string> instance_split;
+  int crop_size = io::CropOptions{}.size_px;
+  double crop_margin = io::CropOptions{}.margin;
+  bool frames = false;
   int threads = 0;
   bool force = false;
   bool no_plot = false;
 };
+
+// Where --appearance eth80 looks when --appearance-root is not given.
+std::filesystem::path findEth80Root() {
+  std::vector<std::filesystem::path> candidates;
+  if (const char* env = std::getenv("VOXMATCH_ETH80")) candidates.emplace_back(env);
+  candidates.emplace_back("data/eth80");
+  candidates.emplace_back("../shared/data/eth80");
+  std::string looked;
+  for (const auto& c : candidates) {
+    std::error_code ec;
+    if (std::filesystem::is_regular_file(c / "views.csv", ec)) return c;
+    looked += (looked.empty() ? "" : ", ") + c.string();
+  }
+  throw OptionError("--appearance-root",
+                    "the ETH-80 folder (with views.csv) was not found; pass its path", looked);
+}
 
 sim::SimulatorOptions buildOptions(const SimulateArgs& a) {
   const auto preset = sim::parsePreset(a.preset);
@@ -64,6 +87,28 @@ sim::SimulatorOptions buildOptions(const SimulateArgs& a) {
   if (a.frame_rate) o.frame_rate_hz = *a.frame_rate;
   if (a.camera) o.camera = io::readCamera(*a.camera);
   o.perturbation = perturbationFromOptions(a.perturb_rotation, a.perturb_translation);
+  if (a.appearance && *a.appearance != "eth80") {
+    throw OptionError("--appearance", "must be eth80", *a.appearance);
+  }
+  if (!a.appearance && (a.appearance_root || a.instance_split || a.frames)) {
+    throw OptionError(a.appearance_root  ? "--appearance-root"
+                      : a.instance_split ? "--instance-split"
+                                         : "--frames",
+                      "needs --appearance eth80");
+  }
+  if (a.appearance) {
+    o.appearance.root = a.appearance_root ? *a.appearance_root : findEth80Root();
+    if (a.instance_split) {
+      const auto split = sim::InstanceSplit::parse(*a.instance_split);
+      if (!split) {
+        throw OptionError("--instance-split", "expected INSTANCES:HOMES, e.g. 7:8",
+                          *a.instance_split);
+      }
+      o.appearance.split = *split;
+    }
+    o.appearance.crop = {a.crop_size, a.crop_margin};
+    o.appearance.frames = a.frames;
+  }
   if (a.threads < 0)
     throw OptionError("--threads", "must be >= 0 (0: every core)", std::to_string(a.threads));
   o.validate();
@@ -92,6 +137,13 @@ int runSimulate(const SimulateArgs& args) {
   if (!args.no_plot) {
     out << "bird's-eye plot of each home: " << (args.out / sim::homeName(0) / "home.png").string()
         << (summary.homes > 1 ? " (and likewise for the others)" : "") << "\n";
+  }
+  if (options.appearance.enabled()) {
+    out << "crops of every detection (" << options.appearance.crop.size_px << "x"
+        << options.appearance.crop.size_px << " px, ETH-80 instances from "
+        << options.appearance.root.string()
+        << "): " << (args.out / sim::homeName(0) / "crops").string() << "/DETECTION_ID.png"
+        << (options.appearance.frames ? "; frames in images/" : "") << "\n";
   }
   std::cout << out.str();
   return kExitOk;
@@ -126,6 +178,21 @@ void registerSimulate(CLI::App& app, Runner& runner) {
   sub->add_option("--perturb-translation", args->perturb_translation,
                   "true mounting offset x,y,z in metres, body frame")
       ->delimiter(',');
+  sub->add_option("--appearance", args->appearance,
+                  "eth80: clutter objects are ETH-80 instances, every detection gets a crop "
+                  "(crops/DETECTION_ID.png)");
+  sub->add_option("--appearance-root", args->appearance_root,
+                  "the ETH-80 folder (default: $VOXMATCH_ETH80, data/eth80 or "
+                  "../shared/data/eth80)");
+  sub->add_option("--instance-split", args->instance_split,
+                  "INSTANCES:HOMES, e.g. 7:8: homes 1-8 show instances 1-7 of each category, "
+                  "the other homes the rest");
+  sub->add_option("--crop-size", args->crop_size, "crop side, px (8-1024)")->capture_default_str();
+  sub->add_option("--crop-margin", args->crop_margin,
+                  "context around each box, fraction of its longer side (0-2)")
+      ->capture_default_str();
+  sub->add_flag("--frames", args->frames,
+                "also render the frames that hold a detection to images/ (slow)");
   sub->add_option("--threads", args->threads, "worker threads (0: every core)")
       ->capture_default_str();
   sub->add_flag("--force", args->force, "replace an existing output folder");

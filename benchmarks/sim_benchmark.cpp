@@ -1,9 +1,16 @@
-// Simulator kernels: home generation, coverage planning, the detector per frame and one
-// whole demo home. The end-to-end figure for the `paper` preset comes from
-// `voxmatch simulate --preset paper` (see docs/benchmarks.md).
+// Simulator kernels: home generation, coverage planning, the detector per frame, one whole
+// demo home, and rendering (crops and frames of the demo home with ETH-80 appearance, read
+// from ../shared/data/eth80 or $VOXMATCH_ETH80; skipped without it). The end-to-end figure for the
+// `paper` preset comes from `voxmatch simulate --preset paper` (see docs/benchmarks.md).
 
 #include <benchmark/benchmark.h>
 
+#include <cstdlib>
+#include <filesystem>
+#include <optional>
+
+#include "voxmatch/io/crops.hpp"
+#include "voxmatch/sim/renderer.hpp"
 #include "voxmatch/sim/simulator.hpp"
 
 namespace {
@@ -55,5 +62,65 @@ void BM_SimulateDemoHome(benchmark::State& state) {
       benchmark::Counter(static_cast<double>(frames), benchmark::Counter::kIsRate);
 }
 BENCHMARK(BM_SimulateDemoHome)->Unit(benchmark::kMillisecond);
+
+// The demo home with ETH-80 instances, or nothing when the image set is absent.
+struct RenderFixture {
+  AppearanceLibrary library;
+  SimulatorOptions options;
+  SimulatedHome home;
+};
+
+const RenderFixture* renderFixture() {
+  static const std::optional<RenderFixture> fixture = []() -> std::optional<RenderFixture> {
+    std::filesystem::path root =
+        std::filesystem::path(VOXMATCH_SOURCE_DIR) / ".." / "shared" / "data" / "eth80";
+    if (const char* env = std::getenv("VOXMATCH_ETH80")) root = env;
+    if (!std::filesystem::exists(root / "views.csv")) return std::nullopt;
+    RenderFixture f{AppearanceLibrary::load(root), SimulatorOptions::preset(Preset::kDemo), {}};
+    f.options.appearance.root = root;
+    f.home = simulateHome(f.options, 0, &f.library);
+    return f;
+  }();
+  return fixture ? &*fixture : nullptr;
+}
+
+void BM_RenderCrop(benchmark::State& state) {
+  const RenderFixture* f = renderFixture();
+  if (!f) {
+    state.SkipWithError("ETH-80 not found");
+    return;
+  }
+  const SceneRenderer renderer(f->home.scene, &f->library, 1);
+  const auto& detections = f->home.episode.detections();
+  std::size_t i = 0;
+  for (auto _ : state) {
+    const auto& d = detections[i++ % detections.size()];
+    const auto pose = f->home.truth.poses()[*f->home.episode.frameIndex(d.frame_id)] *
+                      f->home.true_camera.body_from_camera;
+    benchmark::DoNotOptimize(renderer.render(f->home.true_camera, pose,
+                                             voxmatch::io::cropWindow(d.box_px, 0.1), 64, 64, {}));
+  }
+  state.SetItemsProcessed(state.iterations());  // crops
+}
+BENCHMARK(BM_RenderCrop)->Unit(benchmark::kMillisecond);
+
+void BM_RenderFrame(benchmark::State& state) {
+  const RenderFixture* f = renderFixture();
+  if (!f) {
+    state.SkipWithError("ETH-80 not found");
+    return;
+  }
+  const SceneRenderer renderer(f->home.scene, &f->library, 1);
+  const auto& detections = f->home.episode.detections();
+  std::size_t i = 0;
+  for (auto _ : state) {
+    const auto& d = detections[(i++ * 37) % detections.size()];
+    const auto pose = f->home.truth.poses()[*f->home.episode.frameIndex(d.frame_id)] *
+                      f->home.true_camera.body_from_camera;
+    benchmark::DoNotOptimize(renderer.renderFrame(f->home.true_camera, pose, {}));
+  }
+  state.SetItemsProcessed(state.iterations());  // frames
+}
+BENCHMARK(BM_RenderFrame)->Unit(benchmark::kMillisecond);
 
 }  // namespace

@@ -35,8 +35,10 @@ voxmatch_module(io
   io/atomic_file.cpp
   io/camera_yaml.cpp
   io/coco_json.cpp
+  io/crops.cpp
   io/csv.cpp
   io/dataset.cpp
+  io/image_io.cpp
   io/kitti.cpp
   io/objects_csv.cpp
   io/option_schema.cpp
@@ -44,9 +46,10 @@ voxmatch_module(io
   io/text.cpp
   io/trajectory_io.cpp
   PUBLIC voxmatch_core
-  PRIVATE opencv_core yaml-cpp nlohmann_json::nlohmann_json)
+  PRIVATE opencv_core opencv_imgproc opencv_imgcodecs yaml-cpp nlohmann_json::nlohmann_json TBB::tbb)
 voxmatch_module(sim
   SOURCES
+  sim/appearance.cpp
   sim/birds_eye.cpp
   sim/coverage.cpp
   sim/detector.cpp
@@ -54,6 +57,7 @@ voxmatch_module(sim
   sim/plot.cpp
   sim/pose_noise.cpp
   sim/random.cpp
+  sim/renderer.cpp
   sim/scene.cpp
   sim/scene_io.cpp
   sim/simulator.cpp

@@ -12,8 +12,10 @@ add_executable(voxmatch_tests
   io/atomic_file_test.cpp
   io/camera_yaml_test.cpp
   io/coco_json_test.cpp
+  io/crops_test.cpp
   io/csv_test.cpp
   io/dataset_test.cpp
+  io/image_io_test.cpp
   io/kitti_test.cpp
   io/session_test.cpp
   io/text_test.cpp
@@ -36,6 +38,7 @@ add_executable(voxmatch_tests
   mining/polygon_miner_test.cpp
   mining/tracker_test.cpp
   mining/voxel_miner_test.cpp
+  sim/appearance_test.cpp
   sim/birds_eye_test.cpp
   sim/coverage_test.cpp
   sim/detector_test.cpp
@@ -43,6 +46,7 @@ add_executable(voxmatch_tests
   sim/plot_test.cpp
   sim/pose_noise_test.cpp
   sim/random_test.cpp
+  sim/renderer_test.cpp
   sim/scene_io_test.cpp
   sim/scene_test.cpp
   sim/simulator_test.cpp

@@ -1,5 +1,7 @@
 #include "test_util.hpp"
 
+#include "voxmatch/io/image_io.hpp"
+
 #include "voxmatch/core/transform.hpp"
 
 #include <unistd.h>
@@ -116,6 +118,52 @@ std::filesystem::path sharedKitti() {
   const auto path =
       std::filesystem::path(VOXMATCH_SOURCE_DIR) / ".." / "shared" / "data" / "kitti_tracking";
   return std::filesystem::exists(path / "label_02") ? path : std::filesystem::path();
+}
+
+std::filesystem::path sharedEth80() {
+  const auto path = std::filesystem::path(VOXMATCH_SOURCE_DIR) / ".." / "shared" / "data" / "eth80";
+  return std::filesystem::exists(path / "views.csv") ? path : std::filesystem::path();
+}
+
+std::array<std::uint8_t, 3> viewColor(int category, int instance, int view) {
+  return {static_cast<std::uint8_t>(10 + 40 * view), static_cast<std::uint8_t>(60 + 20 * category),
+          static_cast<std::uint8_t>(80 + (60 * instance) % 170)};
+}
+
+void writeAppearanceFixture(const std::filesystem::path& root, int instances) {
+  static constexpr const char* kCategories[] = {"apple", "car",   "cow",  "cup",
+                                                "dog",   "horse", "pear", "tomato"};
+  static constexpr std::array<std::array<int, 2>, 5> kViews = {
+      {{0, 0}, {0, 90}, {0, 180}, {0, 270}, {90, 0}}};
+  std::string csv = "category,instance,elevation_deg,azimuth_deg,image,mask\n";
+  for (int c = 0; c < 8; ++c) {
+    for (int i = 1; i <= instances; ++i) {
+      const std::string name = std::string(kCategories[c]) + std::to_string(i);
+      const auto folder = root / kCategories[c] / name;
+      std::filesystem::create_directories(folder);
+      for (int v = 0; v < static_cast<int>(kViews.size()); ++v) {
+        Image image(16, 16, 3);
+        Image mask(16, 16, 1);
+        const auto color = viewColor(c, i, v);
+        for (int y = 0; y < 16; ++y) {
+          for (int x = 0; x < 16; ++x) {
+            const bool object = x >= 4 && x < 12 && y >= 4 && y < 12;
+            mask.at(x, y) = object ? 1 : 0;  // 1-bit masks, as ETH-80's
+            image.at(x, y, 0) = object ? color[0] : 255;
+            image.at(x, y, 1) = object ? color[1] : 0;
+            image.at(x, y, 2) = object ? color[2] : 0;
+          }
+        }
+        const std::string stem = std::to_string(kViews[v][0]) + "-" + std::to_string(kViews[v][1]);
+        io::writePng(folder / (stem + ".png"), image);
+        io::writePng(folder / (stem + "-mask.png"), mask);
+        const std::string relative = std::string(kCategories[c]) + "/" + name + "/" + stem;
+        csv += std::string(kCategories[c]) + "," + name + "," + std::to_string(kViews[v][0]) + "," +
+               std::to_string(kViews[v][1]) + "," + relative + ".png," + relative + "-mask.png\n";
+      }
+    }
+  }
+  writeText(root / "views.csv", csv);
 }
 
 std::filesystem::path voxmatchBinary() { return VOXMATCH_BINARY; }

@@ -5,6 +5,8 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <array>
+#include <cstdint>
 #include <filesystem>
 #include <fstream>
 #include <string>
@@ -62,6 +64,19 @@ void writeSessionFiles(const std::filesystem::path& folder, const SessionFiles& 
 [[nodiscard]] std::filesystem::path kittiExample();
 /// Path of the shared KITTI tracking data (sequences 0000–0005), or empty when absent.
 [[nodiscard]] std::filesystem::path sharedKitti();
+/// Path of the shared ETH-80 image set, or empty when absent.
+[[nodiscard]] std::filesystem::path sharedEth80();
+
+/// A tiny image set in the layout of ETH-80 (views.csv, CATEGORY/INSTANCE/*.png), built in
+/// `root`: the eight categories × `instances` instances (names CATEGORY1, CATEGORY2, …),
+/// views at elevation 0 every 90° of azimuth and one from straight above, 16×16 px. The
+/// object is the centre 8×8 square of the mask; its colour is viewColor(category, instance,
+/// view); everything else is the cloth's pure blue (B 255, G 0, R 0).
+void writeAppearanceFixture(const std::filesystem::path& root, int instances = 2);
+/// The object's BGR colour in a fixture view (view 0–4 in the order azimuth 0, 90, 180, 270,
+/// then above): no channel is above 200 in blue unless green or red is too.
+[[nodiscard]] std::array<std::uint8_t, 3> viewColor(int category, int instance, int view);
+
 /// The built voxmatch binary.
 [[nodiscard]] std::filesystem::path voxmatchBinary();
 

@@ -52,9 +52,14 @@ std::string formatGroupsCsv(std::span<const Episode> episodes, const PairSet& se
   return out.str();
 }
 
-std::string formatPositivesJsonl(std::span<const Episode> episodes, const PairSet& set) {
+std::string formatPositivesJsonl(std::span<const Episode> episodes, const PairSet& set,
+                                 const io::CropIndex* crops) {
   std::ostringstream out;
   for (std::size_t e = 0; e < episodes.size(); ++e) {
+    const auto cropJson = [&](DetectionId id) {
+      const auto path = crops ? crops->path(e, id) : std::nullopt;
+      return path ? json(*path) : json(nullptr);
+    };
     const Episode& episode = episodes[e];
     std::unordered_map<DetectionId, const Detection*> by_id;
     for (const Detection& d : episode.detections()) by_id.emplace(d.id, &d);
@@ -64,9 +69,13 @@ std::string formatPositivesJsonl(std::span<const Episode> episodes, const PairSe
       positives[p.positive].emplace_back(p.score, p.anchor);
     }
     for (const Detection& d : episode.detections()) {
-      json line = {{"episode", episode.id()},     {"detection", d.id.value()},
-                   {"frame", d.frame_id.value()}, {"image", imageJson(episode.frame(d.frame_id))},
-                   {"box", boxJson(d.box_px)},    {"label", d.label},
+      json line = {{"episode", episode.id()},
+                   {"detection", d.id.value()},
+                   {"frame", d.frame_id.value()},
+                   {"image", imageJson(episode.frame(d.frame_id))},
+                   {"crop", cropJson(d.id)},
+                   {"box", boxJson(d.box_px)},
+                   {"label", d.label},
                    {"positives", json::array()}};
       auto it = positives.find(d.id);
       if (it != positives.end()) {
@@ -79,6 +88,7 @@ std::string formatPositivesJsonl(std::span<const Episode> episodes, const PairSe
           line["positives"].push_back({{"detection", id.value()},
                                        {"frame", other.frame_id.value()},
                                        {"image", imageJson(episode.frame(other.frame_id))},
+                                       {"crop", cropJson(id)},
                                        {"box", boxJson(other.box_px)},
                                        {"score", score}});
         }
@@ -90,16 +100,16 @@ std::string formatPositivesJsonl(std::span<const Episode> episodes, const PairSe
 }
 
 void writeMiningFiles(const std::filesystem::path& folder, std::span<const Episode> episodes,
-                      const PairSet& set) {
+                      const PairSet& set, const io::CropIndex* crops) {
   io::writeFileAtomically(folder / "pairs.csv", formatPairsCsv(set));
-  io::writeFileAtomically(folder / "positives.jsonl", formatPositivesJsonl(episodes, set));
+  io::writeFileAtomically(folder / "positives.jsonl", formatPositivesJsonl(episodes, set, crops));
   io::writeFileAtomically(folder / "groups.csv", formatGroupsCsv(episodes, set));
 }
 
 void writeMiningOutputs(const std::filesystem::path& folder, std::span<const Episode> episodes,
-                        const PairSet& set, bool replace_existing) {
+                        const PairSet& set, bool replace_existing, const io::CropIndex* crops) {
   io::StagedFolder staged(folder, replace_existing);
-  writeMiningFiles(staged.path(), episodes, set);
+  writeMiningFiles(staged.path(), episodes, set, crops);
   staged.commit();
 }
 

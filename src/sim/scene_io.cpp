@@ -1,5 +1,6 @@
 #include "voxmatch/sim/scene_io.hpp"
 
+#include <algorithm>
 #include <nlohmann/json.hpp>
 #include <sstream>
 
@@ -80,6 +81,12 @@ class SceneReader {
       object.group = static_cast<int>(num(at(o, "group", "objects"), "objects.group"));
       object.extent = box(at(o, "extent", "objects"), "objects.extent");
       for (const json& p : list(o, "parts")) object.parts.push_back(box(p, "objects.parts"));
+      if (o.contains("appearance")) {
+        const json& a = o["appearance"];
+        object.appearance = ObjectAppearance{
+            str(at(a, "category", "objects.appearance"), "objects.appearance.category"),
+            str(at(a, "instance", "objects.appearance"), "objects.appearance.instance")};
+      }
       s.objects.push_back(std::move(object));
     }
     for (const json& f : list(root, "false_positive_sites")) {
@@ -140,19 +147,26 @@ class SceneReader {
 
 std::string formatObjectsCsv(const Scene& scene) {
   std::ostringstream out;
-  out << "object_id,label,x,y,z,yaw,length,width,height,parts,group\n";
+  const bool with_appearance =
+      std::any_of(scene.objects.begin(), scene.objects.end(),
+                  [](const SceneObject& o) { return o.appearance.has_value(); });
+  out << "object_id,label,x,y,z,yaw,length,width,height,parts,group"
+      << (with_appearance ? ",instance\n" : "\n");
   for (const SceneObject& o : scene.objects) {
     double length = 2.0 * o.extent.half_extent.x();
     if (o.object_class == ObjectClass::kCable) {
       length = 0.0;
       for (const auto& p : o.parts) length += 2.0 * p.half_extent.x() - 2.0 * p.half_extent.y();
     }
-    out << o.id.value() << ',' << toString(o.object_class) << ','
-        << formatDouble(o.extent.center_xy.x()) << ',' << formatDouble(o.extent.center_xy.y())
-        << ',' << formatDouble(o.extent.z_min) << ',' << formatDouble(o.extent.yaw) << ','
-        << formatDouble(length) << ',' << formatDouble(2.0 * o.extent.half_extent.y()) << ','
-        << formatDouble(o.extent.z_max - o.extent.z_min) << ',' << o.parts.size() << ',' << o.group
-        << '\n';
+    const std::string label =
+        o.appearance ? o.appearance->category : std::string(toString(o.object_class));
+    out << o.id.value() << ',' << label << ',' << formatDouble(o.extent.center_xy.x()) << ','
+        << formatDouble(o.extent.center_xy.y()) << ',' << formatDouble(o.extent.z_min) << ','
+        << formatDouble(o.extent.yaw) << ',' << formatDouble(length) << ','
+        << formatDouble(2.0 * o.extent.half_extent.y()) << ','
+        << formatDouble(o.extent.z_max - o.extent.z_min) << ',' << o.parts.size() << ',' << o.group;
+    if (with_appearance) out << ',' << (o.appearance ? o.appearance->instance : std::string());
+    out << '\n';
   }
   return out.str();
 }
@@ -189,12 +203,17 @@ std::string formatSceneJson(const Scene& scene) {
   for (const SceneObject& o : scene.objects) {
     json parts = json::array();
     for (const auto& p : o.parts) parts.push_back(boxJson(p));
-    j["objects"].push_back({{"id", o.id.value()},
-                            {"label", std::string(toString(o.object_class))},
-                            {"room", o.room},
-                            {"group", o.group},
-                            {"extent", boxJson(o.extent)},
-                            {"parts", parts}});
+    json object = {{"id", o.id.value()},
+                   {"label", std::string(toString(o.object_class))},
+                   {"room", o.room},
+                   {"group", o.group},
+                   {"extent", boxJson(o.extent)},
+                   {"parts", parts}};
+    if (o.appearance) {
+      object["appearance"] = {{"category", o.appearance->category},
+                              {"instance", o.appearance->instance}};
+    }
+    j["objects"].push_back(std::move(object));
   }
   j["false_positive_sites"] = json::array();
   for (const FalsePositiveSite& s : scene.false_positive_sites) {

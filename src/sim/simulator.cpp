@@ -13,10 +13,12 @@
 #include "voxmatch/core/transform.hpp"
 #include "voxmatch/io/atomic_file.hpp"
 #include "voxmatch/io/camera_yaml.hpp"
+#include "voxmatch/io/image_io.hpp"
 #include "voxmatch/io/session.hpp"
 #include "voxmatch/io/text.hpp"
 #include "voxmatch/io/trajectory_io.hpp"
 #include "voxmatch/sim/plot.hpp"
+#include "voxmatch/sim/renderer.hpp"
 #include "voxmatch/sim/scene_io.hpp"
 
 namespace voxmatch::sim {
@@ -26,13 +28,54 @@ constexpr double kDegToRad = std::numbers::pi / 180.0;
 
 // Independent random streams of one home, so that changing the detector does not move the
 // furniture.
-enum Stream : std::uint64_t { kSceneStream = 0, kNoiseStream = 1, kDetectorStream = 2 };
+enum Stream : std::uint64_t {
+  kSceneStream = 0,
+  kNoiseStream = 1,
+  kDetectorStream = 2,
+  kAppearanceStream = 3
+};
 
 Rng stream(const SimulatorOptions& o, int home, Stream s) {
   return Rng::forStream(o.seed, static_cast<std::uint64_t>(home) * 8 + s);
 }
 
+// The categories a detector takes a category for (by index in kAppearanceCategories).
+const std::vector<std::size_t>& lookAlikes(std::size_t category) {
+  // apple, car, cow, cup, dog, horse, pear, tomato
+  static const std::array<std::vector<std::size_t>, kAppearanceCategories.size()> kLookAlikes = {
+      {{6, 7}, {}, {5, 4}, {}, {2, 5}, {2, 4}, {0, 7}, {0, 6}}};
+  return kLookAlikes.at(category);
+}
+
+std::string categoryLabel(const SceneObject& object, ObjectClass detector_label, Rng& rng) {
+  const std::size_t category = *appearanceCategoryIndex(object.appearance->category);
+  const auto& others = lookAlikes(category);
+  if (detector_label == object.object_class || others.empty()) {
+    return std::string(kAppearanceCategories[category]);
+  }
+  return std::string(kAppearanceCategories[others[static_cast<std::size_t>(
+      rng.integer(0, static_cast<std::int64_t>(others.size()) - 1))]]);
+}
+
+std::string frameImageName(FrameId frame) {
+  char name[48];
+  std::snprintf(name, sizeof(name), "images/%06lld.png", static_cast<long long>(frame.value()));
+  return name;
+}
+
 }  // namespace
+
+void AppearanceOptions::validate() const {
+  crop.validate();
+  if (split.train_instances < 0 || split.train_homes < 0) {
+    throw OptionError(
+        "instance_split", "INSTANCES:HOMES must not be negative",
+        std::to_string(split.train_instances) + ":" + std::to_string(split.train_homes));
+  }
+  if (frames && !enabled()) {
+    throw OptionError("appearance.frames", "frames are rendered only with an appearance root");
+  }
+}
 
 std::string_view toString(Preset preset) {
   switch (preset) {
@@ -134,6 +177,12 @@ void SimulatorOptions::validate() const {
   coverage.validate();
   detector.validate();
   pose_noise.validate();
+  appearance.validate();
+  if (appearance.split.enabled() && appearance.split.train_homes >= homes) {
+    throw OptionError(
+        "instance_split", "the training homes must leave at least one home",
+        std::to_string(appearance.split.train_homes) + " of " + std::to_string(homes));
+  }
 }
 
 std::string homeName(int index) {
@@ -142,13 +191,19 @@ std::string homeName(int index) {
   return name;
 }
 
-SimulatedHome simulateHome(const SimulatorOptions& options, int index) {
+SimulatedHome simulateHome(const SimulatorOptions& options, int index,
+                           const AppearanceLibrary* library) {
   options.validate();
   Rng scene_rng = stream(options, index, kSceneStream);
   Rng noise_rng = stream(options, index, kNoiseStream);
   Rng detector_rng = stream(options, index, kDetectorStream);
+  Rng appearance_rng = stream(options, index, kAppearanceStream);
 
   Scene scene = generateHome(options.home, scene_rng);
+  if (library) {
+    options.appearance.split.validate(library->maxInstanceNumber());
+    assignInstances(scene, *library, options.appearance.split, index, appearance_rng);
+  }
   const auto waypoints = planCoverage(scene, options.coverage);
   Trajectory truth = driveWaypoints(waypoints, options.coverage, options.frame_rate_hz);
   Trajectory logged = addPoseNoise(truth, options.pose_noise, noise_rng);
@@ -171,6 +226,14 @@ SimulatedHome simulateHome(const SimulatorOptions& options, int index) {
       det.box_px = d.box_px;
       det.score = d.score;
       det.label = std::string(toString(d.label));
+      if (library) {
+        det.label =
+            d.object_id == kFalsePositiveObject
+                ? std::string(kAppearanceCategories[static_cast<std::size_t>(d.label) %
+                                                    kAppearanceCategories.size()])
+                : categoryLabel(scene.objects[static_cast<std::size_t>(d.object_id.value())],
+                                d.label, appearance_rng);
+      }
       det.object_id = d.object_id;
       detections.push_back(std::move(det));
       true_class.push_back(
@@ -178,6 +241,10 @@ SimulatedHome simulateHome(const SimulatorOptions& options, int index) {
               ? -1
               : static_cast<int>(
                     scene.objects[static_cast<std::size_t>(d.object_id.value())].object_class));
+    }
+    if (library && options.appearance.frames && !detections.empty() &&
+        detections.back().frame_id == frame_id) {
+      frames.back().image = frameImageName(frame_id);
     }
   }
   SimulatedHome home{
@@ -202,10 +269,48 @@ void writeHome(const std::filesystem::path& folder, const SimulatedHome& home, b
   if (plot) plotHome(folder / "home.png", home.scene, &home.truth, &home.logged);
 }
 
+void renderHomeImages(const std::filesystem::path& folder, const SimulatedHome& home,
+                      const AppearanceLibrary& library, const SimulatorOptions& options,
+                      int index) {
+  const Episode& episode = home.episode;
+  const SceneRenderer renderer(home.scene, &library, options.seed * 1000003ULL + 17ULL * index);
+  const auto& detections = episode.detections();
+  const auto world_from_camera = [&](FrameId frame) {
+    return home.truth.poses()[*episode.frameIndex(frame)] * home.true_camera.body_from_camera;
+  };
+  std::filesystem::create_directories(folder / "crops");
+  const int size = options.appearance.crop.size_px;
+  tbb::parallel_for(std::size_t{0}, detections.size(), [&](std::size_t i) {
+    const Detection& d = detections[i];
+    const Image crop =
+        renderer.render(home.true_camera, world_from_camera(d.frame_id),
+                        io::cropWindow(d.box_px, options.appearance.crop.margin), size, size,
+                        framePhotometric(options.seed, index, d.frame_id.value()));
+    io::writePng(folder / "crops" / (std::to_string(d.id.value()) + ".png"), crop);
+  });
+  std::vector<const Frame*> with_image;
+  for (const Frame& f : episode.frames()) {
+    if (f.image) with_image.push_back(&f);
+  }
+  if (with_image.empty()) return;
+  std::filesystem::create_directories(folder / "images");
+  tbb::parallel_for(std::size_t{0}, with_image.size(), [&](std::size_t i) {
+    const Frame& f = *with_image[i];
+    io::writePng(folder / *f.image,
+                 renderer.renderFrame(home.true_camera, world_from_camera(f.id),
+                                      framePhotometric(options.seed, index, f.id.value())));
+  });
+}
+
 DatasetSummary simulateDataset(const SimulatorOptions& options, const std::filesystem::path& out,
                                bool replace_existing, bool plot, int threads,
                                const std::function<void(int, int)>& progress) {
   options.validate();
+  std::optional<AppearanceLibrary> library;
+  if (options.appearance.enabled()) {
+    library = AppearanceLibrary::load(options.appearance.root);
+    options.appearance.split.validate(library->maxInstanceNumber());
+  }
   io::StagedFolder staged(out, replace_existing);
   std::atomic<std::size_t> frames{0}, detections{0}, objects{0};
   std::atomic<int> done{0};
@@ -213,10 +318,11 @@ DatasetSummary simulateDataset(const SimulatorOptions& options, const std::files
   tbb::task_arena arena(threads > 0 ? threads : tbb::task_arena::automatic);
   arena.execute([&] {
     tbb::parallel_for(0, options.homes, [&](int index) {
-      const SimulatedHome home = simulateHome(options, index);
+      const SimulatedHome home = simulateHome(options, index, library ? &*library : nullptr);
       const auto folder = staged.path() / homeName(index);
       std::filesystem::create_directories(folder);
       writeHome(folder, home, plot);
+      if (library) renderHomeImages(folder, home, *library, options, index);
       frames += home.episode.frames().size();
       detections += home.episode.detections().size();
       objects += home.scene.objects.size();

@@ -12,6 +12,7 @@
 
 #include "test_util.hpp"
 #include "voxmatch/io/camera_yaml.hpp"
+#include "voxmatch/sim/simulator.hpp"
 
 namespace voxmatch {
 namespace {
@@ -104,6 +105,109 @@ TEST(Cli, SimulateRejectsBadOptionsWithoutWritingAnything) {
   expect("--threads -3", "option --threads");
   EXPECT_EQ(run("simulate" + out + " --camera " + (dir / "none.yaml").string(), dir).exit_code, 2);
   EXPECT_FALSE(std::filesystem::exists(dir / "o"));
+}
+
+// The shipped rig at a quarter of its resolution, so that whole frames render quickly.
+std::filesystem::path smallCamera(const TempDir& dir) {
+  Camera c = sim::vacuumCamera();
+  c.width_px = 160;
+  c.height_px = 120;
+  c.K << 80, 0, 80, 0, 80, 60, 0, 0, 1;
+  io::writeCamera(dir / "small.yaml", c);
+  return dir / "small.yaml";
+}
+
+TEST(Cli, SimulatesAppearanceCutsCropsAndLinksThemInPositives) {
+  TempDir dir;
+  test::writeAppearanceFixture(dir / "eth", 3);
+  const auto data = dir / "sim";
+  Result r =
+      run("simulate --preset tiny --homes 2 --clutter cluttered --appearance eth80 "
+          "--appearance-root " +
+              (dir / "eth").string() +
+              " --instance-split 2:1 --frames "
+              "--crop-size 32 --camera " +
+              smallCamera(dir).string() + " --out " + data.string(),
+          dir);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_THAT(r.out, ::testing::HasSubstr("crops of every detection (32x32 px"));
+  EXPECT_TRUE(std::filesystem::exists(data / "home_0001" / "images"));
+  // Mining links every detection's crop, and the paths resolve against the dataset.
+  r = run("mine " + data.string() + " --method polygon --out " + (dir / "m").string(), dir);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  std::istringstream in(test::readText(dir / "m" / "positives.jsonl"));
+  std::size_t rows = 0, positives = 0;
+  for (std::string line; std::getline(in, line); ++rows) {
+    const auto j = nlohmann::json::parse(line);
+    ASSERT_TRUE(j["crop"].is_string()) << line;
+    EXPECT_TRUE(std::filesystem::is_regular_file(data / j["crop"].get<std::string>()));
+    for (const auto& p : j["positives"]) {
+      EXPECT_TRUE(std::filesystem::is_regular_file(data / p["crop"].get<std::string>()));
+      ++positives;
+    }
+  }
+  EXPECT_GT(rows, 10u);
+  EXPECT_GT(positives, 0u);
+  // The real-data path: crops cut from the rendered frames, then linked with --crops.
+  r = run("crops " + data.string() + " --size 32 --contact-sheet home_0001:0 --out " +
+              (dir / "c").string(),
+          dir);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_THAT(r.out, ::testing::HasSubstr("crops (32x32 px, margin 0.1)"));
+  EXPECT_TRUE(std::filesystem::exists(dir / "c" / "contact_sheet.png"));
+  std::size_t cut = 0;
+  for (const auto& e : std::filesystem::recursive_directory_iterator(dir / "c")) {
+    cut += e.path().extension() == ".png" && e.path().parent_path().filename() == "crops";
+  }
+  EXPECT_EQ(cut, rows);
+  r = run("mine " + data.string() + " --method polygon --crops " + (dir / "c").string() +
+              " --out " + (dir / "m2").string(),
+          dir);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  std::istringstream in2(test::readText(dir / "m2" / "positives.jsonl"));
+  for (std::string line; std::getline(in2, line);) {
+    const auto j = nlohmann::json::parse(line);
+    EXPECT_TRUE(std::filesystem::is_regular_file(dir / "c" / j["crop"].get<std::string>()));
+  }
+}
+
+TEST(Cli, AppearanceAndCropsRejectBadInputWithOneLine) {
+  TempDir dir;
+  const auto expect = [&](const std::string& args, int code, const std::string& message) {
+    const Result r = run(args, dir);
+    EXPECT_EQ(r.exit_code, code) << args;
+    EXPECT_EQ(lines(r.err), 1u) << r.err;
+    EXPECT_THAT(r.err, ::testing::HasSubstr(message)) << args;
+  };
+  const std::string out = " --out " + (dir / "o").string();
+  expect("simulate --preset tiny --appearance coil100" + out, 1, "must be eth80");
+  expect("simulate --preset tiny --frames" + out, 1, "needs --appearance eth80");
+  expect("simulate --preset tiny --appearance eth80 --appearance-root " + (dir / "none").string() +
+             out,
+         1, "not a folder");
+  test::writeAppearanceFixture(dir / "eth", 2);
+  const std::string eth = " --appearance eth80 --appearance-root " + (dir / "eth").string();
+  expect("simulate --preset tiny --homes 2" + eth + " --instance-split 7" + out, 1,
+         "expected INSTANCES:HOMES");
+  expect("simulate --preset tiny --homes 2" + eth + " --instance-split 2:1" + out, 1,
+         "the training instances must be 1 to 1");
+  expect("simulate --preset tiny" + eth + " --crop-size 3" + out, 1, "option crop_size");
+  test::writeText(dir / "eth" / "views.csv",
+                  test::replaced(test::readText(dir / "eth" / "views.csv"), "apple,apple1,0,0,",
+                                 "apple,apple1,0,zero,"));
+  expect("simulate --preset tiny" + eth + out, 1, "views.csv:2: azimuth_deg");
+  EXPECT_FALSE(std::filesystem::exists(dir / "o"));
+  // crops: a dataset without images, a missing image, an --out inside the dataset.
+  ASSERT_EQ(run("simulate --preset tiny --out " + (dir / "plain").string(), dir).exit_code, 0);
+  expect("crops " + (dir / "plain").string() + out, 1, "names no image");
+  EXPECT_FALSE(std::filesystem::exists(dir / "o"));
+  test::writeSessionFiles(dir / "s", test::validSessionFiles());
+  expect("crops " + (dir / "s").string() + out, 1, "frames.csv:2: image: no such file");
+  expect("crops " + (dir / "s").string() + " --out " + (dir / "s" / "c").string(), 1,
+         "must not be, contain or lie inside the dataset");
+  expect("crops " + (dir / "s").string() + " --size 2" + out, 1, "option crop_size");
+  EXPECT_FALSE(std::filesystem::exists(dir / "o"));
+  EXPECT_FALSE(std::filesystem::exists(dir / "s" / "c"));
 }
 
 TEST(Cli, MinesAndEvaluatesASimulatedHome) {

@@ -121,6 +121,32 @@ TEST(PositivesJsonl, OneLinePerDetectionWithBothDirections) {
   EXPECT_EQ(lines[3]["label"], "shoe");
 }
 
+TEST(PositivesJsonl, CropPathsWhereTheIndexHasThem) {
+  TempDir dir;
+  const std::vector<Episode> episodes = {episode()};
+  const std::string id = episodes[0].id();
+  std::filesystem::create_directories(dir / id / "crops");
+  for (const char* name : {"10.png", "12.png", "99.png", "x.png"}) {
+    test::writeText(dir / id / "crops" / name, "png");
+  }
+  const std::vector<std::filesystem::path> folders = {dir / id};
+  const io::CropIndex crops = io::CropIndex::scan(episodes, folders);
+  EXPECT_EQ(crops.size(), 2u);  // 99 is no detection of the episode, x no id
+  std::istringstream in(formatPositivesJsonl(episodes, pairs(), &crops));
+  std::vector<nlohmann::json> lines;
+  for (std::string line; std::getline(in, line);) lines.push_back(nlohmann::json::parse(line));
+  ASSERT_EQ(lines.size(), 4u);
+  EXPECT_EQ(lines[0]["crop"], id + "/crops/10.png");
+  EXPECT_TRUE(lines[1]["crop"].is_null());
+  EXPECT_EQ(lines[1]["positives"][0]["crop"], id + "/crops/12.png");
+  EXPECT_TRUE(lines[1]["positives"][1].contains("crop"));
+  // Without an index every crop is null.
+  std::istringstream plain(formatPositivesJsonl(episodes, pairs()));
+  std::string first;
+  std::getline(plain, first);
+  EXPECT_TRUE(nlohmann::json::parse(first)["crop"].is_null());
+}
+
 TEST(MiningOutputs, WrittenTogetherOrNotAtAll) {
   TempDir dir;
   const std::vector<Episode> episodes = {episode()};

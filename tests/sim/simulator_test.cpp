@@ -2,11 +2,14 @@
 
 #include <cmath>
 #include <map>
+#include <set>
 
 #include "test_util.hpp"
 #include "voxmatch/core/summary.hpp"
 #include "voxmatch/core/transform.hpp"
 #include "voxmatch/io/camera_yaml.hpp"
+#include "voxmatch/io/csv.hpp"
+#include "voxmatch/io/image_io.hpp"
 #include "voxmatch/io/session.hpp"
 #include "voxmatch/io/trajectory_io.hpp"
 
@@ -264,6 +267,99 @@ TEST(Simulator, ShippedVacuumRigIsTheDefaultCamera) {
   EXPECT_NEAR(
       (c.body_from_camera.rotation() * Eigen::Vector3d::UnitZ() - Eigen::Vector3d::UnitX()).norm(),
       0.0, 1e-12);
+}
+
+SimulatorOptions withAppearance(const std::filesystem::path& root) {
+  SimulatorOptions o = SimulatorOptions::preset(Preset::kTiny);
+  o.homes = 2;
+  o.home.clutter = ClutterLevel::kCluttered;
+  o.appearance.root = root;
+  o.appearance.crop = {24, 0.1};
+  return o;
+}
+
+TEST(Simulator, AppearanceGivesEveryDetectionACropAndCategoryLabels) {
+  TempDir dir;
+  test::writeAppearanceFixture(dir / "eth", 3);
+  SimulatorOptions o = withAppearance(dir / "eth");
+  o.appearance.split = {2, 1};
+  (void)simulateDataset(o, dir / "a", false, false, 1);
+  (void)simulateDataset(o, dir / "b", false, false, 2);
+  EXPECT_EQ(filesUnder(dir / "a"), filesUnder(dir / "b"));  // any thread count, same bytes
+  const AppearanceLibrary library = AppearanceLibrary::load(dir / "eth");
+  for (int home = 0; home < 2; ++home) {
+    const auto folder = dir / "a" / homeName(home);
+    const Episode episode = io::readSession(folder);
+    ASSERT_FALSE(episode.detections().empty());
+    for (const Detection& d : episode.detections()) {
+      EXPECT_TRUE(appearanceCategoryIndex(d.label).has_value()) << d.label;
+      const Image crop =
+          io::readImage(folder / "crops" / (std::to_string(d.id.value()) + ".png"), 3);
+      EXPECT_EQ(crop.width, 24);
+      EXPECT_EQ(crop.height, 24);
+    }
+    // objects.csv: the category as label, and the instance, on the right side of the split.
+    const io::CsvTable objects = io::CsvTable::read(folder / "objects.csv");
+    const std::size_t c_label = objects.column("label"), c_instance = objects.column("instance");
+    for (const auto& row : objects.rows()) {
+      const AppearanceInstance* instance = library.find(row.fields[c_instance]);
+      ASSERT_NE(instance, nullptr) << row.fields[c_instance];
+      EXPECT_EQ(kAppearanceCategories[instance->category], row.fields[c_label]);
+      EXPECT_EQ(instance->number <= 2, home == 0);
+    }
+    // No frames unless asked.
+    EXPECT_FALSE(std::filesystem::exists(folder / "images"));
+  }
+}
+
+TEST(Simulator, FramesAreRenderedForFramesWithDetections) {
+  TempDir dir;
+  test::writeAppearanceFixture(dir / "eth", 2);
+  SimulatorOptions o = withAppearance(dir / "eth");
+  o.homes = 1;
+  o.camera.width_px = 160;
+  o.camera.height_px = 120;
+  o.camera.K << 80, 0, 80, 0, 80, 60, 0, 0, 1;
+  o.detector.min_box_px = 3.0;
+  o.appearance.frames = true;
+  const AppearanceLibrary library = AppearanceLibrary::load(dir / "eth");
+  const SimulatedHome home = simulateHome(o, 0, &library);
+  std::set<FrameId> with_detection;
+  for (const Detection& d : home.episode.detections()) with_detection.insert(d.frame_id);
+  ASSERT_FALSE(with_detection.empty());
+  for (const Frame& f : home.episode.frames()) {
+    EXPECT_EQ(f.image.has_value(), with_detection.count(f.id) == 1);
+  }
+  std::filesystem::create_directories(dir / "h");
+  writeHome(dir / "h", home, false);
+  renderHomeImages(dir / "h", home, library, o, 0);
+  const Episode read = io::readSession(dir / "h");
+  for (const Frame& f : read.frames()) {
+    if (!f.image) continue;
+    const Image image = io::readImage(dir / "h" / *f.image, 3);
+    EXPECT_EQ(image.width, 160);
+    EXPECT_EQ(image.height, 120);
+  }
+}
+
+TEST(Simulator, AppearanceOptionsAreValidated) {
+  SimulatorOptions o = SimulatorOptions::preset(Preset::kTiny);
+  o.appearance.frames = true;
+  EXPECT_THROW(o.validate(), OptionError);  // frames without a root
+  o.appearance.frames = false;
+  o.appearance.root = "somewhere";
+  o.appearance.crop.size_px = 2;
+  EXPECT_THROW(o.validate(), OptionError);
+  o.appearance.crop.size_px = 64;
+  o.appearance.split = {7, 1};
+  EXPECT_THROW(o.validate(), OptionError);  // one home: no test homes left
+  o.homes = 2;
+  EXPECT_NO_THROW(o.validate());
+  TempDir dir;
+  o.appearance.root = dir / "missing";
+  EXPECT_DATA_ERROR((void)simulateDataset(o, dir / "out", false, false, 1), "missing",
+                    "not a folder");
+  EXPECT_FALSE(std::filesystem::exists(dir / "out"));
 }
 
 TEST(Simulator, PresetsAndOptions) {

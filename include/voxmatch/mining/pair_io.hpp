@@ -4,9 +4,11 @@
 //    one row per pair (anchor < positive), <extra> the method's own column (overlap_area for
 //    polygon matching, shared_voxels for the voxel miner);
 //  - positives.jsonl: one JSON object per detection, in dataset order:
-//    {"episode", "detection", "frame", "image", "box": [x_min, y_min, x_max, y_max],
-//     "label", "positives": [{"detection", "frame", "image", "box", "score"}, …]}
-//    (image is null when the frame has none; positives by descending score, then id);
+//    {"episode", "detection", "frame", "image", "crop", "box": [x_min, y_min, x_max, y_max],
+//     "label", "positives": [{"detection", "frame", "image", "crop", "box", "score"}, …]}
+//    (image: the frame's image as frames.csv names it, relative to the session folder, or
+//    null; crop: the detection's crop relative to the crop root, SESSION/crops/ID.png, or
+//    null when there is none; positives by descending score, then id);
 //  - groups.csv: episode,detection,group — every detection, groups numbered per episode.
 
 #include <filesystem>
@@ -15,24 +17,28 @@
 #include <vector>
 
 #include "voxmatch/core/episode.hpp"
+#include "voxmatch/io/crops.hpp"
 #include "voxmatch/mining/pair_set.hpp"
 
 namespace voxmatch::mining {
 
 [[nodiscard]] std::string formatPairsCsv(const PairSet& set);
 [[nodiscard]] std::string formatGroupsCsv(std::span<const Episode> episodes, const PairSet& set);
+/// `crops` (may be null: every crop null) says which detections have a crop.
 [[nodiscard]] std::string formatPositivesJsonl(std::span<const Episode> episodes,
-                                               const PairSet& set);
+                                               const PairSet& set,
+                                               const io::CropIndex* crops = nullptr);
 
 /// Writes pairs.csv, positives.jsonl and groups.csv into an existing folder.
 void writeMiningFiles(const std::filesystem::path& folder, std::span<const Episode> episodes,
-                      const PairSet& set);
+                      const PairSet& set, const io::CropIndex* crops = nullptr);
 
 /// Writes pairs.csv, positives.jsonl and groups.csv into `folder`, built under a temporary
 /// name and renamed into place. Throws DataError when the folder exists and
 /// `replace_existing` is false.
 void writeMiningOutputs(const std::filesystem::path& folder, std::span<const Episode> episodes,
-                        const PairSet& set, bool replace_existing);
+                        const PairSet& set, bool replace_existing,
+                        const io::CropIndex* crops = nullptr);
 
 /// A pairs.csv read back, matched against a dataset: Pair::episode indexes `episodes`.
 /// Throws DataError(file, line, …) for a missing column, a malformed number, an unknown

@@ -114,6 +114,13 @@ struct Furniture {
   }
 };
 
+/// What a clutter object looks like when the home has real appearance (simulate
+/// --appearance): an instance of the image set, by category and name (e.g. car, car3).
+struct ObjectAppearance {
+  std::string category;
+  std::string instance;
+};
+
 /// A clutter object resting on the floor; cables are several thin boxes end to end.
 struct SceneObject {
   ObjectId id;
@@ -124,6 +131,8 @@ struct SceneObject {
   OrientedBox extent;
   std::vector<OrientedBox> parts;
   int group = -1;  ///< objects placed together (a pair of shoes, socks by clothing), or -1
+  /// Set when the object shows an image-set instance: then its label is the category.
+  std::optional<ObjectAppearance> appearance;
 };
 
 /// A place where the detector repeatedly fires on nothing (a rug pattern, a shadow): flat,

@@ -16,6 +16,8 @@
 #include "voxmatch/core/camera.hpp"
 #include "voxmatch/core/episode.hpp"
 #include "voxmatch/core/trajectory.hpp"
+#include "voxmatch/io/crops.hpp"
+#include "voxmatch/sim/appearance.hpp"
 #include "voxmatch/sim/coverage.hpp"
 #include "voxmatch/sim/detector.hpp"
 #include "voxmatch/sim/home.hpp"
@@ -52,6 +54,22 @@ struct ExtrinsicPerturbation {
 /// straight ahead. The same rig ships as calib/vacuum_640x480.yaml.
 [[nodiscard]] Camera vacuumCamera();
 
+/// Pixels for every detection (simulate --appearance): clutter objects become instances of
+/// the image set at `root`, every detection gets a crop rendered through its box, and
+/// `frames` also renders whole frames.
+struct AppearanceOptions {
+  std::filesystem::path root;  ///< the image set's folder (views.csv); empty: no appearance
+  InstanceSplit split;
+  io::CropOptions crop;
+  /// Render the frames that hold a detection to images/FRAME_ID.png (frames.csv names them).
+  bool frames = false;
+
+  [[nodiscard]] bool enabled() const { return !root.empty(); }
+  /// Throws OptionError naming the field: bad crop options, a negative split, frames
+  /// without a root.
+  void validate() const;
+};
+
 struct SimulatorOptions {
   std::uint64_t seed = 1;
   int homes = 1;
@@ -63,6 +81,7 @@ struct SimulatorOptions {
   CoverageOptions coverage;
   DetectorOptions detector;
   PoseNoiseOptions pose_noise;
+  AppearanceOptions appearance;
 
   [[nodiscard]] static SimulatorOptions preset(Preset preset);
   /// Throws OptionError naming the field (and validates every nested option struct):
@@ -78,7 +97,8 @@ struct SimulatedHome {
   Trajectory logged;   ///< what trajectory.txt holds
   Trajectory truth;    ///< trajectory_true.txt
   Camera true_camera;  ///< camera_true.yaml (the nominal one unless perturbed)
-  /// The true class of each detection's object (label may be confused); -1 entries for
+  /// The true scene class of each detection's object (label may be confused; with appearance
+  /// the label is a category and this the class the object was placed as); -1 entries for
   /// false positives. Same order as episode.detections().
   std::vector<int> true_class;
 };
@@ -86,8 +106,21 @@ struct SimulatedHome {
 /// The episode name of home `index` (0-based): home_0001, home_0002, …
 [[nodiscard]] std::string homeName(int index);
 
-/// Simulates home `index` (0-based) of a dataset. Deterministic in (options, index).
-[[nodiscard]] SimulatedHome simulateHome(const SimulatorOptions& options, int index);
+/// Simulates home `index` (0-based) of a dataset. Deterministic in (options, index) and the
+/// library. With `library` (loaded from options.appearance.root), every clutter object is an
+/// instance of it (assignInstances) and labels are its categories: a detector's confusion
+/// becomes a look-alike category (apple, pear, tomato; cow, horse, dog), a false positive
+/// one category by what it looks like; with options.appearance.frames the frames that hold a
+/// detection name images/FRAME_ID.png. Without it, appearance options are ignored.
+[[nodiscard]] SimulatedHome simulateHome(const SimulatorOptions& options, int index,
+                                         const AppearanceLibrary* library = nullptr);
+
+/// Renders a home's pixels into an existing session folder: crops/DETECTION_ID.png for every
+/// detection (seen by the true camera from the true pose, through the square window of its
+/// box, options.crop), and, for frames that name an image, the whole frame. Deterministic:
+/// runs in parallel in the caller's TBB arena and writes the same bytes for any thread count.
+void renderHomeImages(const std::filesystem::path& folder, const SimulatedHome& home,
+                      const AppearanceLibrary& library, const SimulatorOptions& options, int index);
 
 /// Writes one home's session folder contents into an existing folder: camera.yaml,
 /// camera_true.yaml, trajectory.txt, trajectory_true.txt, frames.csv, detections.csv,
@@ -102,8 +135,9 @@ struct DatasetSummary {
 };
 
 /// Simulates options.homes homes into `out` (one session folder each), built under a
-/// temporary name and renamed into place. `threads` ≤ 0 uses every core. `progress` (may be
-/// empty) is called with (homes done, homes total) from the calling thread's perspective in
+/// temporary name and renamed into place; with options.appearance enabled, loads the image
+/// set once and renders every home's crops (and frames). `threads` ≤ 0 uses every core. `progress`
+/// (may be empty) is called with (homes done, homes total) from the calling thread's perspective in
 /// no particular thread. Throws DataError when `out` exists and `replace_existing` is false.
 DatasetSummary simulateDataset(const SimulatorOptions& options, const std::filesystem::path& out,
                                bool replace_existing, bool plot, int threads,

@@ -1,0 +1,29 @@
+#pragma once
+// Image files: reading them with bounds (a regular file of bounded size, decoded by OpenCV)
+// and writing PNG.
+
+#include <cstdint>
+#include <filesystem>
+#include <string>
+
+#include "voxmatch/core/image.hpp"
+
+namespace voxmatch::io {
+
+/// The default bound on an image file's size: 64 MiB.
+inline constexpr std::uintmax_t kMaxImageFileBytes = 64u << 20;
+
+/// Reads an image (any format OpenCV decodes: PNG, JPEG, …) as 3-channel BGR (`channels` 3)
+/// or grey (1). Throws DataError(file, 0, …) when it is missing, not a regular file (a FIFO,
+/// a device, a folder), larger than `max_bytes`, or cannot be decoded; std::invalid_argument
+/// for channels other than 1 or 3.
+[[nodiscard]] Image readImage(const std::filesystem::path& file, int channels,
+                              std::uintmax_t max_bytes = kMaxImageFileBytes);
+
+/// The PNG encoding of an image (lossless; same pixels, same bytes on every run).
+[[nodiscard]] std::string encodePng(const Image& image);
+
+/// Writes encodePng(image) to `file` atomically.
+void writePng(const std::filesystem::path& file, const Image& image);
+
+}  // namespace voxmatch::io

@@ -1,0 +1,514 @@
+#include "voxmatch/sim/renderer.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <numbers>
+#include <stdexcept>
+
+#include "voxmatch/sim/plot.hpp"
+#include "voxmatch/sim/random.hpp"
+
+namespace voxmatch::sim {
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+constexpr int kTile = 16;           // output samples per tile side, culled together
+constexpr int kMaxSupersample = 2;  // samples per output pixel and axis, at most
+
+std::uint64_t mix(std::uint64_t x) {
+  // splitmix64's finaliser: a fixed, portable bijection.
+  x += 0x9e3779b97f4a7c15ULL;
+  x = (x ^ (x >> 30)) * 0xbf58476d1ce4e5b9ULL;
+  x = (x ^ (x >> 27)) * 0x94d049bb133111ebULL;
+  return x ^ (x >> 31);
+}
+
+std::uint64_t hash(std::uint64_t a, std::int64_t b, std::int64_t c = 0, std::int64_t d = 0) {
+  std::uint64_t h = mix(a);
+  h = mix(h ^ static_cast<std::uint64_t>(b));
+  h = mix(h ^ static_cast<std::uint64_t>(c));
+  return mix(h ^ static_cast<std::uint64_t>(d));
+}
+
+double unit(std::uint64_t h) { return static_cast<double>(h >> 11) * (1.0 / 9007199254740992.0); }
+
+// Value noise on a square lattice of `cell` metres, smoothly interpolated, in [0, 1).
+double valueNoise(std::uint64_t seed, double x, double y, double cell) {
+  const double gx = x / cell, gy = y / cell;
+  const double fx = std::floor(gx), fy = std::floor(gy);
+  const auto ix = static_cast<std::int64_t>(fx), iy = static_cast<std::int64_t>(fy);
+  const double tx = gx - fx, ty = gy - fy;
+  const double sx = tx * tx * (3 - 2 * tx), sy = ty * ty * (3 - 2 * ty);
+  const double a = unit(hash(seed, ix, iy)), b = unit(hash(seed, ix + 1, iy));
+  const double c = unit(hash(seed, ix, iy + 1)), d = unit(hash(seed, ix + 1, iy + 1));
+  return (a + (b - a) * sx) + ((c + (d - c) * sx) - (a + (b - a) * sx)) * sy;
+}
+
+Eigen::Vector3d bgr(double r, double g, double b) { return {b, g, r}; }
+
+// A colour near `base`, each channel moved by up to ±spread.
+Eigen::Vector3d vary(const Eigen::Vector3d& base, std::uint64_t h, double spread) {
+  Eigen::Vector3d c = base;
+  for (int k = 0; k < 3; ++k)
+    c[k] += spread * (2.0 * unit(mix(h + static_cast<std::uint64_t>(k))) - 1.0);
+  return c.cwiseMax(0.0).cwiseMin(1.0);
+}
+
+enum class FloorMaterial { kWood, kTile, kCarpet };
+
+struct FloorLook {
+  FloorMaterial material;
+  Eigen::Vector3d base;
+  bool along_x;  // planks along x (wood) or y
+  double tile_m;
+};
+
+FloorLook floorLook(std::uint64_t seed, int room) {
+  const std::uint64_t h = hash(seed, 101, room);
+  FloorLook look{};
+  const double pick = unit(h);
+  look.material = pick < 0.45   ? FloorMaterial::kWood
+                  : pick < 0.75 ? FloorMaterial::kTile
+                                : FloorMaterial::kCarpet;
+  look.along_x = unit(mix(h + 7)) < 0.5;
+  look.tile_m = 0.3 + 0.3 * unit(mix(h + 8));
+  switch (look.material) {
+    case FloorMaterial::kWood:
+      look.base = vary(bgr(0.58, 0.44, 0.31), mix(h + 1), 0.08);
+      break;
+    case FloorMaterial::kTile:
+      look.base = vary(bgr(0.80, 0.78, 0.74), mix(h + 1), 0.15);
+      break;
+    case FloorMaterial::kCarpet:
+      look.base = vary(bgr(0.50, 0.48, 0.50), mix(h + 1), 0.25);
+      break;
+  }
+  return look;
+}
+
+Eigen::Vector3d floorColor(const FloorLook& look, std::uint64_t seed, int room, double x,
+                           double y) {
+  switch (look.material) {
+    case FloorMaterial::kWood: {
+      const double u = look.along_x ? x : y;  // along the planks
+      const double v = look.along_x ? y : x;
+      constexpr double kPlank = 0.14;
+      const double pv = v / kPlank;
+      const auto plank = static_cast<std::int64_t>(std::floor(pv));
+      const double offset = unit(hash(seed, room, plank, 1)) * 1.2;
+      const double pu = (u + offset) / 1.2;
+      const auto board = static_cast<std::int64_t>(std::floor(pu));
+      const double tone = 0.85 + 0.3 * unit(hash(seed, room, plank, board));
+      const double grain =
+          1.0 + 0.04 * std::sin(2.0 * std::numbers::pi *
+                                (v * 20.0 + 0.6 * std::sin(u * 5.0 + static_cast<double>(plank))));
+      const double seam_v = std::min(pv - std::floor(pv), std::ceil(pv) - pv) * kPlank;
+      const double seam_u = std::min(pu - std::floor(pu), std::ceil(pu) - pu) * 1.2;
+      const double seam = (seam_v < 0.003 || seam_u < 0.003) ? 0.6 : 1.0;
+      return look.base * (tone * grain * seam);
+    }
+    case FloorMaterial::kTile: {
+      const double gx = x / look.tile_m, gy = y / look.tile_m;
+      const double dx = std::min(gx - std::floor(gx), std::ceil(gx) - gx) * look.tile_m;
+      const double dy = std::min(gy - std::floor(gy), std::ceil(gy) - gy) * look.tile_m;
+      if (dx < 0.004 || dy < 0.004) return bgr(0.55, 0.55, 0.53);
+      const double tone =
+          0.92 + 0.12 * unit(hash(seed, room, static_cast<std::int64_t>(std::floor(gx)),
+                                  static_cast<std::int64_t>(std::floor(gy))));
+      return look.base * (tone * (0.97 + 0.06 * valueNoise(seed + 5, x, y, 0.05)));
+    }
+    case FloorMaterial::kCarpet: {
+      const double fine = valueNoise(seed + 11, x, y, 0.012);
+      const double coarse = valueNoise(seed + 13, x, y, 0.08);
+      return look.base * (0.75 + 0.3 * fine + 0.2 * coarse);
+    }
+  }
+  return look.base;
+}
+
+using Solid = SceneRenderer::Solid;
+
+Solid makeSolid(const OrientedBox& box, const Eigen::Vector3d& color) {
+  Solid solid;
+  solid.color = color;
+  solid.center = {box.center_xy.x(), box.center_xy.y(), 0.5 * (box.z_min + box.z_max)};
+  solid.half = {box.half_extent.x(), box.half_extent.y(), 0.5 * (box.z_max - box.z_min)};
+  solid.radius = solid.half.norm();
+  solid.cos_yaw = std::cos(box.yaw);
+  solid.sin_yaw = std::sin(box.yaw);
+  return solid;
+}
+
+// Slab intersection: the entry distance and its outward normal; false when the ray misses or
+// starts inside.
+bool hitSolid(const Solid& box, const Eigen::Vector3d& origin, const Eigen::Vector3d& dir,
+              double& t_out, Eigen::Vector3d& normal_out) {
+  const double c = box.cos_yaw, s = box.sin_yaw;
+  const double ox = origin.x() - box.center.x(), oy = origin.y() - box.center.y();
+  const double o[3] = {c * ox + s * oy, -s * ox + c * oy, origin.z() - box.center.z()};
+  const double d[3] = {c * dir.x() + s * dir.y(), -s * dir.x() + c * dir.y(), dir.z()};
+  double t_near = -kInf, t_far = kInf;
+  int axis = -1;
+  double sign = 0.0;
+  for (int k = 0; k < 3; ++k) {
+    if (std::abs(d[k]) < 1e-15) {
+      if (std::abs(o[k]) > box.half[k]) return false;
+      continue;
+    }
+    double t1 = (-box.half[k] - o[k]) / d[k], t2 = (box.half[k] - o[k]) / d[k];
+    double entry_sign = -1.0;  // entering through the −half face
+    if (t1 > t2) {
+      std::swap(t1, t2);
+      entry_sign = 1.0;
+    }
+    if (t1 > t_near) {
+      t_near = t1;
+      axis = k;
+      sign = entry_sign;
+    }
+    t_far = std::min(t_far, t2);
+    if (t_near > t_far) return false;
+  }
+  if (axis < 0 || t_near <= 0.0) return false;
+  Eigen::Vector3d n_local = Eigen::Vector3d::Zero();
+  n_local[axis] = sign;
+  normal_out = {c * n_local.x() - s * n_local.y(), s * n_local.x() + c * n_local.y(), n_local.z()};
+  t_out = t_near;
+  return true;
+}
+
+// The viewing ray (camera frame, z = 1) through a distorted pixel: the fixed-point iteration
+// OpenCV uses, checked by reprojection; where it has not converged to 1e-6 px (strong
+// distortion far from the centre), the camera's own undistortion (OpenCV, to convergence).
+Eigen::Vector3d rayThrough(const Camera& camera, const Intrinsics& in, const Eigen::Vector2d& px) {
+  const double xd = (px.x() - in.cx) / in.fx, yd = (px.y() - in.cy) / in.fy;
+  if (!in.distorted) return {xd, yd, 1.0};
+  const auto& [k1, k2, p1, p2, k3] = in.k;
+  double x = xd, y = yd;
+  for (int i = 0; i < 20; ++i) {
+    const double r2 = x * x + y * y;
+    const double radial = 1.0 + r2 * (k1 + r2 * (k2 + r2 * k3));
+    const double dx = 2.0 * p1 * x * y + p2 * (r2 + 2.0 * x * x);
+    const double dy = p1 * (r2 + 2.0 * y * y) + 2.0 * p2 * x * y;
+    const double nx = (xd - dx) / radial, ny = (yd - dy) / radial;
+    const bool settled = std::abs(nx - x) + std::abs(ny - y) < 1e-13;
+    x = nx;
+    y = ny;
+    if (settled) break;
+  }
+  const Eigen::Vector2d back = projectIntrinsics<double>(in, Eigen::Vector3d(x, y, 1.0));
+  if (std::isfinite(back.x()) && std::isfinite(back.y()) && (back - px).norm() < 1e-6) {
+    return {x, y, 1.0};
+  }
+  const Eigen::Vector2d ideal = camera.undistort(px);
+  return {(ideal.x() - in.cx) / in.fx, (ideal.y() - in.cy) / in.fy, 1.0};
+}
+
+double shade(const Eigen::Vector3d& normal) {
+  static const Eigen::Vector3d kLight = Eigen::Vector3d(0.35, 0.55, 0.76).normalized();
+  return 0.55 + 0.45 * std::max(0.0, normal.dot(kLight)) + 0.1 * std::abs(normal.z());
+}
+
+Eigen::Vector3d rgbOf(const std::array<std::uint8_t, 3>& c) {
+  return Eigen::Vector3d(c[0], c[1], c[2]) / 255.0;
+}
+
+// An impostor as set up for one camera position.
+struct Billboard {
+  const SceneObject* object;
+  const ObjectView* view;
+  Eigen::Vector3d center, normal, right, up;
+  double metres_per_px;
+  double col_mid, row_mid;
+  double radius;
+};
+
+Billboard billboard(const SceneObject& object, const AppearanceInstance& instance,
+                    const Eigen::Vector3d& camera_in_world) {
+  Billboard b{};
+  b.object = &object;
+  const OrientedBox& box = object.extent;
+  b.center = {box.center_xy.x(), box.center_xy.y(), 0.5 * (box.z_min + box.z_max)};
+  Eigen::Vector3d to_camera = camera_in_world - b.center;
+  if (to_camera.norm() < 1e-9) to_camera = Eigen::Vector3d::UnitX();
+  b.normal = to_camera.normalized();
+  // The camera's direction in the object's frame picks the view.
+  const double c = std::cos(box.yaw), s = std::sin(box.yaw);
+  const Eigen::Vector3d local(c * to_camera.x() + s * to_camera.y(),
+                              -s * to_camera.x() + c * to_camera.y(), to_camera.z());
+  b.view = &instance.views[instance.nearestView(local)];
+  Eigen::Vector3d right = Eigen::Vector3d::UnitZ().cross(b.normal);
+  if (right.norm() < 1e-9) right = Eigen::Vector3d(-s, c, 0.0);  // looking straight down
+  b.right = right.normalized();
+  b.up = b.normal.cross(b.right);
+  // The object's extent across and up the view, against the mask's longer side.
+  const Eigen::Vector2d axis_x(c, s), axis_y(-s, c);
+  const Eigen::Vector2d right_xy = b.right.head<2>();
+  const double across = 2.0 * (box.half_extent.x() * std::abs(right_xy.dot(axis_x)) +
+                               box.half_extent.y() * std::abs(right_xy.dot(axis_y)));
+  const double elevation = std::asin(std::clamp(b.normal.z(), -1.0, 1.0));
+  const Eigen::Vector2d depth_xy = b.normal.head<2>().norm() > 1e-9
+                                       ? Eigen::Vector2d(b.normal.head<2>().normalized())
+                                       : Eigen::Vector2d(axis_x);
+  const double depth = 2.0 * (box.half_extent.x() * std::abs(depth_xy.dot(axis_x)) +
+                              box.half_extent.y() * std::abs(depth_xy.dot(axis_y)));
+  const double height = box.z_max - box.z_min;
+  const double vertical = height * std::cos(elevation) + depth * std::abs(std::sin(elevation));
+  const PixelRect& m = b.view->mask_bounds;
+  b.metres_per_px = std::max(across, vertical) / std::max(m.width, m.height);
+  b.col_mid = m.x + 0.5 * m.width;
+  b.row_mid = m.y + 0.5 * m.height;
+  const double w = b.view->image.width, h = b.view->image.height;
+  b.radius = b.metres_per_px *
+             std::hypot(std::max(b.col_mid, w - b.col_mid), std::max(b.row_mid, h - b.row_mid));
+  return b;
+}
+
+// Where the ray meets the billboard on the object's mask; its colour in [0, 1] BGR.
+bool hitBillboard(const Billboard& b, const Eigen::Vector3d& origin, const Eigen::Vector3d& dir,
+                  double& t_out, Eigen::Vector3d& color_out) {
+  const double denom = dir.dot(b.normal);
+  if (denom > -1e-12) return false;
+  const double t = (b.center - origin).dot(b.normal) / denom;
+  if (t <= 0.0) return false;
+  const Eigen::Vector3d q = origin + t * dir - b.center;
+  const double col = b.col_mid + q.dot(b.right) / b.metres_per_px;
+  const double row = b.row_mid - q.dot(b.up) / b.metres_per_px;
+  if (col < 0.0 || row < 0.0) return false;
+  const int ci = static_cast<int>(col), ri = static_cast<int>(row);
+  if (ci >= b.view->image.width || ri >= b.view->image.height) return false;
+  if (b.view->mask.at(ci, ri) == 0) return false;
+  const Image& im = b.view->image;
+  color_out = Eigen::Vector3d(im.at(ci, ri, 0), im.at(ci, ri, 1), im.at(ci, ri, 2)) / 255.0;
+  t_out = t;
+  return true;
+}
+
+}  // namespace
+
+Photometric framePhotometric(std::uint64_t seed, int home_index, std::int64_t frame_index) {
+  Rng rng = Rng::forStream(hash(seed, 0x70686f746fLL, home_index),
+                           static_cast<std::uint64_t>(frame_index));
+  const auto clamped = [&](double sigma) {
+    return std::exp(std::clamp(rng.normal(0.0, sigma), -2.0 * sigma, 2.0 * sigma));
+  };
+  Photometric p;
+  p.exposure = clamped(0.1);
+  for (int k = 0; k < 3; ++k) p.white_balance[k] = clamped(0.03);
+  return p;
+}
+
+SceneRenderer::SceneRenderer(const Scene& scene, const AppearanceLibrary* library,
+                             std::uint64_t texture_seed)
+    : scene_(scene), library_(library), texture_seed_(texture_seed) {
+  const auto add = [&](const OrientedBox& box, const Eigen::Vector3d& color) {
+    solids_.push_back(makeSolid(box, color));
+  };
+  for (std::size_t i = 0; i < scene.walls.size(); ++i) {
+    add(scene.walls[i].box(scene.wall_height_m),
+        vary(bgr(0.86, 0.84, 0.80), hash(texture_seed, 201, static_cast<std::int64_t>(i)), 0.08));
+  }
+  for (std::size_t i = 0; i < scene.furniture.size(); ++i) {
+    const Furniture& f = scene.furniture[i];
+    Eigen::Vector3d base;
+    switch (f.type) {
+      case FurnitureType::kSofa:
+        base = bgr(0.35, 0.40, 0.55);
+        break;
+      case FurnitureType::kBed:
+        base = bgr(0.80, 0.78, 0.85);
+        break;
+      case FurnitureType::kCabinet:
+        base = bgr(0.55, 0.40, 0.28);
+        break;
+      case FurnitureType::kTable:
+      case FurnitureType::kChair:
+        base = bgr(0.45, 0.32, 0.22);
+        break;
+    }
+    const Eigen::Vector3d color =
+        vary(base, hash(texture_seed, 301, static_cast<std::int64_t>(i)), 0.15);
+    for (const OrientedBox& part : f.parts) add(part, color);
+  }
+  for (std::size_t i = 0; i < scene.objects.size(); ++i) {
+    const SceneObject& object = scene.objects[i];
+    const AppearanceInstance* instance =
+        library && object.appearance ? library->find(object.appearance->instance) : nullptr;
+    if (instance) {
+      impostors_.emplace_back(i, instance);
+    } else {
+      for (const OrientedBox& part : object.parts)
+        add(part, rgbOf(classColor(object.object_class)));
+    }
+  }
+}
+
+Image SceneRenderer::render(const Camera& camera, const Eigen::Isometry3d& world_from_camera,
+                            const Box& window_px, int out_width, int out_height,
+                            const Photometric& photometric) const {
+  const double win_w = window_px.x_max - window_px.x_min;
+  const double win_h = window_px.y_max - window_px.y_min;
+  if (!std::isfinite(win_w) || !std::isfinite(win_h) || !std::isfinite(window_px.x_min) ||
+      !std::isfinite(window_px.y_min) || !(win_w > 0.0) || !(win_h > 0.0)) {
+    throw std::invalid_argument("render window must be finite and not empty");
+  }
+  if (out_width < 1 || out_height < 1 || out_width > 4096 || out_height > 4096) {
+    throw std::invalid_argument("render output size must be 1-4096 px per side");
+  }
+  // One sample per output pixel, two per axis where the window holds 1.5 or more image
+  // pixels per output pixel.
+  const int ss_x = std::clamp(static_cast<int>(std::lround(win_w / out_width)), 1, kMaxSupersample);
+  const int ss_y =
+      std::clamp(static_cast<int>(std::lround(win_h / out_height)), 1, kMaxSupersample);
+  const Eigen::Vector3d origin = world_from_camera.translation();
+  const Eigen::Matrix3d rotation = world_from_camera.linear();
+  const Intrinsics intrinsics = camera.intrinsics();
+
+  std::vector<Billboard> boards;
+  boards.reserve(impostors_.size());
+  for (const auto& [index, instance] : impostors_) {
+    boards.push_back(billboard(scene_.objects[index], *instance, origin));
+  }
+  std::vector<FloorLook> looks;
+  for (const Room& room : scene_.rooms) looks.push_back(floorLook(texture_seed_, room.id));
+
+  Image out(out_width, out_height, 3);
+  const int samples_w = out_width * ss_x, samples_h = out_height * ss_y;
+  const double step_x = win_w / samples_w, step_y = win_h / samples_h;
+  std::vector<Eigen::Vector2d> pixels;
+  std::vector<Eigen::Vector3d> rays;
+  std::vector<char> inside;
+  std::vector<Eigen::Vector3d> colors;
+  std::vector<const Solid*> solids;
+  std::vector<const Billboard*> near_boards;
+  const int tile_w = kTile * ss_x, tile_h = kTile * ss_y;
+  for (int ty = 0; ty < samples_h; ty += tile_h) {
+    for (int tx = 0; tx < samples_w; tx += tile_w) {
+      const int nx = std::min(tile_w, samples_w - tx), ny = std::min(tile_h, samples_h - ty);
+      pixels.clear();
+      inside.assign(static_cast<std::size_t>(nx * ny), 0);
+      for (int j = 0; j < ny; ++j) {
+        for (int i = 0; i < nx; ++i) {
+          const Eigen::Vector2d p(window_px.x_min + (tx + i + 0.5) * step_x,
+                                  window_px.y_min + (ty + j + 0.5) * step_y);
+          pixels.push_back(p);
+          inside[static_cast<std::size_t>(j * nx + i)] = camera.contains(p) ? 1 : 0;
+        }
+      }
+      rays.assign(pixels.size(), Eigen::Vector3d::UnitZ());
+      Eigen::Vector3d axis = Eigen::Vector3d::Zero();
+      for (std::size_t k = 0; k < pixels.size(); ++k) {
+        if (!inside[k]) continue;
+        rays[k] = rotation * rayThrough(camera, intrinsics, pixels[k]).normalized();
+        axis += rays[k];
+      }
+      colors.assign(pixels.size(), Eigen::Vector3d::Zero());
+      if (axis.norm() > 1e-12) {
+        axis.normalize();
+        double cos_half = 1.0;
+        for (std::size_t k = 0; k < rays.size(); ++k) {
+          if (inside[k]) cos_half = std::min(cos_half, rays[k].dot(axis));
+        }
+        const double half_angle = std::acos(std::clamp(cos_half, -1.0, 1.0)) + 1e-6;
+        // Cull by bounding sphere against the tile's cone of rays.
+        const auto inCone = [&](const Eigen::Vector3d& center, double radius) {
+          const Eigen::Vector3d v = center - origin;
+          const double distance = v.norm();
+          if (distance <= radius) return true;
+          const double angle = std::acos(std::clamp(v.dot(axis) / distance, -1.0, 1.0));
+          return angle - std::asin(radius / distance) <= half_angle;
+        };
+        solids.clear();
+        for (const Solid& s : solids_) {
+          if (inCone(s.center, s.radius)) solids.push_back(&s);
+        }
+        near_boards.clear();
+        for (const Billboard& b : boards) {
+          if (inCone(b.center, b.radius)) near_boards.push_back(&b);
+        }
+        for (std::size_t k = 0; k < rays.size(); ++k) {
+          if (!inside[k]) continue;
+          const Eigen::Vector3d& d = rays[k];
+          double best = kInf;
+          Eigen::Vector3d color(0.1, 0.1, 0.1);
+          // Floor and ceiling.
+          if (d.z() < -1e-12) {
+            const double t = -origin.z() / d.z();
+            if (t > 0.0) {
+              const Eigen::Vector2d p = origin.head<2>() + t * d.head<2>();
+              const int room = scene_.roomAt(p);
+              best = t;
+              if (room >= 0) {
+                const int id = scene_.rooms[static_cast<std::size_t>(room)].id;
+                color = floorColor(looks[static_cast<std::size_t>(room)], texture_seed_, id, p.x(),
+                                   p.y());
+                for (const FalsePositiveSite& site : scene_.false_positive_sites) {
+                  if (site.extent.distanceXY(p) == 0.0) {
+                    const Eigen::Vector2d l = site.extent.toLocal(p);
+                    const bool stripe = std::fmod(std::abs(l.x() + l.y()), 0.06) < 0.03;
+                    color =
+                        stripe ? color * 0.55 : vary(color, hash(texture_seed_, 401, site.id), 0.2);
+                  }
+                }
+              } else {
+                color = bgr(0.3, 0.3, 0.3);
+              }
+            }
+          } else if (d.z() > 1e-12) {
+            const double t = (scene_.wall_height_m - origin.z()) / d.z();
+            if (t > 0.0) {
+              best = t;
+              color = bgr(0.93, 0.93, 0.92);
+            }
+          }
+          for (const Solid* s : solids) {
+            double t = 0.0;
+            Eigen::Vector3d normal;
+            if (hitSolid(*s, origin, d, t, normal) && t < best) {
+              best = t;
+              color = s->color * shade(normal);
+            }
+          }
+          for (const Billboard* b : near_boards) {
+            double t = 0.0;
+            Eigen::Vector3d c;
+            if (hitBillboard(*b, origin, d, t, c) && t < best) {
+              best = t;
+              color = c;
+            }
+          }
+          colors[k] = color * 255.0;
+        }
+      }
+      // Average the supersamples of each output pixel of this tile.
+      for (int j = 0; j < ny; j += ss_y) {
+        for (int i = 0; i < nx; i += ss_x) {
+          Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+          for (int b = 0; b < ss_y; ++b) {
+            for (int a = 0; a < ss_x; ++a) {
+              sum += colors[static_cast<std::size_t>((j + b) * nx + i + a)];
+            }
+          }
+          sum /= ss_x * ss_y;
+          for (int ch = 0; ch < 3; ++ch) {
+            const double v = sum[ch] * photometric.exposure * photometric.white_balance[ch];
+            out.at((tx + i) / ss_x, (ty + j) / ss_y, ch) =
+                static_cast<std::uint8_t>(std::clamp(std::lround(v), 0L, 255L));
+          }
+        }
+      }
+    }
+  }
+  return out;
+}
+
+Image SceneRenderer::renderFrame(const Camera& camera, const Eigen::Isometry3d& world_from_camera,
+                                 const Photometric& photometric) const {
+  return render(
+      camera, world_from_camera,
+      Box{0.0, 0.0, static_cast<double>(camera.width_px), static_cast<double>(camera.height_px)},
+      camera.width_px, camera.height_px, photometric);
+}
+
+}  // namespace voxmatch::sim
