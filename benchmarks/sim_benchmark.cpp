@@ -97,8 +97,8 @@ void BM_RenderCrop(benchmark::State& state) {
     const auto& d = detections[i++ % detections.size()];
     const auto pose = f->home.truth.poses()[*f->home.episode.frameIndex(d.frame_id)] *
                       f->home.true_camera.body_from_camera;
-    benchmark::DoNotOptimize(renderer.render(f->home.true_camera, pose,
-                                             voxmatch::io::cropWindow(d.box_px, 0.1), 64, 64, {}));
+    benchmark::DoNotOptimize(
+        renderCrop(renderer, f->home.true_camera, pose, d.box_px, voxmatch::io::CropOptions{}, {}));
   }
   state.SetItemsProcessed(state.iterations());  // crops
 }

@@ -15,6 +15,17 @@ namespace {
 constexpr double kInf = std::numeric_limits<double>::infinity();
 constexpr int kTile = 16;           // output samples per tile side, culled together
 constexpr int kMaxSupersample = 2;  // samples per output pixel and axis, at most
+constexpr int kLattice = 4;         // rays are undistorted every kLattice samples
+
+// Sample indices 0, kLattice, 2 kLattice, … and n − 1; always at least two nodes ({0, 0}
+// for a single sample).
+std::vector<int> latticeNodes(int n) {
+  std::vector<int> nodes;
+  for (int i = 0; i < n - 1; i += kLattice) nodes.push_back(i);
+  nodes.push_back(n - 1);
+  if (nodes.size() == 1) nodes.push_back(n - 1);
+  return nodes;
+}
 
 std::uint64_t mix(std::uint64_t x) {
   // splitmix64's finaliser: a fixed, portable bijection.
@@ -40,8 +51,12 @@ double valueNoise(std::uint64_t seed, double x, double y, double cell) {
   const auto ix = static_cast<std::int64_t>(fx), iy = static_cast<std::int64_t>(fy);
   const double tx = gx - fx, ty = gy - fy;
   const double sx = tx * tx * (3 - 2 * tx), sy = ty * ty * (3 - 2 * ty);
-  const double a = unit(hash(seed, ix, iy)), b = unit(hash(seed, ix + 1, iy));
-  const double c = unit(hash(seed, ix, iy + 1)), d = unit(hash(seed, ix + 1, iy + 1));
+  const auto lattice = [seed](std::int64_t x, std::int64_t y) {
+    return unit(mix(seed ^ (static_cast<std::uint64_t>(x) * 0x9e3779b97f4a7c15ULL) ^
+                    (static_cast<std::uint64_t>(y) * 0xc2b2ae3d27d4eb4fULL)));
+  };
+  const double a = lattice(ix, iy), b = lattice(ix + 1, iy);
+  const double c = lattice(ix, iy + 1), d = lattice(ix + 1, iy + 1);
   return (a + (b - a) * sx) + ((c + (d - c) * sx) - (a + (b - a) * sx)) * sy;
 }
 
@@ -356,11 +371,10 @@ Image SceneRenderer::render(const Camera& camera, const Eigen::Isometry3d& world
   if (out_width < 1 || out_height < 1 || out_width > 4096 || out_height > 4096) {
     throw std::invalid_argument("render output size must be 1-4096 px per side");
   }
-  // One sample per output pixel, two per axis where the window holds 1.5 or more image
+  // One sample per output pixel, two per axis where the window holds two or more image
   // pixels per output pixel.
-  const int ss_x = std::clamp(static_cast<int>(std::lround(win_w / out_width)), 1, kMaxSupersample);
-  const int ss_y =
-      std::clamp(static_cast<int>(std::lround(win_h / out_height)), 1, kMaxSupersample);
+  const int ss_x = std::clamp(static_cast<int>(win_w / out_width), 1, kMaxSupersample);
+  const int ss_y = std::clamp(static_cast<int>(win_h / out_height), 1, kMaxSupersample);
   const Eigen::Vector3d origin = world_from_camera.translation();
   const Eigen::Matrix3d rotation = world_from_camera.linear();
   const Intrinsics intrinsics = camera.intrinsics();
@@ -378,10 +392,15 @@ Image SceneRenderer::render(const Camera& camera, const Eigen::Isometry3d& world
   const double step_x = win_w / samples_w, step_y = win_h / samples_h;
   std::vector<Eigen::Vector2d> pixels;
   std::vector<Eigen::Vector3d> rays;
+  std::vector<Eigen::Vector3d> lattice;
   std::vector<char> inside;
   std::vector<Eigen::Vector3d> colors;
-  std::vector<const Solid*> solids;
-  std::vector<const Billboard*> near_boards;
+  struct Candidate {
+    double nearest;  // no hit can be nearer than this
+    const Solid* solid;
+    const Billboard* board;
+  };
+  std::vector<Candidate> candidates;
   const int tile_w = kTile * ss_x, tile_h = kTile * ss_y;
   for (int ty = 0; ty < samples_h; ty += tile_h) {
     for (int tx = 0; tx < samples_w; tx += tile_w) {
@@ -396,12 +415,43 @@ Image SceneRenderer::render(const Camera& camera, const Eigen::Isometry3d& world
           inside[static_cast<std::size_t>(j * nx + i)] = camera.contains(p) ? 1 : 0;
         }
       }
+      // Undistorted rays on a lattice of every kLattice-th sample (and the tile's last),
+      // bilinearly interpolated between: the distortion is smooth, so the error is far below
+      // a pixel's thousandth, at a sixteenth of the cost.
+      const std::vector<int> nodes_x = latticeNodes(nx), nodes_y = latticeNodes(ny);
+      // Nodes farther outside the image than a lattice cell serve outside samples only.
+      const double reach = kLattice * std::max(step_x, step_y) + 1.0;
+      lattice.resize(nodes_x.size() * nodes_y.size());
+      for (std::size_t b = 0; b < nodes_y.size(); ++b) {
+        for (std::size_t a = 0; a < nodes_x.size(); ++a) {
+          const Eigen::Vector2d& p = pixels[static_cast<std::size_t>(nodes_y[b] * nx + nodes_x[a])];
+          const bool needed = p.x() > -reach && p.y() > -reach && p.x() < camera.width_px + reach &&
+                              p.y() < camera.height_px + reach;
+          lattice[b * nodes_x.size() + a] =
+              needed ? rayThrough(camera, intrinsics, p) : Eigen::Vector3d::UnitZ();
+        }
+      }
       rays.assign(pixels.size(), Eigen::Vector3d::UnitZ());
       Eigen::Vector3d axis = Eigen::Vector3d::Zero();
-      for (std::size_t k = 0; k < pixels.size(); ++k) {
-        if (!inside[k]) continue;
-        rays[k] = rotation * rayThrough(camera, intrinsics, pixels[k]).normalized();
-        axis += rays[k];
+      for (int j = 0; j < ny; ++j) {
+        const std::size_t b =
+            static_cast<std::size_t>(std::min(j / kLattice, static_cast<int>(nodes_y.size()) - 2));
+        const double v =
+            static_cast<double>(j - nodes_y[b]) / std::max(1, nodes_y[b + 1] - nodes_y[b]);
+        for (int i = 0; i < nx; ++i) {
+          const std::size_t k = static_cast<std::size_t>(j * nx + i);
+          if (!inside[k]) continue;
+          const std::size_t a = static_cast<std::size_t>(
+              std::min(i / kLattice, static_cast<int>(nodes_x.size()) - 2));
+          const double u =
+              static_cast<double>(i - nodes_x[a]) / std::max(1, nodes_x[a + 1] - nodes_x[a]);
+          const std::size_t w = nodes_x.size();
+          const Eigen::Vector3d ray =
+              (1 - v) * ((1 - u) * lattice[b * w + a] + u * lattice[b * w + a + 1]) +
+              v * ((1 - u) * lattice[(b + 1) * w + a] + u * lattice[(b + 1) * w + a + 1]);
+          rays[k] = rotation * ray.normalized();
+          axis += rays[k];
+        }
       }
       colors.assign(pixels.size(), Eigen::Vector3d::Zero());
       if (axis.norm() > 1e-12) {
@@ -419,64 +469,86 @@ Image SceneRenderer::render(const Camera& camera, const Eigen::Isometry3d& world
           const double angle = std::acos(std::clamp(v.dot(axis) / distance, -1.0, 1.0));
           return angle - std::asin(radius / distance) <= half_angle;
         };
-        solids.clear();
-        for (const Solid& s : solids_) {
-          if (inCone(s.center, s.radius)) solids.push_back(&s);
+        // The surfaces this tile's rays may meet, nearest possible hit first, so that a ray
+        // stops testing once the next can only be farther than what it has hit.
+        candidates.clear();
+        const auto nearest = [&](const Eigen::Vector3d& center, double radius) {
+          return std::max(0.0, (center - origin).norm() - radius);
+        };
+        for (const Solid& solid : solids_) {
+          if (inCone(solid.center, solid.radius)) {
+            candidates.push_back({nearest(solid.center, solid.radius), &solid, nullptr});
+          }
         }
-        near_boards.clear();
-        for (const Billboard& b : boards) {
-          if (inCone(b.center, b.radius)) near_boards.push_back(&b);
+        for (const Billboard& board : boards) {
+          if (inCone(board.center, board.radius)) {
+            candidates.push_back({nearest(board.center, board.radius), nullptr, &board});
+          }
         }
+        std::stable_sort(
+            candidates.begin(), candidates.end(),
+            [](const Candidate& l, const Candidate& r) { return l.nearest < r.nearest; });
         for (std::size_t k = 0; k < rays.size(); ++k) {
           if (!inside[k]) continue;
           const Eigen::Vector3d& d = rays[k];
           double best = kInf;
-          Eigen::Vector3d color(0.1, 0.1, 0.1);
-          // Floor and ceiling.
+          bool floor = false, ceiling = false;
+          const Solid* hit_solid = nullptr;
+          Eigen::Vector3d hit_normal = Eigen::Vector3d::UnitZ();
+          Eigen::Vector3d color(0.1, 0.1, 0.1);  // nothing at all: past the home's walls
           if (d.z() < -1e-12) {
-            const double t = -origin.z() / d.z();
-            if (t > 0.0) {
-              const Eigen::Vector2d p = origin.head<2>() + t * d.head<2>();
-              const int room = scene_.roomAt(p);
-              best = t;
-              if (room >= 0) {
-                const int id = scene_.rooms[static_cast<std::size_t>(room)].id;
-                color = floorColor(looks[static_cast<std::size_t>(room)], texture_seed_, id, p.x(),
-                                   p.y());
-                for (const FalsePositiveSite& site : scene_.false_positive_sites) {
-                  if (site.extent.distanceXY(p) == 0.0) {
-                    const Eigen::Vector2d l = site.extent.toLocal(p);
-                    const bool stripe = std::fmod(std::abs(l.x() + l.y()), 0.06) < 0.03;
-                    color =
-                        stripe ? color * 0.55 : vary(color, hash(texture_seed_, 401, site.id), 0.2);
-                  }
-                }
-              } else {
-                color = bgr(0.3, 0.3, 0.3);
+            best = -origin.z() / d.z();
+            floor = best > 0.0;
+            if (!floor) best = kInf;
+          } else if (d.z() > 1e-12) {
+            best = (scene_.wall_height_m - origin.z()) / d.z();
+            ceiling = best > 0.0;
+            if (!ceiling) best = kInf;
+          }
+          const Billboard* hit_board = nullptr;
+          for (const Candidate& c : candidates) {
+            if (c.nearest >= best) break;
+            double t = 0.0;
+            if (c.solid) {
+              Eigen::Vector3d normal;
+              if (hitSolid(*c.solid, origin, d, t, normal) && t < best) {
+                best = t;
+                hit_solid = c.solid;
+                hit_board = nullptr;
+                hit_normal = normal;
+              }
+            } else {
+              Eigen::Vector3d board_color;
+              if (hitBillboard(*c.board, origin, d, t, board_color) && t < best) {
+                best = t;
+                hit_board = c.board;
+                hit_solid = nullptr;
+                color = board_color;
               }
             }
-          } else if (d.z() > 1e-12) {
-            const double t = (scene_.wall_height_m - origin.z()) / d.z();
-            if (t > 0.0) {
-              best = t;
-              color = bgr(0.93, 0.93, 0.92);
-            }
           }
-          for (const Solid* s : solids) {
-            double t = 0.0;
-            Eigen::Vector3d normal;
-            if (hitSolid(*s, origin, d, t, normal) && t < best) {
-              best = t;
-              color = s->color * shade(normal);
+          if (hit_solid) {
+            color = hit_solid->color * shade(hit_normal);
+          } else if (!hit_board && floor) {
+            const Eigen::Vector2d p = origin.head<2>() + best * d.head<2>();
+            const int room = scene_.roomAt(p);
+            if (room >= 0) {
+              const int id = scene_.rooms[static_cast<std::size_t>(room)].id;
+              color = floorColor(looks[static_cast<std::size_t>(room)], texture_seed_, id, p.x(),
+                                 p.y());
+              for (const FalsePositiveSite& site : scene_.false_positive_sites) {
+                if (site.extent.distanceXY(p) == 0.0) {
+                  const Eigen::Vector2d l = site.extent.toLocal(p);
+                  const bool stripe = std::fmod(std::abs(l.x() + l.y()), 0.06) < 0.03;
+                  color =
+                      stripe ? color * 0.55 : vary(color, hash(texture_seed_, 401, site.id), 0.2);
+                }
+              }
+            } else {
+              color = bgr(0.3, 0.3, 0.3);
             }
-          }
-          for (const Billboard* b : near_boards) {
-            double t = 0.0;
-            Eigen::Vector3d c;
-            if (hitBillboard(*b, origin, d, t, c) && t < best) {
-              best = t;
-              color = c;
-            }
+          } else if (!hit_board && ceiling) {
+            color = bgr(0.93, 0.93, 0.92);
           }
           colors[k] = color * 255.0;
         }
@@ -509,6 +581,20 @@ Image SceneRenderer::renderFrame(const Camera& camera, const Eigen::Isometry3d& 
       camera, world_from_camera,
       Box{0.0, 0.0, static_cast<double>(camera.width_px), static_cast<double>(camera.height_px)},
       camera.width_px, camera.height_px, photometric);
+}
+
+Image renderCrop(const SceneRenderer& renderer, const Camera& camera,
+                 const Eigen::Isometry3d& world_from_camera, const Box& box,
+                 const io::CropOptions& options, const Photometric& photometric) {
+  const Box window = io::cropWindow(box, options.margin);
+  const double side = window.x_max - window.x_min;
+  const int native = std::clamp(static_cast<int>(std::lround(side)), 1, options.size_px);
+  const Image rendered =
+      renderer.render(camera, world_from_camera, window, native, native, photometric);
+  if (native == options.size_px) return rendered;
+  return io::cutCrop(rendered,
+                     Box{0.0, 0.0, static_cast<double>(native), static_cast<double>(native)},
+                     options.size_px);
 }
 
 }  // namespace voxmatch::sim

@@ -279,13 +279,11 @@ void renderHomeImages(const std::filesystem::path& folder, const SimulatedHome& 
     return home.truth.poses()[*episode.frameIndex(frame)] * home.true_camera.body_from_camera;
   };
   std::filesystem::create_directories(folder / "crops");
-  const int size = options.appearance.crop.size_px;
   tbb::parallel_for(std::size_t{0}, detections.size(), [&](std::size_t i) {
     const Detection& d = detections[i];
-    const Image crop =
-        renderer.render(home.true_camera, world_from_camera(d.frame_id),
-                        io::cropWindow(d.box_px, options.appearance.crop.margin), size, size,
-                        framePhotometric(options.seed, index, d.frame_id.value()));
+    const Image crop = renderCrop(renderer, home.true_camera, world_from_camera(d.frame_id),
+                                  d.box_px, options.appearance.crop,
+                                  framePhotometric(options.seed, index, d.frame_id.value()));
     io::writePng(folder / "crops" / (std::to_string(d.id.value()) + ".png"), crop);
   });
   std::vector<const Frame*> with_image;

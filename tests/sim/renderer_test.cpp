@@ -184,11 +184,14 @@ TEST_F(RendererTest, CropsCutFromAFrameEqualDirectCropsUpToResampling) {
        {Box{290, 220, 340, 270}, Box{330, 230, 380, 260}, Box{250, 200, 400, 330}}) {
     const Box window = io::cropWindow(box, 0.1);
     const Image direct = renderer.render(camera, lookingAlongX(0.1), window, 64, 64, {});
+    const Image native = renderCrop(renderer, camera, lookingAlongX(0.1), box, {64, 0.1}, {});
     const Image cut = io::cutCrop(frame, window, 64);
     const Image elsewhere = io::cutCrop(
         frame, Box{window.x_min - 40, window.y_min, window.x_max - 40, window.y_max}, 64);
     EXPECT_LT(meanDifference(direct, cut), 6.0);
+    EXPECT_LT(meanDifference(native, cut), 4.0);
     EXPECT_GT(meanDifference(direct, elsewhere), 3.0 * meanDifference(direct, cut));
+    EXPECT_EQ(native.width, 64);
   }
 }
 

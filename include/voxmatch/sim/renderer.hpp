@@ -17,6 +17,7 @@
 #include "voxmatch/core/camera.hpp"
 #include "voxmatch/core/episode.hpp"
 #include "voxmatch/core/image.hpp"
+#include "voxmatch/io/crops.hpp"
 #include "voxmatch/sim/appearance.hpp"
 #include "voxmatch/sim/scene.hpp"
 
@@ -71,5 +72,13 @@ class SceneRenderer {
   /// Objects drawn as impostors: index into scene.objects and the instance.
   std::vector<std::pair<std::size_t, const AppearanceInstance*>> impostors_;
 };
+
+/// A detection's crop as the camera's own pixels give it: the square crop window of `box`
+/// (io::cropWindow) rendered at its side in image pixels (rounded, 1 … options.size_px) and,
+/// when that is smaller than options.size_px, enlarged bilinearly to it (io::cutCrop), as
+/// cutting the crop from the rendered frame would.
+[[nodiscard]] Image renderCrop(const SceneRenderer& renderer, const Camera& camera,
+                               const Eigen::Isometry3d& world_from_camera, const Box& box,
+                               const io::CropOptions& options, const Photometric& photometric);
 
 }  // namespace voxmatch::sim

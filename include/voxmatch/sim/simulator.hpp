@@ -116,7 +116,7 @@ struct SimulatedHome {
                                          const AppearanceLibrary* library = nullptr);
 
 /// Renders a home's pixels into an existing session folder: crops/DETECTION_ID.png for every
-/// detection (seen by the true camera from the true pose, through the square window of its
+/// detection (renderCrop: the true camera at the true pose, through the square window of its
 /// box, options.crop), and, for frames that name an image, the whole frame. Deterministic:
 /// runs in parallel in the caller's TBB arena and writes the same bytes for any thread count.
 void renderHomeImages(const std::filesystem::path& folder, const SimulatedHome& home,
