@@ -1,6 +1,7 @@
 #include "voxmatch/sim/renderer.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 #include <numbers>
@@ -171,7 +172,8 @@ bool hitSolid(const Solid& box, const Eigen::Vector3d& origin, const Eigen::Vect
       if (std::abs(o[k]) > box.half[k]) return false;
       continue;
     }
-    double t1 = (-box.half[k] - o[k]) / d[k], t2 = (box.half[k] - o[k]) / d[k];
+    const double inverse = 1.0 / d[k];
+    double t1 = (-box.half[k] - o[k]) * inverse, t2 = (box.half[k] - o[k]) * inverse;
     double entry_sign = -1.0;  // entering through the −half face
     if (t1 > t2) {
       std::swap(t1, t2);
@@ -475,8 +477,38 @@ Image SceneRenderer::render(const Camera& camera, const Eigen::Isometry3d& world
         const auto nearest = [&](const Eigen::Vector3d& center, double radius) {
           return std::max(0.0, (center - origin).norm() - radius);
         };
+        // The tile's pyramid of rays (when its corner samples lie in the image): a box wholly
+        // outside one of its four sides cannot be hit; walls, whose bounding spheres are
+        // metres wide, are mostly culled by this.
+        const int corner_index[4] = {0, nx - 1, (ny - 1) * nx + nx - 1, (ny - 1) * nx};
+        bool pyramid = true;
+        for (const int c : corner_index) pyramid &= inside[static_cast<std::size_t>(c)] != 0;
+        std::array<Eigen::Vector3d, 4> sides;
+        if (pyramid) {
+          for (int c = 0; c < 4; ++c) {
+            const Eigen::Vector3d& r0 = rays[static_cast<std::size_t>(corner_index[c])];
+            const Eigen::Vector3d& r1 = rays[static_cast<std::size_t>(corner_index[(c + 1) % 4])];
+            Eigen::Vector3d n = r0.cross(r1);
+            if (n.dot(axis) < 0.0) n = -n;
+            pyramid &= n.norm() > 1e-12;
+            sides[static_cast<std::size_t>(c)] = n.normalized();
+          }
+        }
+        const auto outsidePyramid = [&](const Solid& box) {
+          if (!pyramid) return false;
+          const Eigen::Vector3d v = box.center - origin;
+          const double slack = 1e-3 * v.norm() + 1e-6;
+          for (const Eigen::Vector3d& n : sides) {
+            const double reach =
+                std::abs(n.x() * box.cos_yaw + n.y() * box.sin_yaw) * box.half.x() +
+                std::abs(-n.x() * box.sin_yaw + n.y() * box.cos_yaw) * box.half.y() +
+                std::abs(n.z()) * box.half.z();
+            if (n.dot(v) + reach < -slack) return true;
+          }
+          return false;
+        };
         for (const Solid& solid : solids_) {
-          if (inCone(solid.center, solid.radius)) {
+          if (inCone(solid.center, solid.radius) && !outsidePyramid(solid)) {
             candidates.push_back({nearest(solid.center, solid.radius), &solid, nullptr});
           }
         }
