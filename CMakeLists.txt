@@ -35,6 +35,8 @@ find_package(Boost 1.74 REQUIRED)
 # separately (Tcl, Qt, …) and fails to load without them, so it is found by its pkg-config file.
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(PLPLOTCXX REQUIRED IMPORTED_TARGET plplot-c++)
+# libtorch (libtorch-dev: PyTorch 1.13, CPU) for self-supervised learning: module ssl only.
+find_package(Torch REQUIRED)
 
 set(VOXMATCH_WARNINGS -Wall -Wextra -Wpedantic)
 

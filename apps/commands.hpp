@@ -24,5 +24,7 @@ void registerEvaluate(CLI::App& app, Runner& runner);
 void registerCalibrate(CLI::App& app, Runner& runner);
 void registerCompare(CLI::App& app, Runner& runner);
 void registerCrops(CLI::App& app, Runner& runner);
+void registerTrain(CLI::App& app, Runner& runner);
+void registerLinearEval(CLI::App& app, Runner& runner);
 
 }  // namespace voxmatch::cli

@@ -15,6 +15,7 @@ packages=(
   libplplot-dev plplot-driver-cairo  # charts (PNG through PLplot's cairo driver)
   libgtest-dev libgmock-dev libbenchmark-dev
   libcli11-dev nlohmann-json3-dev libyaml-cpp-dev libspdlog-dev libtbb-dev libboost-dev
+  libtorch-dev            # self-supervised learning on crops (module ssl; PyTorch 1.13, CPU)
 )
 
 missing=()

@@ -100,6 +100,17 @@ voxmatch_module(eval
   PUBLIC voxmatch_mining voxmatch_sim
   PRIVATE PkgConfig::PLPLOTCXX yaml-cpp nlohmann_json::nlohmann_json)
 
+# Self-supervised learning on crops (libtorch). Its own target, outside voxmatch::voxmatch, so
+# that the library and its installed package do not depend on libtorch; the CLI links it.
+add_library(voxmatch_ssl STATIC ssl/augment.cpp ssl/data.cpp ssl/linear_eval.cpp ssl/losses.cpp
+                                ssl/model.cpp ssl/train.cpp)
+add_library(voxmatch::ssl ALIAS voxmatch_ssl)
+target_include_directories(voxmatch_ssl PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>)
+target_compile_features(voxmatch_ssl PUBLIC cxx_std_20)
+target_compile_options(voxmatch_ssl PRIVATE ${VOXMATCH_WARNINGS})
+target_link_libraries(voxmatch_ssl PUBLIC voxmatch_eval voxmatch_sim torch
+                                   PRIVATE nlohmann_json::nlohmann_json)
+
 add_library(voxmatch INTERFACE)
 add_library(voxmatch::voxmatch ALIAS voxmatch)
 target_link_libraries(voxmatch INTERFACE voxmatch_core voxmatch_io voxmatch_sim voxmatch_mining

@@ -65,7 +65,27 @@ target_include_directories(voxmatch_tests SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
 target_link_libraries(voxmatch_tests PRIVATE voxmatch::voxmatch GTest::gtest GTest::gmock
                       GTest::gtest_main CLI11::CLI11 Ceres::ceres opencv_core opencv_calib3d opencv_imgproc opencv_imgcodecs nlohmann_json::nlohmann_json octomap octomath
                       ${PCL_COMMON_LIBRARIES} ${PCL_IO_LIBRARIES})
-add_dependencies(voxmatch_tests voxmatch_cli)
+add_dependencies(voxmatch_tests voxmatch_cli voxmatch_ssl_cli)
+
+# Module ssl (libtorch) in its own executable, so that the other tests start without
+# loading libtorch.
+add_executable(voxmatch_ssl_tests
+  test_util.cpp
+  ssl/augment_test.cpp
+  ssl/data_test.cpp
+  ssl/linear_eval_test.cpp
+  ssl/losses_test.cpp
+  ssl/model_test.cpp
+  ssl/train_test.cpp
+)
+target_compile_options(voxmatch_ssl_tests PRIVATE ${VOXMATCH_WARNINGS})
+target_compile_definitions(voxmatch_ssl_tests PRIVATE
+  VOXMATCH_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  VOXMATCH_BINARY="$<TARGET_FILE:voxmatch_cli>")
+target_include_directories(voxmatch_ssl_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(voxmatch_ssl_tests PRIVATE voxmatch::voxmatch voxmatch::ssl GTest::gtest
+                      GTest::gmock GTest::gtest_main)
+gtest_discover_tests(voxmatch_ssl_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS fast)
 # Two tiers: `ctest -L fast` (every test but the calibration solves, well under two minutes
 # on two cores) and `ctest -L slow` (the Ceres calibration scenes); plain `ctest` runs both.
 set(VOXMATCH_SLOW_TESTS

@@ -210,6 +210,87 @@ TEST(Cli, AppearanceAndCropsRejectBadInputWithOneLine) {
   EXPECT_FALSE(std::filesystem::exists(dir / "s" / "c"));
 }
 
+TEST(Cli, TrainsAndEvaluatesARepresentationOnCrops) {
+  TempDir dir;
+  test::writeAppearanceFixture(dir / "eth", 2);
+  const auto data = dir / "sim";
+  ASSERT_EQ(run("simulate --preset tiny --homes 3 --clutter cluttered --appearance eth80 "
+                "--appearance-root " +
+                    (dir / "eth").string() + " --crop-size 16 --out " + data.string(),
+                dir)
+                .exit_code,
+            0);
+  ASSERT_EQ(run("mine " + data.string() + " --method polygon --out " + (dir / "m").string(), dir)
+                .exit_code,
+            0);
+  const std::string tiny = " --width 0.0625 --image-size 12 --epochs 1 --batch-size 16 --threads 1";
+  Result r =
+      run("train " + data.string() + " --positives " + (dir / "m" / "positives.jsonl").string() +
+              tiny + " --out " + (dir / "model").string(),
+          dir);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_THAT(r.out, ::testing::HasSubstr("trained simsiam (ResNet-18 x0.062, 12 px)"));
+  for (const char* f : {"model.pt", "model.json", "loss.csv", "loss.png"}) {
+    EXPECT_TRUE(std::filesystem::exists(dir / "model" / f)) << f;
+  }
+  r = run("linear-eval " + (dir / "model").string() + " " + data.string() +
+              " --labels 50,100 --json --threads 1 --embeddings " + (dir / "e.npy").string(),
+          dir);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  ASSERT_EQ(j["results"].size(), 2u);
+  EXPECT_EQ(j["results"][1]["labels_percent"], 100.0);
+  EXPECT_GE(j["results"][1]["top1"].get<double>(), 0.0);
+  EXPECT_LE(j["results"][1]["top1"].get<double>(), 1.0);
+  EXPECT_EQ(test::readText(dir / "e.npy").substr(1, 5), "NUMPY");
+  EXPECT_THAT(test::readText(dir / "e.csv"),
+              ::testing::HasSubstr("row,episode,detection,label,split"));
+  // Same seed, same threads: the same loss curve.
+  ASSERT_EQ(run("train " + data.string() + tiny + " --positives " +
+                    (dir / "m" / "positives.jsonl").string() + " --out " + (dir / "again").string(),
+                dir)
+                .exit_code,
+            0);
+  EXPECT_EQ(test::readText(dir / "model" / "loss.csv"), test::readText(dir / "again" / "loss.csv"));
+}
+
+TEST(Cli, TrainAndLinearEvalRejectBadInputWithOneLine) {
+  TempDir dir;
+  test::writeAppearanceFixture(dir / "eth", 2);
+  const auto data = dir / "sim";
+  ASSERT_EQ(run("simulate --preset tiny --homes 2 --appearance eth80 --appearance-root " +
+                    (dir / "eth").string() + " --crop-size 16 --out " + data.string(),
+                dir)
+                .exit_code,
+            0);
+  const auto expect = [&](const std::string& args, const std::string& message) {
+    const Result r = run(args, dir);
+    EXPECT_EQ(r.exit_code, 1) << args;
+    EXPECT_EQ(lines(r.err), 1u) << r.err;
+    EXPECT_THAT(r.err, ::testing::HasSubstr(message)) << args;
+  };
+  const std::string out = " --out " + (dir / "model").string();
+  const std::string tiny = " --width 0.0625 --image-size 12 --epochs 1 --threads 1";
+  expect("train " + data.string() + " --loss byol" + out, "must be simclr, simsiam or triplet");
+  expect("train " + data.string() + " --epochs 0" + out, "option epochs");
+  test::writeText(dir / "p.jsonl",
+                  "{\"episode\":\"home_0001\",\"detection\":123456,\"positives\":[]}\n");
+  expect("train " + data.string() + tiny + " --positives " + (dir / "p.jsonl").string() + out,
+         "p.jsonl:1: unknown detection of home_0001");
+  expect("train " + data.string() + tiny + " --crops " + dir.path().string() + out,
+         "no crops found");
+  EXPECT_FALSE(std::filesystem::exists(dir / "model"));
+  ASSERT_EQ(run("train " + data.string() + tiny + out, dir).exit_code, 0);
+  expect("linear-eval " + (dir / "model").string() + " " + data.string() + " --labels 0",
+         "option --labels");
+  expect("linear-eval " + data.string() + " " + data.string(), "not a model folder");
+  const auto json = dir / "model" / "model.json";
+  test::writeText(json,
+                  test::replaced(test::readText(json), "\"width\": 0.0625", "\"width\": 0.25"));
+  expect("linear-eval " + (dir / "model").string() + " " + data.string(),
+         "not the network model.json describes");
+}
+
 TEST(Cli, MinesAndEvaluatesASimulatedHome) {
   TempDir dir;
   const auto data = dir / "sim";

@@ -1,0 +1,124 @@
+#!/usr/bin/env bash
+# The downstream study: what mined positives are worth to a self-supervised learner.
+#
+# Simulates cluttered homes with ETH-80 appearance (instances 1-7 in the training homes,
+# 8-10 in the held-out ones), mines them with both miners, trains one model per
+# {positives: none (Standard), polygon, voxel, truth} x seed, and scores every model by
+# linear evaluation at 1, 10 and 100 % of the training labels on the held-out homes
+# (instances never seen in training). Writes WORK_DIR/ssl_study.md, .csv and .json: Top-1
+# and balanced Top-1 as mean ± standard deviation over the seeds, the pair precision and
+# recall of each positives file beside its rows, and the supervised baseline from random
+# initialisation.
+#
+# Usage: benchmarks/ssl_study.sh [WORK_DIR]
+# Environment (defaults in brackets): VOXMATCH [./build/bin/voxmatch], HOMES [10],
+# TEST_HOMES [2], SEEDS ["1 2 3"], LOSSES [simsiam], EPOCHS [30], WIDTH [0.25],
+# IMAGE_SIZE [32], BATCH [128], THREADS [0], ETH80 [../shared/data/eth80], SIM_SEED [101].
+set -euo pipefail
+
+VOXMATCH=${VOXMATCH:-./build/bin/voxmatch}
+WORK=${1:-$(mktemp -d)}
+HOMES=${HOMES:-10}
+TEST_HOMES=${TEST_HOMES:-2}
+SEEDS=${SEEDS:-"1 2 3"}
+LOSSES=${LOSSES:-simsiam}
+EPOCHS=${EPOCHS:-30}
+WIDTH=${WIDTH:-0.25}
+IMAGE_SIZE=${IMAGE_SIZE:-32}
+BATCH=${BATCH:-128}
+THREADS=${THREADS:-0}
+ETH80=${ETH80:-../shared/data/eth80}
+SIM_SEED=${SIM_SEED:-101}
+TRAIN_HOMES=$((HOMES - TEST_HOMES))
+FRACTION=$(python3 -c "print(${TEST_HOMES} / ${HOMES})")
+mkdir -p "$WORK"
+echo "ssl study in $WORK: $HOMES homes ($TEST_HOMES held out), seeds $SEEDS, losses $LOSSES, $EPOCHS epochs"
+
+"$VOXMATCH" simulate --preset demo --homes "$HOMES" --clutter cluttered --seed "$SIM_SEED" \
+  --appearance eth80 --appearance-root "$ETH80" --instance-split "7:$TRAIN_HOMES" \
+  --crop-size "$IMAGE_SIZE" --no-plot --out "$WORK/data" --force
+for method in polygon voxel; do
+  "$VOXMATCH" mine "$WORK/data" --method "$method" --no-maps --out "$WORK/mined_$method" --force
+  "$VOXMATCH" evaluate "$WORK/data" --pairs "$WORK/mined_$method/pairs.csv" --json \
+    > "$WORK/mined_$method/evaluation.json"
+done
+
+for loss in $LOSSES; do
+  for positives in none polygon voxel truth; do
+    case $positives in
+      polygon | voxel) source="$WORK/mined_$positives/positives.jsonl" ;;
+      *) source=$positives ;;
+    esac
+    for seed in $SEEDS; do
+      model="$WORK/models/${loss}_${positives}_s${seed}"
+      "$VOXMATCH" train "$WORK/data" --loss "$loss" --positives "$source" --seed "$seed" \
+        --epochs "$EPOCHS" --width "$WIDTH" --image-size "$IMAGE_SIZE" --batch-size "$BATCH" \
+        --test-fraction "$FRACTION" --threads "$THREADS" --out "$model" --force
+      "$VOXMATCH" linear-eval "$model" "$WORK/data" --labels 1,10,100 --seed "$seed" \
+        --threads "$THREADS" --json > "$model/linear_eval.json"
+    done
+  done
+done
+# The supervised baseline from random initialisation, on the same label subsets.
+for seed in $SEEDS; do
+  model="$WORK/models/${LOSSES%% *}_none_s${seed}"
+  "$VOXMATCH" linear-eval "$model" "$WORK/data" --labels 1,10,100 --seed "$seed" \
+    --supervised --supervised-epochs "$EPOCHS" --threads "$THREADS" --json \
+    > "$model/supervised.json"
+done
+
+python3 - "$WORK" "$LOSSES" "$SEEDS" <<'PY'
+import json, math, os, sys
+work, losses, seeds = sys.argv[1], sys.argv[2].split(), sys.argv[3].split()
+def mean_sd(values):
+    m = sum(values) / len(values)
+    sd = math.sqrt(sum((v - m) ** 2 for v in values) / (len(values) - 1)) if len(values) > 1 else 0.0
+    return m, sd
+pairs = {}
+for method in ("polygon", "voxel"):
+    with open(os.path.join(work, f"mined_{method}", "evaluation.json")) as f:
+        e = json.load(f)
+    pairs[method] = (e["precision"], e["recall"])
+pairs["truth"] = (1.0, 1.0)
+rows = []
+for loss in losses:
+    for positives in ("none", "polygon", "voxel", "truth"):
+        per_label = {}
+        for seed in seeds:
+            with open(os.path.join(work, "models", f"{loss}_{positives}_s{seed}", "linear_eval.json")) as f:
+                for r in json.load(f)["results"]:
+                    per_label.setdefault(r["labels_percent"], []).append((r["top1"], r["balanced_top1"]))
+        for label, values in sorted(per_label.items()):
+            t, b = mean_sd([v[0] for v in values]), mean_sd([v[1] for v in values])
+            rows.append({"loss": loss, "positives": positives, "labels_percent": label,
+                         "top1_mean": t[0], "top1_sd": t[1], "balanced_mean": b[0], "balanced_sd": b[1],
+                         "pair_precision": pairs.get(positives, (None, None))[0],
+                         "pair_recall": pairs.get(positives, (None, None))[1], "seeds": len(values)})
+per_label = {}
+for seed in seeds:
+    with open(os.path.join(work, "models", f"{losses[0]}_none_s{seed}", "supervised.json")) as f:
+        for r in json.load(f)["results"]:
+            if r["method"].startswith("supervised"):
+                per_label.setdefault(r["labels_percent"], []).append((r["top1"], r["balanced_top1"]))
+for label, values in sorted(per_label.items()):
+    t, b = mean_sd([v[0] for v in values]), mean_sd([v[1] for v in values])
+    rows.append({"loss": "supervised (random init)", "positives": "labels only", "labels_percent": label,
+                 "top1_mean": t[0], "top1_sd": t[1], "balanced_mean": b[0], "balanced_sd": b[1],
+                 "pair_precision": None, "pair_recall": None, "seeds": len(values)})
+with open(os.path.join(work, "ssl_study.json"), "w") as f:
+    json.dump(rows, f, indent=1)
+keys = list(rows[0].keys())
+with open(os.path.join(work, "ssl_study.csv"), "w") as f:
+    f.write(",".join(keys) + "\n")
+    for r in rows:
+        f.write(",".join("" if r[k] is None else str(r[k]) for k in keys) + "\n")
+fmt = lambda m, s: f"{100 * m:.1f} ± {100 * s:.1f}"
+with open(os.path.join(work, "ssl_study.md"), "w") as f:
+    f.write("| loss | positives | pair precision | labels | Top-1 (%) | balanced Top-1 (%) |\n|---|---|---:|---:|---:|---:|\n")
+    for r in rows:
+        p = "" if r["pair_precision"] is None else f"{r['pair_precision']:.3f}"
+        f.write(f"| {r['loss']} | {r['positives']} | {p} | {r['labels_percent']:g} % | "
+                f"{fmt(r['top1_mean'], r['top1_sd'])} | {fmt(r['balanced_mean'], r['balanced_sd'])} |\n")
+print(open(os.path.join(work, "ssl_study.md")).read())
+PY
+echo "wrote $WORK/ssl_study.md, ssl_study.csv, ssl_study.json"
