@@ -11,19 +11,20 @@
 # initialisation.
 #
 # Usage: benchmarks/ssl_study.sh [WORK_DIR]
-# Environment (defaults in brackets): VOXMATCH [./build/bin/voxmatch], HOMES [10],
-# TEST_HOMES [2], SEEDS ["1 2 3"], LOSSES [simsiam], EPOCHS [30], WIDTH [0.25],
+# Environment (defaults in brackets): VOXMATCH [./build/bin/voxmatch], HOMES [6],
+# TEST_HOMES [2], SEEDS ["1 2 3"], LOSSES [simsiam], EPOCHS [20], WIDTH [0.125],
 # IMAGE_SIZE [32], BATCH [128], THREADS [0], ETH80 [../shared/data/eth80], SIM_SEED [101].
+# The defaults are sized to the 2-core machine (docs/ssl.md gives the measured time).
 set -euo pipefail
 
 VOXMATCH=${VOXMATCH:-./build/bin/voxmatch}
 WORK=${1:-$(mktemp -d)}
-HOMES=${HOMES:-10}
+HOMES=${HOMES:-6}
 TEST_HOMES=${TEST_HOMES:-2}
 SEEDS=${SEEDS:-"1 2 3"}
 LOSSES=${LOSSES:-simsiam}
-EPOCHS=${EPOCHS:-30}
-WIDTH=${WIDTH:-0.25}
+EPOCHS=${EPOCHS:-20}
+WIDTH=${WIDTH:-0.125}
 IMAGE_SIZE=${IMAGE_SIZE:-32}
 BATCH=${BATCH:-128}
 THREADS=${THREADS:-0}
