@@ -67,6 +67,16 @@ SslNet makeNet(const TrainOptions& options) {
   return SslNet(options.loss, options.width);
 }
 
+std::int64_t drawPartner(const PositiveLists& positives, std::int64_t item,
+                         double positive_probability, std::uint64_t seed, int epoch) {
+  if (positives.empty()) return item;
+  const auto& list = positives[static_cast<std::size_t>(item)];
+  sim::Rng draw(viewSeed(seed, epoch, item, 2));
+  if (list.empty() || !(draw.uniform() < positive_probability)) return item;
+  return list[static_cast<std::size_t>(
+      draw.integer(0, static_cast<std::int64_t>(list.size()) - 1))];
+}
+
 namespace {
 
 // Two views of a batch: the item's and its partner's, each augmented by its own seed.
@@ -75,14 +85,7 @@ std::pair<torch::Tensor, torch::Tensor> views(const CropSet& crops, const Positi
                                               const TrainOptions& o, int epoch) {
   std::vector<torch::Tensor> first, second;
   for (const std::int64_t i : batch) {
-    std::int64_t partner = i;
-    const auto& list =
-        positives.empty() ? std::vector<std::int64_t>{} : positives[static_cast<std::size_t>(i)];
-    sim::Rng draw(viewSeed(o.seed, epoch, i, 2));
-    if (!list.empty() && draw.uniform() < o.positive_probability) {
-      partner = list[static_cast<std::size_t>(
-          draw.integer(0, static_cast<std::int64_t>(list.size()) - 1))];
-    }
+    const std::int64_t partner = drawPartner(positives, i, o.positive_probability, o.seed, epoch);
     first.push_back(
         augment(toFloat(crops.images[i]), o.image_size, o.augment, viewSeed(o.seed, epoch, i, 0)));
     second.push_back(augment(toFloat(crops.images[partner]), o.image_size, o.augment,

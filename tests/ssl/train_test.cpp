@@ -1,5 +1,7 @@
 #include "voxmatch/ssl/train.hpp"
 
+#include <set>
+
 #include "test_util.hpp"
 #include "voxmatch/ssl/linear_eval.hpp"
 
@@ -69,6 +71,25 @@ TEST(Train, SameSeedSameThreadsSameLossCurve) {
   other.seed = 2;
   SslNet c = makeNet(other);
   EXPECT_NE(train(c, crops, {}, other)[0].loss, la[0].loss);
+}
+
+TEST(Train, TheSecondViewIsAListedPositiveOrTheItemItself) {
+  const PositiveLists lists = {{2, 3}, {}, {0}, {0}};
+  std::set<std::int64_t> seen;
+  int own = 0;
+  for (int epoch = 0; epoch < 400; ++epoch) {
+    const std::int64_t p = drawPartner(lists, 0, 1.0, 7, epoch);
+    EXPECT_TRUE(p == 2 || p == 3) << p;
+    seen.insert(p);
+    EXPECT_EQ(drawPartner(lists, 1, 1.0, 7, epoch), 1);  // no positive: itself
+    EXPECT_EQ(drawPartner(lists, 0, 0.0, 7, epoch), 0);  // probability 0: Standard
+    own += drawPartner(lists, 0, 0.5, 7, epoch) == 0;
+  }
+  EXPECT_EQ(seen.size(), 2u);
+  EXPECT_GT(own, 150);
+  EXPECT_LT(own, 250);
+  EXPECT_EQ(drawPartner(lists, 0, 1.0, 7, 3), drawPartner(lists, 0, 1.0, 7, 3));
+  EXPECT_EQ(drawPartner({}, 2, 1.0, 7, 3), 2);
 }
 
 TEST(Train, OptionsAreValidated) {

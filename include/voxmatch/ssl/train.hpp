@@ -44,6 +44,12 @@ struct TrainOptions {
 /// seeded with options.seed: the same options give the same initial weights.
 [[nodiscard]] SslNet makeNet(const TrainOptions& options);
 
+/// The item whose crop gives item `item`'s second view in epoch `epoch`: with probability
+/// `positive_probability`, one of its positives drawn uniformly, when it has any; the item
+/// itself otherwise. Deterministic in (seed, epoch, item).
+[[nodiscard]] std::int64_t drawPartner(const PositiveLists& positives, std::int64_t item,
+                                       double positive_probability, std::uint64_t seed, int epoch);
+
 /// One epoch's figures.
 struct EpochLog {
   int epoch = 0;
