@@ -14,7 +14,8 @@
 # Environment (defaults in brackets): VOXMATCH [./build/bin/voxmatch], HOMES [6],
 # TEST_HOMES [2], SEEDS ["1 2 3"], LOSSES [simsiam], EPOCHS [20], WIDTH [0.125],
 # IMAGE_SIZE [32], BATCH [128], THREADS [0], ETH80 [../shared/data/eth80], SIM_SEED [101].
-# The defaults are sized to the 2-core machine (docs/ssl.md gives the measured time).
+# The defaults are sized to the 2-core machine from the pilot (docs/studies/ssl-pilot.md):
+# about 65 minutes, but 20 epochs are short of the plateau there.
 set -euo pipefail
 
 VOXMATCH=${VOXMATCH:-./build/bin/voxmatch}
