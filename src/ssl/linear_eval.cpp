@@ -5,6 +5,7 @@
 #include <map>
 #include <set>
 
+#include "sgd_schedule.hpp"
 #include "voxmatch/core/error.hpp"
 #include "voxmatch/io/text.hpp"
 #include "voxmatch/sim/random.hpp"
@@ -47,10 +48,7 @@ std::vector<std::int64_t> labelSubset(const std::vector<std::int64_t>& candidate
   std::vector<std::int64_t> chosen;
   sim::Rng rng(seed);
   for (auto& [label, members] : by_class) {
-    for (std::size_t k = members.size() - 1; k > 0; --k) {
-      std::swap(members[k],
-                members[static_cast<std::size_t>(rng.integer(0, static_cast<std::int64_t>(k)))]);
-    }
+    rng.shuffle(std::span<std::int64_t>(members));
     const auto keep =
         static_cast<std::size_t>(std::ceil(fraction * static_cast<double>(members.size()) - 1e-9));
     chosen.insert(chosen.end(), members.begin(),
@@ -107,10 +105,7 @@ LinearClassifier fitLogistic(const torch::Tensor& features, const std::vector<in
     sim::Rng rng(seed);
     for (auto& [label, members] : by_class) {
       std::vector<std::int64_t> shuffled = members;
-      for (std::size_t k = shuffled.size() - 1; k > 0; --k) {
-        std::swap(shuffled[k],
-                  shuffled[static_cast<std::size_t>(rng.integer(0, static_cast<std::int64_t>(k)))]);
-      }
+      rng.shuffle(std::span<std::int64_t>(shuffled));
       for (std::size_t k = 0; k < shuffled.size(); ++k) {
         fold_of[static_cast<std::size_t>(shuffled[k])] =
             static_cast<int>(k % static_cast<std::size_t>(folds));
@@ -174,21 +169,18 @@ torch::Tensor supervisedPredictions(const CropSet& crops, const std::vector<int>
   for (const auto& p : head->parameters()) parameters.push_back(p);
   const std::size_t batch =
       std::min<std::size_t>(static_cast<std::size_t>(o.batch_size), rows.size());
-  const std::size_t steps = rows.size() / batch + (rows.size() % batch >= 2 ? 1 : 0);
+  const std::size_t steps = detail::stepsPerEpoch(rows.size(), batch);
   const double base_lr = o.learning_rate * static_cast<double>(batch) / 256.0;
   torch::optim::SGD optimizer(parameters,
                               torch::optim::SGDOptions(base_lr).momentum(0.9).weight_decay(5e-4));
   std::vector<std::int64_t> order = rows;
-  sim::Rng shuffle(viewSeed(o.seed, -1, 0, 5));
+  sim::Rng order_rng(viewSeed(o.seed, -1, 0, 5));
   const std::size_t total = steps * static_cast<std::size_t>(o.epochs);
   std::size_t done = 0;
   backbone->train();
   head->train();
   for (int epoch = 0; epoch < o.epochs; ++epoch) {
-    for (std::size_t k = order.size() - 1; k > 0; --k) {
-      std::swap(order[k],
-                order[static_cast<std::size_t>(shuffle.integer(0, static_cast<std::int64_t>(k)))]);
-    }
+    order_rng.shuffle(std::span<std::int64_t>(order));
     for (std::size_t s = 0; s < steps; ++s) {
       std::vector<torch::Tensor> images;
       std::vector<std::int64_t> targets;
@@ -198,12 +190,7 @@ torch::Tensor supervisedPredictions(const CropSet& crops, const std::vector<int>
                                  viewSeed(o.seed, epoch, i, 6)));
         targets.push_back(labels[static_cast<std::size_t>(i)]);
       }
-      const double lr =
-          0.5 * base_lr *
-          (1.0 + std::cos(M_PI * static_cast<double>(done++) / static_cast<double>(total)));
-      for (auto& group : optimizer.param_groups()) {
-        static_cast<torch::optim::SGDOptions&>(group.options()).lr(lr);
-      }
+      detail::setCosineRate(optimizer, base_lr, done++, total);
       optimizer.zero_grad();
       const torch::Tensor loss = F::cross_entropy(
           head->forward(backbone->forward(torch::stack(images))), torch::tensor(targets));

@@ -9,6 +9,7 @@
 #include <sstream>
 #include <thread>
 
+#include "sgd_schedule.hpp"
 #include "voxmatch/core/error.hpp"
 #include "voxmatch/eval/plot.hpp"
 #include "voxmatch/io/atomic_file.hpp"
@@ -134,23 +135,19 @@ std::vector<EpochLog> train(SslNet& net, const CropSet& crops, const PositiveLis
   }
   const std::size_t batch =
       std::min<std::size_t>(static_cast<std::size_t>(o.batch_size), order.size());
-  // A last batch of one cannot be normalised: it is dropped.
-  const std::size_t steps = order.size() / batch + (order.size() % batch >= 2 ? 1 : 0);
+  const std::size_t steps = detail::stepsPerEpoch(order.size(), batch);
   const double base_lr = o.learning_rate * static_cast<double>(batch) / 256.0;
   torch::optim::SGD optimizer(
       net->parameters(),
       torch::optim::SGDOptions(base_lr).momentum(o.momentum).weight_decay(o.weight_decay));
-  sim::Rng shuffle(viewSeed(o.seed, -1, 0, 3));
+  sim::Rng order_rng(viewSeed(o.seed, -1, 0, 3));
   sim::Rng negatives(viewSeed(o.seed, -1, 0, 4));
   net->train();
   std::vector<EpochLog> log;
   const std::size_t total = steps * static_cast<std::size_t>(o.epochs);
   std::size_t step_done = 0;
   for (int epoch = 0; epoch < o.epochs; ++epoch) {
-    for (std::size_t k = order.size() - 1; k > 0; --k) {
-      std::swap(order[k],
-                order[static_cast<std::size_t>(shuffle.integer(0, static_cast<std::int64_t>(k)))]);
-    }
+    order_rng.shuffle(std::span<std::int64_t>(order));
     const auto start = std::chrono::steady_clock::now();
     double sum = 0.0;
     std::size_t seen = 0;
@@ -159,12 +156,7 @@ std::vector<EpochLog> train(SslNet& net, const CropSet& crops, const PositiveLis
       const std::vector<std::int64_t> members(
           order.begin() + static_cast<std::ptrdiff_t>(begin),
           order.begin() + static_cast<std::ptrdiff_t>(std::min(begin + batch, order.size())));
-      const double lr = 0.5 * base_lr *
-                        (1.0 + std::cos(std::numbers::pi * static_cast<double>(step_done) /
-                                        static_cast<double>(total)));
-      for (auto& group : optimizer.param_groups()) {
-        static_cast<torch::optim::SGDOptions&>(group.options()).lr(lr);
-      }
+      detail::setCosineRate(optimizer, base_lr, step_done, total);
       const auto [x1, x2] = views(crops, positives, members, o, epoch);
       optimizer.zero_grad();
       const torch::Tensor loss = lossOf(net, x1, x2, o, negatives);

@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstdint>
@@ -184,6 +185,26 @@ TEST(Rng, WeightedWithOneNonZeroWeightAlwaysPicksIt) {
   Rng rng(10);
   const std::array<double, 3> weights = {0.0, 0.0, 0.7};
   for (int i = 0; i < 1000; ++i) EXPECT_EQ(rng.weighted(weights), 2u);
+}
+
+TEST(Rng, ShuffleIsFisherYatesOverTheSameDraws) {
+  std::vector<int> items = {0, 1, 2, 3, 4, 5, 6, 7};
+  Rng a(42);
+  a.shuffle(std::span<int>(items));
+  std::vector<int> expected = {0, 1, 2, 3, 4, 5, 6, 7};
+  Rng b(42);
+  for (std::size_t k = expected.size() - 1; k > 0; --k) {
+    std::swap(expected[k],
+              expected[static_cast<std::size_t>(b.integer(0, static_cast<std::int64_t>(k)))]);
+  }
+  EXPECT_EQ(items, expected);
+  std::vector<int> sorted = items;
+  std::sort(sorted.begin(), sorted.end());
+  EXPECT_EQ(sorted, (std::vector<int>{0, 1, 2, 3, 4, 5, 6, 7}));
+  std::vector<int> none, one = {9};
+  a.shuffle(std::span<int>(none));
+  a.shuffle(std::span<int>(one));
+  EXPECT_EQ(one, std::vector<int>{9});
 }
 
 }  // namespace

@@ -7,6 +7,7 @@
 #include <cstdint>
 #include <random>
 #include <span>
+#include <utility>
 
 namespace voxmatch::sim {
 
@@ -32,6 +33,14 @@ class Rng {
   [[nodiscard]] bool bernoulli(double p) { return uniform() < p; }
   /// Index drawn with probability proportional to weights (which must not all be zero).
   [[nodiscard]] std::size_t weighted(std::span<const double> weights);
+  /// Fisher–Yates shuffle: for k = n − 1 down to 1, swaps item k with item integer(0, k).
+  template <typename T>
+  void shuffle(std::span<T> items) {
+    for (std::size_t k = items.size(); k-- > 1;) {
+      std::swap(items[k],
+                items[static_cast<std::size_t>(integer(0, static_cast<std::int64_t>(k)))]);
+    }
+  }
 
  private:
   std::mt19937_64 engine_;
