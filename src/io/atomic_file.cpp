@@ -50,6 +50,21 @@ void writeFileAtomically(const std::filesystem::path& file, std::string_view con
   }
 }
 
+void writeStagedFile(const std::filesystem::path& file, std::string_view content) {
+  bool written = false;
+  {
+    std::ofstream out(file, std::ios::binary | std::ios::trunc);
+    out.write(content.data(), static_cast<std::streamsize>(content.size()));
+    out.flush();
+    written = static_cast<bool>(out);
+  }
+  if (!written) {
+    std::error_code ignored;
+    std::filesystem::remove(file, ignored);
+    throw DataError(file, 0, "cannot write file");
+  }
+}
+
 StagedFolder::StagedFolder(std::filesystem::path target, bool replace_existing)
     : target_(std::move(target)), replace_existing_(replace_existing) {
   if (std::filesystem::exists(target_) && !replace_existing_) {

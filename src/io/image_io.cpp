@@ -54,7 +54,9 @@ std::string encodePng(const Image& image) {
   const cv::Mat view(image.height, image.width, image.channels == 3 ? CV_8UC3 : CV_8UC1,
                      const_cast<std::uint8_t*>(image.pixels.data()));
   std::vector<unsigned char> bytes;
-  cv::imencode(".png", view, bytes, {cv::IMWRITE_PNG_COMPRESSION, 1});
+  // No parameters: OpenCV's fastest PNG mode (the Sub filter, zlib level 1, run-length
+  // strategy), several times faster than an explicit level, which tries every filter.
+  cv::imencode(".png", view, bytes);
   return {bytes.begin(), bytes.end()};
 }
 

@@ -1,10 +1,13 @@
 #include "voxmatch/sim/appearance.hpp"
 
+#include <tbb/parallel_for.h>
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <map>
 #include <numbers>
+#include <optional>
 #include <set>
 #include <tuple>
 
@@ -101,7 +104,7 @@ std::size_t AppearanceInstance::nearestView(const Eigen::Vector3d& direction_in_
   std::size_t best = 0;
   double best_cos = -2.0;
   for (std::size_t i = 0; i < views.size(); ++i) {
-    const double c = viewDirection(views[i].elevation_deg, views[i].azimuth_deg).dot(d);
+    const double c = views[i].direction_in_object.dot(d);
     if (c > best_cos) {
       best_cos = c;
       best = i;
@@ -129,58 +132,88 @@ AppearanceLibrary AppearanceLibrary::load(const fs::path& root) {
   const std::size_t c_image = table.column("image");
   const std::size_t c_mask = table.column("mask");
 
+  // Rows are checked in order; the images of the rows before the first bad one are then
+  // decoded in parallel, and the first error in row order is the one reported, as a serial
+  // read would report it.
+  struct Job {
+    const io::CsvTable::Row* row;
+    AppearanceInstance* instance;
+    ObjectView view;
+  };
   std::map<std::string, AppearanceInstance> by_name;
   std::set<std::tuple<std::string, double, double>> seen;
-  for (const io::CsvTable::Row& row : table.rows()) {
-    const auto& f = row.fields;
-    const auto category = appearanceCategoryIndex(f[c_category]);
-    if (!category) {
-      throw DataError(csv, row.line,
-                      "category: not an ETH-80 category (apple, car, cow, cup, "
-                      "dog, horse, pear, tomato)",
-                      f[c_category]);
+  std::vector<Job> jobs;
+  std::optional<DataError> row_error;
+  try {
+    for (const io::CsvTable::Row& row : table.rows()) {
+      const auto& f = row.fields;
+      const auto category = appearanceCategoryIndex(f[c_category]);
+      if (!category) {
+        throw DataError(csv, row.line,
+                        "category: not an ETH-80 category (apple, car, cow, cup, "
+                        "dog, horse, pear, tomato)",
+                        f[c_category]);
+      }
+      const std::string& name = f[c_instance];
+      if (name.empty()) throw DataError(csv, row.line, "instance: empty");
+      const double elevation = io::parseDouble(f[c_elevation], csv, row.line, "elevation_deg");
+      const double azimuth = io::parseDouble(f[c_azimuth], csv, row.line, "azimuth_deg");
+      if (elevation < -90.0 || elevation > 90.0) {
+        throw DataError(csv, row.line, "elevation_deg: must be in [-90, 90]", f[c_elevation]);
+      }
+      if (azimuth < -360.0 || azimuth > 360.0) {
+        throw DataError(csv, row.line, "azimuth_deg: must be in [-360, 360]", f[c_azimuth]);
+      }
+      if (!seen.emplace(name, elevation, azimuth).second) {
+        throw DataError(csv, row.line, "duplicate view of " + name,
+                        f[c_elevation] + "," + f[c_azimuth]);
+      }
+      auto [it, inserted] = by_name.try_emplace(name);
+      AppearanceInstance& instance = it->second;
+      if (inserted) {
+        instance.category = *category;
+        instance.name = name;
+      } else if (instance.category != *category) {
+        throw DataError(csv, row.line, "instance " + name + " listed under two categories",
+                        f[c_category]);
+      }
+      Job job{&row, &instance, {}};
+      job.view.elevation_deg = elevation;
+      job.view.azimuth_deg = azimuth;
+      job.view.direction_in_object = viewDirection(elevation, azimuth);
+      jobs.push_back(std::move(job));
     }
-    const std::string& name = f[c_instance];
-    if (name.empty()) throw DataError(csv, row.line, "instance: empty");
-    const double elevation = io::parseDouble(f[c_elevation], csv, row.line, "elevation_deg");
-    const double azimuth = io::parseDouble(f[c_azimuth], csv, row.line, "azimuth_deg");
-    if (elevation < -90.0 || elevation > 90.0) {
-      throw DataError(csv, row.line, "elevation_deg: must be in [-90, 90]", f[c_elevation]);
-    }
-    if (azimuth < -360.0 || azimuth > 360.0) {
-      throw DataError(csv, row.line, "azimuth_deg: must be in [-360, 360]", f[c_azimuth]);
-    }
-    if (!seen.emplace(name, elevation, azimuth).second) {
-      throw DataError(csv, row.line, "duplicate view of " + name,
-                      f[c_elevation] + "," + f[c_azimuth]);
-    }
-    auto [it, inserted] = by_name.try_emplace(name);
-    AppearanceInstance& instance = it->second;
-    if (inserted) {
-      instance.category = *category;
-      instance.name = name;
-    } else if (instance.category != *category) {
-      throw DataError(csv, row.line, "instance " + name + " listed under two categories",
-                      f[c_category]);
-    }
-    ObjectView view;
-    view.elevation_deg = elevation;
-    view.azimuth_deg = azimuth;
-    view.image = readImage(resolveInRoot(root, f[c_image], csv, row.line, "image"), 3, csv,
-                           row.line, "image");
-    view.mask =
-        readImage(resolveInRoot(root, f[c_mask], csv, row.line, "mask"), 1, csv, row.line, "mask");
-    if (view.mask.width != view.image.width || view.mask.height != view.image.height) {
-      throw DataError(csv, row.line, "mask: not the size of its image", f[c_mask]);
-    }
-    // Masks come as 1-bit or 8-bit images: any non-zero value is the object.
-    for (std::uint8_t& v : view.mask.pixels) v = v != 0 ? 255 : 0;
-    view.mask_bounds = maskBounds(view.mask);
-    if (view.mask_bounds.width == 0) {
-      throw DataError(csv, row.line, "mask: no object pixel", f[c_mask]);
-    }
-    instance.views.push_back(std::move(view));
+  } catch (const DataError& e) {
+    row_error = e;
   }
+  std::vector<std::optional<DataError>> image_errors(jobs.size());
+  tbb::parallel_for(std::size_t{0}, jobs.size(), [&](std::size_t i) {
+    const auto& f = jobs[i].row->fields;
+    const std::size_t line = jobs[i].row->line;
+    ObjectView& view = jobs[i].view;
+    try {
+      view.image =
+          readImage(resolveInRoot(root, f[c_image], csv, line, "image"), 3, csv, line, "image");
+      view.mask =
+          readImage(resolveInRoot(root, f[c_mask], csv, line, "mask"), 1, csv, line, "mask");
+      if (view.mask.width != view.image.width || view.mask.height != view.image.height) {
+        throw DataError(csv, line, "mask: not the size of its image", f[c_mask]);
+      }
+      // Masks come as 1-bit or 8-bit images: any non-zero value is the object.
+      for (std::uint8_t& v : view.mask.pixels) v = v != 0 ? 255 : 0;
+      view.mask_bounds = maskBounds(view.mask);
+      if (view.mask_bounds.width == 0) {
+        throw DataError(csv, line, "mask: no object pixel", f[c_mask]);
+      }
+    } catch (const DataError& e) {
+      image_errors[i] = e;
+    }
+  });
+  for (const auto& error : image_errors) {
+    if (error) throw *error;
+  }
+  if (row_error) throw *row_error;
+  for (Job& job : jobs) job.instance->views.push_back(std::move(job.view));
 
   AppearanceLibrary library;
   library.root_ = root;

@@ -71,14 +71,8 @@ Eigen::Vector3d vary(const Eigen::Vector3d& base, std::uint64_t h, double spread
   return c.cwiseMax(0.0).cwiseMin(1.0);
 }
 
-enum class FloorMaterial { kWood, kTile, kCarpet };
-
-struct FloorLook {
-  FloorMaterial material;
-  Eigen::Vector3d base;
-  bool along_x;  // planks along x (wood) or y
-  double tile_m;
-};
+using FloorLook = SceneRenderer::FloorLook;
+using FloorMaterial = FloorLook::Material;
 
 FloorLook floorLook(std::uint64_t seed, int room) {
   const std::uint64_t h = hash(seed, 101, room);
@@ -156,13 +150,35 @@ Solid makeSolid(const OrientedBox& box, const Eigen::Vector3d& color) {
   return solid;
 }
 
-// Slab intersection: the entry distance and its outward normal; false when the ray misses or
-// starts inside.
-bool hitSolid(const Solid& box, const Eigen::Vector3d& origin, const Eigen::Vector3d& dir,
-              double& t_out, Eigen::Vector3d& normal_out) {
+// A ray origin in a box's own frame.
+struct LocalOrigin {
+  double o[3];
+};
+
+LocalOrigin localOrigin(const Solid& box, const Eigen::Vector3d& origin) {
   const double c = box.cos_yaw, s = box.sin_yaw;
   const double ox = origin.x() - box.center.x(), oy = origin.y() - box.center.y();
-  const double o[3] = {c * ox + s * oy, -s * ox + c * oy, origin.z() - box.center.z()};
+  return {{c * ox + s * oy, -s * ox + c * oy, origin.z() - box.center.z()}};
+}
+
+// The distance from a point (in the box's frame) to the box: no ray from it hits the box
+// nearer.
+double distanceToBox(const Solid& box, const LocalOrigin& local) {
+  double sum = 0.0;
+  for (int k = 0; k < 3; ++k) {
+    const double excess = std::max(0.0, std::abs(local.o[k]) - box.half[k]);
+    sum += excess * excess;
+  }
+  return std::sqrt(sum);
+}
+
+// Slab intersection of the ray from `local` (the origin in the box's frame) along `dir`
+// (world frame): the entry distance and its outward normal; false when the ray misses or
+// starts inside.
+bool hitSolid(const Solid& box, const LocalOrigin& local, const Eigen::Vector3d& dir, double& t_out,
+              Eigen::Vector3d& normal_out) {
+  const double c = box.cos_yaw, s = box.sin_yaw;
+  const double* o = local.o;
   const double d[3] = {c * dir.x() + s * dir.y(), -s * dir.x() + c * dir.y(), dir.z()};
   double t_near = -kInf, t_far = kInf;
   int axis = -1;
@@ -241,20 +257,20 @@ struct Billboard {
   double radius;
 };
 
-Billboard billboard(const SceneObject& object, const AppearanceInstance& instance,
+Billboard billboard(const SceneRenderer::Impostor& impostor,
                     const Eigen::Vector3d& camera_in_world) {
   Billboard b{};
-  b.object = &object;
-  const OrientedBox& box = object.extent;
-  b.center = {box.center_xy.x(), box.center_xy.y(), 0.5 * (box.z_min + box.z_max)};
+  b.object = impostor.object;
+  const OrientedBox& box = impostor.object->extent;
+  b.center = impostor.center;
   Eigen::Vector3d to_camera = camera_in_world - b.center;
   if (to_camera.norm() < 1e-9) to_camera = Eigen::Vector3d::UnitX();
   b.normal = to_camera.normalized();
   // The camera's direction in the object's frame picks the view.
-  const double c = std::cos(box.yaw), s = std::sin(box.yaw);
+  const double c = impostor.cos_yaw, s = impostor.sin_yaw;
   const Eigen::Vector3d local(c * to_camera.x() + s * to_camera.y(),
                               -s * to_camera.x() + c * to_camera.y(), to_camera.z());
-  b.view = &instance.views[instance.nearestView(local)];
+  b.view = &impostor.instance->views[impostor.instance->nearestView(local)];
   Eigen::Vector3d right = Eigen::Vector3d::UnitZ().cross(b.normal);
   if (right.norm() < 1e-9) right = Eigen::Vector3d(-s, c, 0.0);  // looking straight down
   b.right = right.normalized();
@@ -276,9 +292,8 @@ Billboard billboard(const SceneObject& object, const AppearanceInstance& instanc
   b.metres_per_px = std::max(across, vertical) / std::max(m.width, m.height);
   b.col_mid = m.x + 0.5 * m.width;
   b.row_mid = m.y + 0.5 * m.height;
-  const double w = b.view->image.width, h = b.view->image.height;
-  b.radius = b.metres_per_px *
-             std::hypot(std::max(b.col_mid, w - b.col_mid), std::max(b.row_mid, h - b.row_mid));
+  // Only mask pixels are ever hit, and they lie within half the mask's diagonal of its centre.
+  b.radius = b.metres_per_px * 0.5 * std::hypot(m.width, m.height);
   return b;
 }
 
@@ -353,11 +368,35 @@ SceneRenderer::SceneRenderer(const Scene& scene, const AppearanceLibrary* librar
     const AppearanceInstance* instance =
         library && object.appearance ? library->find(object.appearance->instance) : nullptr;
     if (instance) {
-      impostors_.emplace_back(i, instance);
+      Impostor impostor;
+      impostor.object = &object;
+      impostor.instance = instance;
+      const OrientedBox& box = object.extent;
+      impostor.center = {box.center_xy.x(), box.center_xy.y(), 0.5 * (box.z_min + box.z_max)};
+      impostor.cos_yaw = std::cos(box.yaw);
+      impostor.sin_yaw = std::sin(box.yaw);
+      // The billboard's mask spans max(across, vertical) along its longer side, with across
+      // at most 2 (hx + hy) and vertical at most the height plus that: half the diagonal of
+      // a square of that side bounds every mask pixel's distance from the centre.
+      const double footprint = 2.0 * (box.half_extent.x() + box.half_extent.y());
+      impostor.radius = std::numbers::sqrt2 * 0.5 * (footprint + (box.z_max - box.z_min)) * 1.001;
+      impostors_.push_back(impostor);
     } else {
       for (const OrientedBox& part : object.parts)
         add(part, rgbOf(classColor(object.object_class)));
     }
+  }
+  for (const Room& room : scene.rooms) looks_.push_back(floorLook(texture_seed, room.id));
+  for (const FalsePositiveSite& site : scene.false_positive_sites) {
+    Rug rug;
+    rug.center_xy = site.extent.center_xy;
+    rug.half = site.extent.half_extent;
+    rug.cos_yaw = std::cos(site.extent.yaw);
+    rug.sin_yaw = std::sin(site.extent.yaw);
+    const std::uint64_t h = hash(texture_seed, 401, site.id);
+    for (int k = 0; k < 3; ++k)
+      rug.tint[k] = 0.2 * (2.0 * unit(mix(h + static_cast<std::uint64_t>(k))) - 1.0);
+    rugs_.push_back(rug);
   }
 }
 
@@ -381,13 +420,9 @@ Image SceneRenderer::render(const Camera& camera, const Eigen::Isometry3d& world
   const Eigen::Matrix3d rotation = world_from_camera.linear();
   const Intrinsics intrinsics = camera.intrinsics();
 
-  std::vector<Billboard> boards;
-  boards.reserve(impostors_.size());
-  for (const auto& [index, instance] : impostors_) {
-    boards.push_back(billboard(scene_.objects[index], *instance, origin));
-  }
-  std::vector<FloorLook> looks;
-  for (const Room& room : scene_.rooms) looks.push_back(floorLook(texture_seed_, room.id));
+  // Billboards face the camera; each is set up when a tile first may see it.
+  std::vector<Billboard> boards(impostors_.size());
+  std::vector<char> board_ready(impostors_.size(), 0);
 
   Image out(out_width, out_height, 3);
   const int samples_w = out_width * ss_x, samples_h = out_height * ss_y;
@@ -400,8 +435,18 @@ Image SceneRenderer::render(const Camera& camera, const Eigen::Isometry3d& world
   struct Candidate {
     double nearest;  // no hit can be nearer than this
     const Solid* solid;
+    const LocalOrigin* local;  // the camera in the solid's frame
     const Billboard* board;
   };
+  // The camera in each solid's frame and its distance to the solid, for every tile.
+  std::vector<LocalOrigin> local_origins;
+  std::vector<double> solid_distances;
+  local_origins.reserve(solids_.size());
+  solid_distances.reserve(solids_.size());
+  for (const Solid& solid : solids_) {
+    local_origins.push_back(localOrigin(solid, origin));
+    solid_distances.push_back(distanceToBox(solid, local_origins.back()));
+  }
   std::vector<Candidate> candidates;
   const int tile_w = kTile * ss_x, tile_h = kTile * ss_y;
   for (int ty = 0; ty < samples_h; ty += tile_h) {
@@ -463,20 +508,24 @@ Image SceneRenderer::render(const Camera& camera, const Eigen::Isometry3d& world
           if (inside[k]) cos_half = std::min(cos_half, rays[k].dot(axis));
         }
         const double half_angle = std::acos(std::clamp(cos_half, -1.0, 1.0)) + 1e-6;
-        // Cull by bounding sphere against the tile's cone of rays.
+        const double cos_cone = std::cos(half_angle), sin_cone = std::sin(half_angle);
+        // Cull by bounding sphere against the tile's cone of rays: the sphere, seen at angle
+        // α = asin(r / d), meets the cone when the angle θ between its centre and the axis is
+        // at most half_angle + α, that is cos θ ≥ cos(half_angle + α) (when that sum is below
+        // π; above it, always).
         const auto inCone = [&](const Eigen::Vector3d& center, double radius) {
           const Eigen::Vector3d v = center - origin;
           const double distance = v.norm();
           if (distance <= radius) return true;
-          const double angle = std::acos(std::clamp(v.dot(axis) / distance, -1.0, 1.0));
-          return angle - std::asin(radius / distance) <= half_angle;
+          const double sin_a = radius / distance, cos_a = std::sqrt(1.0 - sin_a * sin_a);
+          const double cos_sum = cos_cone * cos_a - sin_cone * sin_a;
+          const double sin_sum = sin_cone * cos_a + cos_cone * sin_a;
+          if (sin_sum < 0.0) return true;  // half_angle + α past π
+          return v.dot(axis) >= distance * cos_sum - 1e-9 * distance;
         };
         // The surfaces this tile's rays may meet, nearest possible hit first, so that a ray
         // stops testing once the next can only be farther than what it has hit.
         candidates.clear();
-        const auto nearest = [&](const Eigen::Vector3d& center, double radius) {
-          return std::max(0.0, (center - origin).norm() - radius);
-        };
         // The tile's pyramid of rays (when its corner samples lie in the image): a box wholly
         // outside one of its four sides cannot be hit; walls, whose bounding spheres are
         // metres wide, are mostly culled by this.
@@ -507,15 +556,21 @@ Image SceneRenderer::render(const Camera& camera, const Eigen::Isometry3d& world
           }
           return false;
         };
-        for (const Solid& solid : solids_) {
+        for (std::size_t i = 0; i < solids_.size(); ++i) {
+          const Solid& solid = solids_[i];
           if (inCone(solid.center, solid.radius) && !outsidePyramid(solid)) {
-            candidates.push_back({nearest(solid.center, solid.radius), &solid, nullptr});
+            candidates.push_back({solid_distances[i], &solid, &local_origins[i], nullptr});
           }
         }
-        for (const Billboard& board : boards) {
-          if (inCone(board.center, board.radius)) {
-            candidates.push_back({nearest(board.center, board.radius), nullptr, &board});
+        for (std::size_t b = 0; b < impostors_.size(); ++b) {
+          if (!inCone(impostors_[b].center, impostors_[b].radius)) continue;
+          if (!board_ready[b]) {
+            boards[b] = billboard(impostors_[b], origin);
+            board_ready[b] = 1;
           }
+          // The billboard faces the camera through its centre: no ray meets its plane nearer
+          // than the centre's distance.
+          candidates.push_back({(boards[b].center - origin).norm(), nullptr, nullptr, &boards[b]});
         }
         std::stable_sort(
             candidates.begin(), candidates.end(),
@@ -543,7 +598,7 @@ Image SceneRenderer::render(const Camera& camera, const Eigen::Isometry3d& world
             double t = 0.0;
             if (c.solid) {
               Eigen::Vector3d normal;
-              if (hitSolid(*c.solid, origin, d, t, normal) && t < best) {
+              if (hitSolid(*c.solid, *c.local, d, t, normal) && t < best) {
                 best = t;
                 hit_solid = c.solid;
                 hit_board = nullptr;
@@ -566,15 +621,16 @@ Image SceneRenderer::render(const Camera& camera, const Eigen::Isometry3d& world
             const int room = scene_.roomAt(p);
             if (room >= 0) {
               const int id = scene_.rooms[static_cast<std::size_t>(room)].id;
-              color = floorColor(looks[static_cast<std::size_t>(room)], texture_seed_, id, p.x(),
+              color = floorColor(looks_[static_cast<std::size_t>(room)], texture_seed_, id, p.x(),
                                  p.y());
-              for (const FalsePositiveSite& site : scene_.false_positive_sites) {
-                if (site.extent.distanceXY(p) == 0.0) {
-                  const Eigen::Vector2d l = site.extent.toLocal(p);
-                  const bool stripe = std::fmod(std::abs(l.x() + l.y()), 0.06) < 0.03;
-                  color =
-                      stripe ? color * 0.55 : vary(color, hash(texture_seed_, 401, site.id), 0.2);
-                }
+              for (const Rug& rug : rugs_) {
+                const Eigen::Vector2d o = p - rug.center_xy;
+                const double lx = rug.cos_yaw * o.x() + rug.sin_yaw * o.y();
+                const double ly = -rug.sin_yaw * o.x() + rug.cos_yaw * o.y();
+                if (std::abs(lx) > rug.half.x() || std::abs(ly) > rug.half.y()) continue;
+                const bool stripe = std::fmod(std::abs(lx + ly), 0.06) < 0.03;
+                color = stripe ? Eigen::Vector3d(color * 0.55)
+                               : Eigen::Vector3d((color + rug.tint).cwiseMax(0.0).cwiseMin(1.0));
               }
             } else {
               color = bgr(0.3, 0.3, 0.3);

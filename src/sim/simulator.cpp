@@ -284,7 +284,8 @@ void renderHomeImages(const std::filesystem::path& folder, const SimulatedHome& 
     const Image crop = renderCrop(renderer, home.true_camera, world_from_camera(d.frame_id),
                                   d.box_px, options.appearance.crop,
                                   framePhotometric(options.seed, index, d.frame_id.value()));
-    io::writePng(folder / "crops" / (std::to_string(d.id.value()) + ".png"), crop);
+    io::writeStagedFile(folder / "crops" / (std::to_string(d.id.value()) + ".png"),
+                        io::encodePng(crop));
   });
   std::vector<const Frame*> with_image;
   for (const Frame& f : episode.frames()) {
@@ -294,9 +295,10 @@ void renderHomeImages(const std::filesystem::path& folder, const SimulatedHome& 
   std::filesystem::create_directories(folder / "images");
   tbb::parallel_for(std::size_t{0}, with_image.size(), [&](std::size_t i) {
     const Frame& f = *with_image[i];
-    io::writePng(folder / *f.image,
-                 renderer.renderFrame(home.true_camera, world_from_camera(f.id),
-                                      framePhotometric(options.seed, index, f.id.value())));
+    io::writeStagedFile(
+        folder / *f.image,
+        io::encodePng(renderer.renderFrame(home.true_camera, world_from_camera(f.id),
+                                           framePhotometric(options.seed, index, f.id.value()))));
   });
 }
 

@@ -142,6 +142,14 @@ TEST(Appearance, BadRootsAndRowsNameTheFileAndLine) {
     expect(test::replaced(good, "apple/apple1/0-0-mask.png", "empty-mask.png"), "views.csv:2",
            "no object pixel");
   }
+  // Two bad rows: the earlier is reported, whichever kind of check each fails (images are
+  // decoded in parallel after the rows are checked).
+  expect(test::replaced(test::replaced(good, "apple/apple1/0-0.png", "apple/apple1/none.png"),
+                        "apple,apple1,0,90,", "plum,apple1,0,90,"),
+         "views.csv:2", "image: no such image file");
+  expect(test::replaced(test::replaced(good, "apple,apple1,0,0,", "plum,apple1,0,0,"),
+                        "apple/apple1/0-90.png", "apple/apple1/none.png"),
+         "views.csv:2", "not an ETH-80 category");
   // A category without any instance.
   std::string no_cups;
   std::istringstream lines(good);

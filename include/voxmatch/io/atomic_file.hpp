@@ -12,6 +12,12 @@ namespace voxmatch::io {
 /// writing fails; the temporary file is removed on failure.
 void writeFileAtomically(const std::filesystem::path& file, std::string_view content);
 
+/// Writes `content` to `file` directly, for the many small files (crops, frames) of a folder
+/// that a StagedFolder moves into place whole: a failure fails the stage, so no rename per
+/// file is needed. Throws DataError when the file cannot be written; a partly written file is
+/// removed.
+void writeStagedFile(const std::filesystem::path& file, std::string_view content);
+
 /// A folder built under a temporary name and moved onto its target by commit(). The
 /// destructor removes the temporary folder when commit() was not reached.
 class StagedFolder {

@@ -64,12 +64,12 @@ struct CropRun {
 };
 
 /// Cuts every detection's crop from the image its frame names in frames.csv (relative to the
-/// session folder) and writes OUT/EPISODE/crops/ID.png (`out` must exist). Every image is
-/// checked before any is decoded: throws DataError(SESSION/frames.csv, line of the frame, …)
-/// for a frame that holds detections but names no image, an image that is missing, not a
-/// regular file or larger than 64 MiB, and, while cutting, one that cannot be decoded or is
-/// not of camera.yaml's size. `threads` ≤ 0 uses every core; the bytes written are the same
-/// for any number.
+/// session folder) and writes OUT/EPISODE/crops/ID.png (`out` must exist; files are written in
+/// place, so `out` is meant to be a StagedFolder's path). Every image is checked before any is
+/// decoded: throws DataError(SESSION/frames.csv, line of the frame, …) for a frame that holds
+/// detections but names no image, an image that is missing, not a regular file or larger than 64
+/// MiB, and, while cutting, one that cannot be decoded or is not of camera.yaml's size. `threads` ≤
+/// 0 uses every core; the bytes written are the same for any number.
 CropRun writeDatasetCrops(const Dataset& dataset, const std::filesystem::path& out,
                           const CropOptions& options, int threads);
 

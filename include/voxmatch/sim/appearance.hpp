@@ -53,6 +53,8 @@ struct PixelRect {
 struct ObjectView {
   double elevation_deg = 0.0;
   double azimuth_deg = 0.0;
+  /// viewDirection(elevation_deg, azimuth_deg), as AppearanceLibrary::load sets it.
+  Eigen::Vector3d direction_in_object = Eigen::Vector3d::UnitX();
   Image image;
   Image mask;
   PixelRect mask_bounds;
@@ -65,8 +67,9 @@ struct AppearanceInstance {
   int number = 0;            ///< 1-based rank within its category (natural order of names)
   std::vector<ObjectView> views;
 
-  /// Index of the view whose direction is nearest in angle to `direction_in_object` (need
-  /// not be unit length; not zero); ties go to the earlier view of views.csv.
+  /// Index of the view whose direction_in_object is nearest in angle to
+  /// `direction_in_object` (need not be unit length; not zero); ties go to the earlier view
+  /// of views.csv.
   [[nodiscard]] std::size_t nearestView(const Eigen::Vector3d& direction_in_object) const;
 };
 

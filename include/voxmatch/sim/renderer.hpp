@@ -64,13 +64,40 @@ class SceneRenderer {
     double cos_yaw = 1.0, sin_yaw = 0.0;
   };
 
+  /// A room's floor material (the renderer's own representation).
+  struct FloorLook {
+    enum class Material { kWood, kTile, kCarpet };
+    Material material = Material::kWood;
+    Eigen::Vector3d base = Eigen::Vector3d::Zero();  ///< BGR in [0, 1]
+    bool along_x = true;                             ///< planks along x (wood) or y
+    double tile_m = 0.3;
+  };
+
+  /// A false-positive site's rug, prepared for floor lookups.
+  struct Rug {
+    Eigen::Vector2d center_xy = Eigen::Vector2d::Zero();
+    Eigen::Vector2d half = Eigen::Vector2d::Zero();
+    double cos_yaw = 1.0, sin_yaw = 0.0;
+    Eigen::Vector3d tint = Eigen::Vector3d::Zero();  ///< added to the floor off the stripes
+  };
+
+  /// An object drawn as an impostor.
+  struct Impostor {
+    const SceneObject* object = nullptr;
+    const AppearanceInstance* instance = nullptr;
+    Eigen::Vector3d center = Eigen::Vector3d::Zero();
+    double cos_yaw = 1.0, sin_yaw = 0.0;
+    double radius = 0.0;  ///< bounds the impostor's mask from any view
+  };
+
  private:
   const Scene& scene_;
   const AppearanceLibrary* library_;
   std::uint64_t texture_seed_;
   std::vector<Solid> solids_;
-  /// Objects drawn as impostors: index into scene.objects and the instance.
-  std::vector<std::pair<std::size_t, const AppearanceInstance*>> impostors_;
+  std::vector<Impostor> impostors_;
+  std::vector<FloorLook> looks_;  ///< per room, in scene.rooms order
+  std::vector<Rug> rugs_;         ///< per false-positive site, in scene order
 };
 
 /// A detection's crop as the camera's own pixels give it: the square crop window of `box`
