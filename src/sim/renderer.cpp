@@ -211,24 +211,30 @@ bool hitSolid(const Solid& box, const LocalOrigin& local, const Eigen::Vector3d&
   return true;
 }
 
-// The viewing ray (camera frame, z = 1) through a distorted pixel: the fixed-point iteration
-// OpenCV uses, checked by reprojection; where it has not converged to 1e-6 px (strong
-// distortion far from the centre), the camera's own undistortion (OpenCV, to convergence).
+// The viewing ray (camera frame, z = 1) through a distorted pixel: Newton's method on the
+// plumb_bob model from the distorted point, checked by reprojection; where it has not
+// converged to 1e-6 px (strong distortion far from the centre), the camera's own
+// undistortion (OpenCV, to convergence).
 Eigen::Vector3d rayThrough(const Camera& camera, const Intrinsics& in, const Eigen::Vector2d& px) {
   const double xd = (px.x() - in.cx) / in.fx, yd = (px.y() - in.cy) / in.fy;
   if (!in.distorted) return {xd, yd, 1.0};
   const auto& [k1, k2, p1, p2, k3] = in.k;
   double x = xd, y = yd;
-  for (int i = 0; i < 20; ++i) {
+  for (int i = 0; i < 12; ++i) {
     const double r2 = x * x + y * y;
     const double radial = 1.0 + r2 * (k1 + r2 * (k2 + r2 * k3));
-    const double dx = 2.0 * p1 * x * y + p2 * (r2 + 2.0 * x * x);
-    const double dy = p1 * (r2 + 2.0 * y * y) + 2.0 * p2 * x * y;
-    const double nx = (xd - dx) / radial, ny = (yd - dy) / radial;
-    const bool settled = std::abs(nx - x) + std::abs(ny - y) < 1e-13;
-    x = nx;
-    y = ny;
-    if (settled) break;
+    const double d_radial = k1 + r2 * (2.0 * k2 + 3.0 * r2 * k3);  // d radial / d r²
+    const double fx = x * radial + 2.0 * p1 * x * y + p2 * (r2 + 2.0 * x * x) - xd;
+    const double fy = y * radial + p1 * (r2 + 2.0 * y * y) + 2.0 * p2 * x * y - yd;
+    const double jxx = radial + 2.0 * x * x * d_radial + 2.0 * p1 * y + 6.0 * p2 * x;
+    const double jxy = 2.0 * x * y * d_radial + 2.0 * p1 * x + 2.0 * p2 * y;
+    const double jyy = radial + 2.0 * y * y * d_radial + 6.0 * p1 * y + 2.0 * p2 * x;
+    const double det = jxx * jyy - jxy * jxy;  // the Jacobian is symmetric
+    if (!(std::abs(det) > 1e-12)) break;
+    const double step_x = (jyy * fx - jxy * fy) / det, step_y = (jxx * fy - jxy * fx) / det;
+    x -= step_x;
+    y -= step_y;
+    if (std::abs(step_x) + std::abs(step_y) < 1e-14) break;
   }
   const Eigen::Vector2d back = projectIntrinsics<double>(in, Eigen::Vector3d(x, y, 1.0));
   if (std::isfinite(back.x()) && std::isfinite(back.y()) && (back - px).norm() < 1e-6) {
@@ -253,6 +259,8 @@ struct Billboard {
   const ObjectView* view;
   Eigen::Vector3d center, normal, right, up;
   double metres_per_px;
+  double px_per_metre;
+  double distance;  // from the camera to the centre, along the normal
   double col_mid, row_mid;
   double radius;
 };
@@ -264,6 +272,7 @@ Billboard billboard(const SceneRenderer::Impostor& impostor,
   const OrientedBox& box = impostor.object->extent;
   b.center = impostor.center;
   Eigen::Vector3d to_camera = camera_in_world - b.center;
+  b.distance = to_camera.norm();
   if (to_camera.norm() < 1e-9) to_camera = Eigen::Vector3d::UnitX();
   b.normal = to_camera.normalized();
   // The camera's direction in the object's frame picks the view.
@@ -294,19 +303,22 @@ Billboard billboard(const SceneRenderer::Impostor& impostor,
   b.row_mid = m.y + 0.5 * m.height;
   // Only mask pixels are ever hit, and they lie within half the mask's diagonal of its centre.
   b.radius = b.metres_per_px * 0.5 * std::hypot(m.width, m.height);
+  b.px_per_metre = 1.0 / b.metres_per_px;
   return b;
 }
 
 // Where the ray meets the billboard on the object's mask; its colour in [0, 1] BGR.
-bool hitBillboard(const Billboard& b, const Eigen::Vector3d& origin, const Eigen::Vector3d& dir,
-                  double& t_out, Eigen::Vector3d& color_out) {
+bool hitBillboard(const Billboard& b, const Eigen::Vector3d& dir, double& t_out,
+                  Eigen::Vector3d& color_out) {
+  // The plane through the centre facing the camera (normal towards it, right and up in the
+  // plane): the ray meets it at t = distance / −(dir · normal), and the centre's offset from
+  // the camera has no component along right or up.
   const double denom = dir.dot(b.normal);
   if (denom > -1e-12) return false;
-  const double t = (b.center - origin).dot(b.normal) / denom;
-  if (t <= 0.0) return false;
-  const Eigen::Vector3d q = origin + t * dir - b.center;
-  const double col = b.col_mid + q.dot(b.right) / b.metres_per_px;
-  const double row = b.row_mid - q.dot(b.up) / b.metres_per_px;
+  const double t = -b.distance / denom;
+  if (!(t > 0.0)) return false;
+  const double col = b.col_mid + t * dir.dot(b.right) * b.px_per_metre;
+  const double row = b.row_mid - t * dir.dot(b.up) * b.px_per_metre;
   if (col < 0.0 || row < 0.0) return false;
   const int ci = static_cast<int>(col), ri = static_cast<int>(row);
   if (ci >= b.view->image.width || ri >= b.view->image.height) return false;
@@ -606,7 +618,7 @@ Image SceneRenderer::render(const Camera& camera, const Eigen::Isometry3d& world
               }
             } else {
               Eigen::Vector3d board_color;
-              if (hitBillboard(*c.board, origin, d, t, board_color) && t < best) {
+              if (hitBillboard(*c.board, d, t, board_color) && t < best) {
                 best = t;
                 hit_board = c.board;
                 hit_solid = nullptr;
@@ -653,8 +665,9 @@ Image SceneRenderer::render(const Camera& camera, const Eigen::Isometry3d& world
           sum /= ss_x * ss_y;
           for (int ch = 0; ch < 3; ++ch) {
             const double v = sum[ch] * photometric.exposure * photometric.white_balance[ch];
+            // Round half up (v ≥ 0).
             out.at((tx + i) / ss_x, (ty + j) / ss_y, ch) =
-                static_cast<std::uint8_t>(std::clamp(std::lround(v), 0L, 255L));
+                static_cast<std::uint8_t>(std::min(v, 255.0) + 0.5);
           }
         }
       }

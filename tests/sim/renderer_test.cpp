@@ -74,6 +74,42 @@ TEST_F(RendererTest, AnObjectStraightAheadFillsThePredictedExtent) {
   }
 }
 
+TEST_F(RendererTest, ThroughADistortedLensObjectsAppearWhereTheCameraProjectsThem) {
+  // An impostor off the optical axis, its side towards the camera, seen through strong
+  // plumb_bob distortion: points of its 0.2 m mask show the view's colour where
+  // Camera::project puts them, points past the mask do not.
+  Camera camera = test::pinholeCamera(320.0);
+  camera.distortion_model = DistortionModel::kPlumbBob;
+  camera.distortion = {-0.25, 0.06, 0.002, -0.001, 0.0};
+  const Eigen::Isometry3d pose = lookingAlongX(0.1);
+  const Eigen::Vector3d center(1.2, 0.55, 0.1);
+  const Eigen::Vector3d normal = (pose.translation() - center).normalized();
+  const Eigen::Vector3d right = Eigen::Vector3d::UnitZ().cross(normal).normalized();
+  Scene scene = emptyRoom();
+  scene.objects.push_back(objectAt(0, center.x(), center.y(), 0.2, "apple1"));
+  scene.objects[0].extent.yaw = std::atan2(right.y(), right.x());  // its x along the view
+  const SceneRenderer renderer(scene, &library_, 1);
+  const Image frame = renderer.renderFrame(camera, pose, {});
+  const auto shows = [&](const Eigen::Vector3d& p_in_world) {
+    const auto px = camera.project(pose.inverse() * p_in_world);
+    EXPECT_TRUE(px && camera.contains(*px));
+    return isViewColor(frame, static_cast<int>(px->x()), static_cast<int>(px->y()),
+                       test::viewColor(0, 1, 0)) ||
+           isViewColor(frame, static_cast<int>(px->x()), static_cast<int>(px->y()),
+                       test::viewColor(0, 1, 1)) ||
+           isViewColor(frame, static_cast<int>(px->x()), static_cast<int>(px->y()),
+                       test::viewColor(0, 1, 2)) ||
+           isViewColor(frame, static_cast<int>(px->x()), static_cast<int>(px->y()),
+                       test::viewColor(0, 1, 3));
+  };
+  const Eigen::Vector3d up = Eigen::Vector3d::UnitZ();
+  for (const double u : {-0.07, 0.0, 0.07}) {
+    for (const double v : {-0.07, 0.0, 0.07}) EXPECT_TRUE(shows(center + u * right + v * up));
+  }
+  for (const double u : {-0.14, 0.14}) EXPECT_FALSE(shows(center + u * right));
+  EXPECT_FALSE(shows(center + 0.14 * up));
+}
+
 TEST_F(RendererTest, ABoxObjectFillsItsProjectedFace) {
   // Without appearance, an object is a shaded box: its near face at d − 0.1 spans f·0.2/(d−0.1).
   const Camera camera = test::pinholeCamera(320.0);
