@@ -18,14 +18,13 @@ constexpr int kTile = 16;           // output samples per tile side, culled toge
 constexpr int kMaxSupersample = 2;  // samples per output pixel and axis, at most
 constexpr int kLattice = 4;         // rays are undistorted every kLattice samples
 
-// Sample indices 0, kLattice, 2 kLattice, … and n − 1; always at least two nodes ({0, 0}
-// for a single sample).
-std::vector<int> latticeNodes(int n) {
-  std::vector<int> nodes;
+// Sets `nodes` to the sample indices 0, kLattice, 2 kLattice, … and n − 1; always at least
+// two nodes ({0, 0} for a single sample).
+void latticeNodes(int n, std::vector<int>& nodes) {
+  nodes.clear();
   for (int i = 0; i < n - 1; i += kLattice) nodes.push_back(i);
   nodes.push_back(n - 1);
   if (nodes.size() == 1) nodes.push_back(n - 1);
-  return nodes;
 }
 
 std::uint64_t mix(std::uint64_t x) {
@@ -36,11 +35,22 @@ std::uint64_t mix(std::uint64_t x) {
   return x ^ (x >> 31);
 }
 
+// hash(a, b, c, d) = tail(head(a, b), c, d): the head can be computed once for many tails.
+std::uint64_t hashHead(std::uint64_t a, std::int64_t b) {
+  return mix(mix(a) ^ static_cast<std::uint64_t>(b));
+}
+std::uint64_t hashTail(std::uint64_t head, std::int64_t c, std::int64_t d) {
+  return mix(mix(head ^ static_cast<std::uint64_t>(c)) ^ static_cast<std::uint64_t>(d));
+}
 std::uint64_t hash(std::uint64_t a, std::int64_t b, std::int64_t c = 0, std::int64_t d = 0) {
-  std::uint64_t h = mix(a);
-  h = mix(h ^ static_cast<std::uint64_t>(b));
-  h = mix(h ^ static_cast<std::uint64_t>(c));
-  return mix(h ^ static_cast<std::uint64_t>(d));
+  return hashTail(hashHead(a, b), c, d);
+}
+
+// sin(2π turns) to within 0.06: a parabola per half period, for texture detail where the
+// exact curve does not matter.
+double wave(double turns) {
+  const double f = 2.0 * (turns - std::floor(turns + 0.5));  // in [−1, 1)
+  return 4.0 * f * (1.0 - std::abs(f));
 }
 
 double unit(std::uint64_t h) { return static_cast<double>(h >> 11) * (1.0 / 9007199254740992.0); }
@@ -77,6 +87,7 @@ using FloorMaterial = FloorLook::Material;
 FloorLook floorLook(std::uint64_t seed, int room) {
   const std::uint64_t h = hash(seed, 101, room);
   FloorLook look{};
+  look.hash_head = hashHead(seed, room);
   const double pick = unit(h);
   look.material = pick < 0.45   ? FloorMaterial::kWood
                   : pick < 0.75 ? FloorMaterial::kTile
@@ -97,8 +108,8 @@ FloorLook floorLook(std::uint64_t seed, int room) {
   return look;
 }
 
-Eigen::Vector3d floorColor(const FloorLook& look, std::uint64_t seed, int room, double x,
-                           double y) {
+Eigen::Vector3d floorColor(const FloorLook& look, std::uint64_t seed, double x, double y) {
+  const std::uint64_t room_head = look.hash_head;
   switch (look.material) {
     case FloorMaterial::kWood: {
       const double u = look.along_x ? x : y;  // along the planks
@@ -106,13 +117,13 @@ Eigen::Vector3d floorColor(const FloorLook& look, std::uint64_t seed, int room, 
       constexpr double kPlank = 0.14;
       const double pv = v / kPlank;
       const auto plank = static_cast<std::int64_t>(std::floor(pv));
-      const double offset = unit(hash(seed, room, plank, 1)) * 1.2;
+      const double offset = unit(hashTail(room_head, plank, 1)) * 1.2;
       const double pu = (u + offset) / 1.2;
       const auto board = static_cast<std::int64_t>(std::floor(pu));
-      const double tone = 0.85 + 0.3 * unit(hash(seed, room, plank, board));
+      const double tone = 0.85 + 0.3 * unit(hashTail(room_head, plank, board));
       const double grain =
-          1.0 + 0.04 * std::sin(2.0 * std::numbers::pi *
-                                (v * 20.0 + 0.6 * std::sin(u * 5.0 + static_cast<double>(plank))));
+          1.0 + 0.04 * wave(v * 20.0 + 0.6 * wave((u * 5.0 + static_cast<double>(plank)) /
+                                                  (2.0 * std::numbers::pi)));
       const double seam_v = std::min(pv - std::floor(pv), std::ceil(pv) - pv) * kPlank;
       const double seam_u = std::min(pu - std::floor(pu), std::ceil(pu) - pu) * 1.2;
       const double seam = (seam_v < 0.003 || seam_u < 0.003) ? 0.6 : 1.0;
@@ -124,8 +135,8 @@ Eigen::Vector3d floorColor(const FloorLook& look, std::uint64_t seed, int room, 
       const double dy = std::min(gy - std::floor(gy), std::ceil(gy) - gy) * look.tile_m;
       if (dx < 0.004 || dy < 0.004) return bgr(0.55, 0.55, 0.53);
       const double tone =
-          0.92 + 0.12 * unit(hash(seed, room, static_cast<std::int64_t>(std::floor(gx)),
-                                  static_cast<std::int64_t>(std::floor(gy))));
+          0.92 + 0.12 * unit(hashTail(room_head, static_cast<std::int64_t>(std::floor(gx)),
+                                      static_cast<std::int64_t>(std::floor(gy))));
       return look.base * (tone * (0.97 + 0.06 * valueNoise(seed + 5, x, y, 0.05)));
     }
     case FloorMaterial::kCarpet: {
@@ -437,6 +448,7 @@ Image SceneRenderer::render(const Camera& camera, const Eigen::Isometry3d& world
   std::vector<char> board_ready(impostors_.size(), 0);
 
   Image out(out_width, out_height, 3);
+  const double image_w = camera.width_px, image_h = camera.height_px;
   const int samples_w = out_width * ss_x, samples_h = out_height * ss_y;
   const double step_x = win_w / samples_w, step_y = win_h / samples_h;
   std::vector<Eigen::Vector2d> pixels;
@@ -450,6 +462,7 @@ Image SceneRenderer::render(const Camera& camera, const Eigen::Isometry3d& world
     const LocalOrigin* local;  // the camera in the solid's frame
     const Billboard* board;
   };
+  std::vector<int> nodes_x, nodes_y;
   // The camera in each solid's frame and its distance to the solid, for every tile.
   std::vector<LocalOrigin> local_origins;
   std::vector<double> solid_distances;
@@ -471,13 +484,15 @@ Image SceneRenderer::render(const Camera& camera, const Eigen::Isometry3d& world
           const Eigen::Vector2d p(window_px.x_min + (tx + i + 0.5) * step_x,
                                   window_px.y_min + (ty + j + 0.5) * step_y);
           pixels.push_back(p);
-          inside[static_cast<std::size_t>(j * nx + i)] = camera.contains(p) ? 1 : 0;
+          inside[static_cast<std::size_t>(j * nx + i)] =
+              p.x() >= 0.0 && p.x() <= image_w && p.y() >= 0.0 && p.y() <= image_h;  // contains()
         }
       }
       // Undistorted rays on a lattice of every kLattice-th sample (and the tile's last),
       // bilinearly interpolated between: the distortion is smooth, so the error is far below
       // a pixel's thousandth, at a sixteenth of the cost.
-      const std::vector<int> nodes_x = latticeNodes(nx), nodes_y = latticeNodes(ny);
+      latticeNodes(nx, nodes_x);
+      latticeNodes(ny, nodes_y);
       // Nodes farther outside the image than a lattice cell serve outside samples only.
       const double reach = kLattice * std::max(step_x, step_y) + 1.0;
       lattice.resize(nodes_x.size() * nodes_y.size());
@@ -584,9 +599,12 @@ Image SceneRenderer::render(const Camera& camera, const Eigen::Isometry3d& world
           // than the centre's distance.
           candidates.push_back({(boards[b].center - origin).norm(), nullptr, nullptr, &boards[b]});
         }
-        std::stable_sort(
-            candidates.begin(), candidates.end(),
-            [](const Candidate& l, const Candidate& r) { return l.nearest < r.nearest; });
+        // Insertion sort: a handful of candidates, equal bounds kept in the order above.
+        for (std::size_t a = 1; a < candidates.size(); ++a) {
+          for (std::size_t b = a; b > 0 && candidates[b].nearest < candidates[b - 1].nearest; --b) {
+            std::swap(candidates[b], candidates[b - 1]);
+          }
+        }
         for (std::size_t k = 0; k < rays.size(); ++k) {
           if (!inside[k]) continue;
           const Eigen::Vector3d& d = rays[k];
@@ -632,9 +650,8 @@ Image SceneRenderer::render(const Camera& camera, const Eigen::Isometry3d& world
             const Eigen::Vector2d p = origin.head<2>() + best * d.head<2>();
             const int room = scene_.roomAt(p);
             if (room >= 0) {
-              const int id = scene_.rooms[static_cast<std::size_t>(room)].id;
-              color = floorColor(looks_[static_cast<std::size_t>(room)], texture_seed_, id, p.x(),
-                                 p.y());
+              color =
+                  floorColor(looks_[static_cast<std::size_t>(room)], texture_seed_, p.x(), p.y());
               for (const Rug& rug : rugs_) {
                 const Eigen::Vector2d o = p - rug.center_xy;
                 const double lx = rug.cos_yaw * o.x() + rug.sin_yaw * o.y();

@@ -71,6 +71,7 @@ class SceneRenderer {
     Eigen::Vector3d base = Eigen::Vector3d::Zero();  ///< BGR in [0, 1]
     bool along_x = true;                             ///< planks along x (wood) or y
     double tile_m = 0.3;
+    std::uint64_t hash_head = 0;  ///< of the texture seed and the room's id
   };
 
   /// A false-positive site's rug, prepared for floor lookups.
