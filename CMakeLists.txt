@@ -30,6 +30,7 @@ find_package(yaml-cpp REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(CLI11 2 REQUIRED)
 find_package(TBB REQUIRED)
+find_package(PNG REQUIRED)
 find_package(Boost 1.74 REQUIRED)
 # PLplot (libplplot-dev) for charts. Debian's CMake package for it refers to bindings packaged
 # separately (Tcl, Qt, …) and fails to load without them, so it is found by its pkg-config file.

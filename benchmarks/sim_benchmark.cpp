@@ -10,6 +10,7 @@
 #include <optional>
 
 #include "voxmatch/io/crops.hpp"
+#include "voxmatch/io/image_io.hpp"
 #include "voxmatch/sim/renderer.hpp"
 #include "voxmatch/sim/simulator.hpp"
 
@@ -103,6 +104,44 @@ void BM_RenderCrop(benchmark::State& state) {
   state.SetItemsProcessed(state.iterations());  // crops
 }
 BENCHMARK(BM_RenderCrop)->Unit(benchmark::kMillisecond);
+
+// The geometry of the appearance home (objects of toy size change the drive and the
+// detections), against which rendering all of its crops is weighed.
+void BM_SimulateDemoHomeWithAppearance(benchmark::State& state) {
+  const RenderFixture* f = renderFixture();
+  if (!f) {
+    state.SkipWithError("ETH-80 not found");
+    return;
+  }
+  for (auto _ : state) {
+    const SimulatedHome home = simulateHome(f->options, 0, &f->library);
+    benchmark::DoNotOptimize(home.episode.detections().size());
+  }
+}
+BENCHMARK(BM_SimulateDemoHomeWithAppearance)->Unit(benchmark::kMillisecond);
+
+// Every crop of that home rendered and PNG-encoded as `simulate` writes it, one thread.
+void BM_RenderDemoHomeCrops(benchmark::State& state) {
+  const RenderFixture* f = renderFixture();
+  if (!f) {
+    state.SkipWithError("ETH-80 not found");
+    return;
+  }
+  const SceneRenderer renderer(f->home.scene, &f->library, 1);
+  const auto& detections = f->home.episode.detections();
+  for (auto _ : state) {
+    for (const auto& d : detections) {
+      const auto pose = f->home.truth.poses()[*f->home.episode.frameIndex(d.frame_id)] *
+                        f->home.true_camera.body_from_camera;
+      const auto crop = renderCrop(renderer, f->home.true_camera, pose, d.box_px,
+                                   f->options.appearance.crop, framePhotometric(1, 0, 0));
+      benchmark::DoNotOptimize(
+          voxmatch::io::encodePng(crop, voxmatch::io::PngCompression::kStored));
+    }
+  }
+  state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations() * detections.size()));
+}
+BENCHMARK(BM_RenderDemoHomeCrops)->Unit(benchmark::kMillisecond);
 
 void BM_RenderFrame(benchmark::State& state) {
   const RenderFixture* f = renderFixture();

@@ -8,7 +8,8 @@ set -euo pipefail
 packages=(
   build-essential cmake pkg-config
   libeigen3-dev           # rigid transforms, linear algebra
-  libopencv-dev           # camera (un)distortion
+  libopencv-dev           # camera (un)distortion, image decoding and resampling
+  libpng-dev              # writing PNG (crops, frames)
   liboctomap-dev          # 3D miner: the occupancy map
   libpcl-dev libopenmpi-dev  # PLY output; PCL's VTK needs MPI's C target
   libceres-dev            # extrinsic refinement

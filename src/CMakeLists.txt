@@ -46,7 +46,8 @@ voxmatch_module(io
   io/text.cpp
   io/trajectory_io.cpp
   PUBLIC voxmatch_core
-  PRIVATE opencv_core opencv_imgproc opencv_imgcodecs yaml-cpp nlohmann_json::nlohmann_json TBB::tbb)
+  PRIVATE opencv_core opencv_imgproc opencv_imgcodecs PNG::PNG yaml-cpp nlohmann_json::nlohmann_json
+          TBB::tbb)
 voxmatch_module(sim
   SOURCES
   sim/appearance.cpp

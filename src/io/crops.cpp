@@ -210,7 +210,7 @@ CropRun writeDatasetCrops(const Dataset& dataset, const fs::path& out, const Cro
       for (const Detection* d : job.detections) {
         const Image crop = cutCrop(image, cropWindow(d->box_px, options.margin), options.size_px);
         writeStagedFile(out / episode.id() / "crops" / (std::to_string(d->id.value()) + ".png"),
-                        encodePng(crop));
+                        encodePng(crop, PngCompression::kStored));
       }
     });
   });

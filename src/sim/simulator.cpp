@@ -285,7 +285,7 @@ void renderHomeImages(const std::filesystem::path& folder, const SimulatedHome& 
                                   d.box_px, options.appearance.crop,
                                   framePhotometric(options.seed, index, d.frame_id.value()));
     io::writeStagedFile(folder / "crops" / (std::to_string(d.id.value()) + ".png"),
-                        io::encodePng(crop));
+                        io::encodePng(crop, io::PngCompression::kStored));
   });
   std::vector<const Frame*> with_image;
   for (const Frame& f : episode.frames()) {

@@ -25,6 +25,34 @@ TEST(ImageIo, PngRoundTripsColourAndGrey) {
   EXPECT_EQ(as_colour.at(2, 1, 2), 200);
 }
 
+TEST(ImageIo, BothCompressionsRoundTripAndStoredIsTheRawSize) {
+  TempDir dir;
+  Image gradient(64, 48, 3);
+  for (int y = 0; y < gradient.height; ++y) {
+    for (int x = 0; x < gradient.width; ++x) {
+      gradient.at(x, y, 0) = static_cast<std::uint8_t>(x * 3);
+      gradient.at(x, y, 1) = static_cast<std::uint8_t>(y * 5);
+      gradient.at(x, y, 2) = static_cast<std::uint8_t>(x + y);
+    }
+  }
+  const Image grey(7, 5, 1, 42);
+  for (const PngCompression c : {PngCompression::kFast, PngCompression::kStored}) {
+    for (const Image* image : std::initializer_list<const Image*>{&gradient, &grey}) {
+      const std::string png = encodePng(*image, c);
+      EXPECT_EQ(png, encodePng(*image, c));
+      test::writeText(dir / "x.png", png);
+      EXPECT_EQ(readImage(dir / "x.png", image->channels), *image);
+    }
+  }
+  // Stored: every byte of every row plus its filter byte, and a fixed overhead of chunks and
+  // block headers; the fast mode compresses a smooth image well below that.
+  const std::size_t raw = gradient.pixels.size() + static_cast<std::size_t>(gradient.height);
+  const std::size_t stored = encodePng(gradient, PngCompression::kStored).size();
+  EXPECT_GE(stored, raw);
+  EXPECT_LT(stored, raw + 200);
+  EXPECT_LT(encodePng(gradient, PngCompression::kFast).size(), raw / 2);
+}
+
 TEST(ImageIo, BadFilesGetOneClearError) {
   TempDir dir;
   EXPECT_DATA_ERROR((void)readImage(dir / "none.png", 3), "none.png", "no such image file");

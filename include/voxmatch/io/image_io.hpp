@@ -1,6 +1,6 @@
 #pragma once
 // Image files: reading them with bounds (a regular file of bounded size, decoded by OpenCV)
-// and writing PNG.
+// and writing PNG (libpng).
 
 #include <cstdint>
 #include <filesystem>
@@ -20,8 +20,18 @@ inline constexpr std::uintmax_t kMaxImageFileBytes = 64u << 20;
 [[nodiscard]] Image readImage(const std::filesystem::path& file, int channels,
                               std::uintmax_t max_bytes = kMaxImageFileBytes);
 
-/// The PNG encoding of an image (lossless; same pixels, same bytes on every run).
-[[nodiscard]] std::string encodePng(const Image& image);
+/// How a PNG's pixels are deflated. Both are lossless and read by every PNG decoder.
+enum class PngCompression {
+  kFast,    ///< zlib level 1 with the Sub filter: about half the raw size for rendered images
+  kStored,  ///< deflate's stored blocks: the raw size (3 bytes per BGR pixel), written several
+            ///< times faster; for the many small crops of a dataset
+};
+
+/// The PNG encoding of a 1- (grey) or 3-channel (BGR) image, written with libpng; the same
+/// pixels give the same bytes on every run. Throws std::invalid_argument for an empty image
+/// or another channel count.
+[[nodiscard]] std::string encodePng(const Image& image,
+                                    PngCompression compression = PngCompression::kFast);
 
 /// Writes encodePng(image) to `file` atomically.
 void writePng(const std::filesystem::path& file, const Image& image);
