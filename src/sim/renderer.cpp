@@ -451,7 +451,11 @@ Image SceneRenderer::render(const Camera& camera, const Eigen::Isometry3d& world
   const double image_w = camera.width_px, image_h = camera.height_px;
   const int samples_w = out_width * ss_x, samples_h = out_height * ss_y;
   const double step_x = win_w / samples_w, step_y = win_h / samples_h;
-  std::vector<Eigen::Vector2d> pixels;
+  std::vector<double> xs, ys;  // the tile's sample positions, image px
+  std::vector<char> column_inside, row_inside;
+  std::vector<std::size_t> column_cell;  // lattice cell of each column, and the weight along it
+  std::vector<double> column_weight;
+  std::vector<Eigen::Vector3d> row_nodes;  // the lattice interpolated to one row
   std::vector<Eigen::Vector3d> rays;
   std::vector<Eigen::Vector3d> lattice;
   std::vector<char> inside;
@@ -477,57 +481,81 @@ Image SceneRenderer::render(const Camera& camera, const Eigen::Isometry3d& world
   for (int ty = 0; ty < samples_h; ty += tile_h) {
     for (int tx = 0; tx < samples_w; tx += tile_w) {
       const int nx = std::min(tile_w, samples_w - tx), ny = std::min(tile_h, samples_h - ty);
-      pixels.clear();
-      inside.assign(static_cast<std::size_t>(nx * ny), 0);
+      const std::size_t n = static_cast<std::size_t>(nx) * static_cast<std::size_t>(ny);
+      xs.resize(static_cast<std::size_t>(nx));
+      column_inside.resize(static_cast<std::size_t>(nx));
+      for (int i = 0; i < nx; ++i) {
+        xs[static_cast<std::size_t>(i)] = window_px.x_min + (tx + i + 0.5) * step_x;
+        column_inside[static_cast<std::size_t>(i)] =
+            xs[static_cast<std::size_t>(i)] >= 0.0 && xs[static_cast<std::size_t>(i)] <= image_w;
+      }
+      ys.resize(static_cast<std::size_t>(ny));
+      row_inside.resize(static_cast<std::size_t>(ny));
+      for (int j = 0; j < ny; ++j) {
+        ys[static_cast<std::size_t>(j)] = window_px.y_min + (ty + j + 0.5) * step_y;
+        row_inside[static_cast<std::size_t>(j)] =
+            ys[static_cast<std::size_t>(j)] >= 0.0 && ys[static_cast<std::size_t>(j)] <= image_h;
+      }
+      // Inside the image area [0, width] × [0, height], as Camera::contains.
+      inside.resize(n);
       for (int j = 0; j < ny; ++j) {
         for (int i = 0; i < nx; ++i) {
-          const Eigen::Vector2d p(window_px.x_min + (tx + i + 0.5) * step_x,
-                                  window_px.y_min + (ty + j + 0.5) * step_y);
-          pixels.push_back(p);
           inside[static_cast<std::size_t>(j * nx + i)] =
-              p.x() >= 0.0 && p.x() <= image_w && p.y() >= 0.0 && p.y() <= image_h;  // contains()
+              row_inside[static_cast<std::size_t>(j)] && column_inside[static_cast<std::size_t>(i)];
         }
       }
       // Undistorted rays on a lattice of every kLattice-th sample (and the tile's last),
-      // bilinearly interpolated between: the distortion is smooth, so the error is far below
-      // a pixel's thousandth, at a sixteenth of the cost.
+      // rotated to the world and bilinearly interpolated between (rotation and interpolation
+      // commute): the distortion is smooth, so the error is far below a pixel's thousandth, at
+      // a sixteenth of the cost.
       latticeNodes(nx, nodes_x);
       latticeNodes(ny, nodes_y);
+      const std::size_t w = nodes_x.size();
       // Nodes farther outside the image than a lattice cell serve outside samples only.
       const double reach = kLattice * std::max(step_x, step_y) + 1.0;
-      lattice.resize(nodes_x.size() * nodes_y.size());
+      lattice.resize(w * nodes_y.size());
       for (std::size_t b = 0; b < nodes_y.size(); ++b) {
-        for (std::size_t a = 0; a < nodes_x.size(); ++a) {
-          const Eigen::Vector2d& p = pixels[static_cast<std::size_t>(nodes_y[b] * nx + nodes_x[a])];
-          const bool needed = p.x() > -reach && p.y() > -reach && p.x() < camera.width_px + reach &&
-                              p.y() < camera.height_px + reach;
-          lattice[b * nodes_x.size() + a] =
-              needed ? rayThrough(camera, intrinsics, p) : Eigen::Vector3d::UnitZ();
+        for (std::size_t a = 0; a < w; ++a) {
+          const Eigen::Vector2d p(xs[static_cast<std::size_t>(nodes_x[a])],
+                                  ys[static_cast<std::size_t>(nodes_y[b])]);
+          const bool needed = p.x() > -reach && p.y() > -reach && p.x() < image_w + reach &&
+                              p.y() < image_h + reach;
+          lattice[b * w + a] = needed
+                                   ? Eigen::Vector3d(rotation * rayThrough(camera, intrinsics, p))
+                                   : Eigen::Vector3d::UnitZ();
         }
       }
-      rays.assign(pixels.size(), Eigen::Vector3d::UnitZ());
+      column_cell.resize(static_cast<std::size_t>(nx));
+      column_weight.resize(static_cast<std::size_t>(nx));
+      for (int i = 0; i < nx; ++i) {
+        const std::size_t a =
+            static_cast<std::size_t>(std::min(i / kLattice, static_cast<int>(w) - 2));
+        column_cell[static_cast<std::size_t>(i)] = a;
+        column_weight[static_cast<std::size_t>(i)] =
+            static_cast<double>(i - nodes_x[a]) / std::max(1, nodes_x[a + 1] - nodes_x[a]);
+      }
+      rays.resize(n);
+      row_nodes.resize(w);
       Eigen::Vector3d axis = Eigen::Vector3d::Zero();
       for (int j = 0; j < ny; ++j) {
+        if (!row_inside[static_cast<std::size_t>(j)]) continue;
         const std::size_t b =
             static_cast<std::size_t>(std::min(j / kLattice, static_cast<int>(nodes_y.size()) - 2));
         const double v =
             static_cast<double>(j - nodes_y[b]) / std::max(1, nodes_y[b + 1] - nodes_y[b]);
+        for (std::size_t a = 0; a < w; ++a) {
+          row_nodes[a] = (1 - v) * lattice[b * w + a] + v * lattice[(b + 1) * w + a];
+        }
         for (int i = 0; i < nx; ++i) {
           const std::size_t k = static_cast<std::size_t>(j * nx + i);
           if (!inside[k]) continue;
-          const std::size_t a = static_cast<std::size_t>(
-              std::min(i / kLattice, static_cast<int>(nodes_x.size()) - 2));
-          const double u =
-              static_cast<double>(i - nodes_x[a]) / std::max(1, nodes_x[a + 1] - nodes_x[a]);
-          const std::size_t w = nodes_x.size();
-          const Eigen::Vector3d ray =
-              (1 - v) * ((1 - u) * lattice[b * w + a] + u * lattice[b * w + a + 1]) +
-              v * ((1 - u) * lattice[(b + 1) * w + a] + u * lattice[(b + 1) * w + a + 1]);
-          rays[k] = rotation * ray.normalized();
+          const std::size_t a = column_cell[static_cast<std::size_t>(i)];
+          const double u = column_weight[static_cast<std::size_t>(i)];
+          rays[k] = ((1 - u) * row_nodes[a] + u * row_nodes[a + 1]).normalized();
           axis += rays[k];
         }
       }
-      colors.assign(pixels.size(), Eigen::Vector3d::Zero());
+      colors.assign(n, Eigen::Vector3d::Zero());
       if (axis.norm() > 1e-12) {
         axis.normalize();
         double cos_half = 1.0;
