@@ -48,8 +48,20 @@ std::uint64_t hash(std::uint64_t a, std::int64_t b, std::int64_t c = 0, std::int
 
 // sin(2π turns) to within 0.06: a parabola per half period, for texture detail where the
 // exact curve does not matter.
+// std::floor for |x| < 2⁶², exactly, without the library call baseline x86-64 makes for it.
+double floorOf(double x) {
+  const auto t = static_cast<double>(static_cast<std::int64_t>(x));
+  return t > x ? t - 1.0 : t;
+}
+
+// The distance from x to the nearest integer, in [0, 0.5].
+double toNearestInteger(double x) {
+  const double f = x - floorOf(x);
+  return std::min(f, 1.0 - f);
+}
+
 double wave(double turns) {
-  const double f = 2.0 * (turns - std::floor(turns + 0.5));  // in [−1, 1)
+  const double f = 2.0 * (turns - floorOf(turns + 0.5));  // in [−1, 1)
   return 4.0 * f * (1.0 - std::abs(f));
 }
 
@@ -58,7 +70,7 @@ double unit(std::uint64_t h) { return static_cast<double>(h >> 11) * (1.0 / 9007
 // Value noise on a square lattice of `cell` metres, smoothly interpolated, in [0, 1).
 double valueNoise(std::uint64_t seed, double x, double y, double cell) {
   const double gx = x / cell, gy = y / cell;
-  const double fx = std::floor(gx), fy = std::floor(gy);
+  const double fx = floorOf(gx), fy = floorOf(gy);
   const auto ix = static_cast<std::int64_t>(fx), iy = static_cast<std::int64_t>(fy);
   const double tx = gx - fx, ty = gy - fy;
   const double sx = tx * tx * (3 - 2 * tx), sy = ty * ty * (3 - 2 * ty);
@@ -116,27 +128,27 @@ Eigen::Vector3d floorColor(const FloorLook& look, std::uint64_t seed, double x, 
       const double v = look.along_x ? y : x;
       constexpr double kPlank = 0.14;
       const double pv = v / kPlank;
-      const auto plank = static_cast<std::int64_t>(std::floor(pv));
+      const auto plank = static_cast<std::int64_t>(floorOf(pv));
       const double offset = unit(hashTail(room_head, plank, 1)) * 1.2;
       const double pu = (u + offset) / 1.2;
-      const auto board = static_cast<std::int64_t>(std::floor(pu));
+      const auto board = static_cast<std::int64_t>(floorOf(pu));
       const double tone = 0.85 + 0.3 * unit(hashTail(room_head, plank, board));
       const double grain =
           1.0 + 0.04 * wave(v * 20.0 + 0.6 * wave((u * 5.0 + static_cast<double>(plank)) /
                                                   (2.0 * std::numbers::pi)));
-      const double seam_v = std::min(pv - std::floor(pv), std::ceil(pv) - pv) * kPlank;
-      const double seam_u = std::min(pu - std::floor(pu), std::ceil(pu) - pu) * 1.2;
+      const double seam_v = toNearestInteger(pv) * kPlank;
+      const double seam_u = toNearestInteger(pu) * 1.2;
       const double seam = (seam_v < 0.003 || seam_u < 0.003) ? 0.6 : 1.0;
       return look.base * (tone * grain * seam);
     }
     case FloorMaterial::kTile: {
       const double gx = x / look.tile_m, gy = y / look.tile_m;
-      const double dx = std::min(gx - std::floor(gx), std::ceil(gx) - gx) * look.tile_m;
-      const double dy = std::min(gy - std::floor(gy), std::ceil(gy) - gy) * look.tile_m;
+      const double dx = toNearestInteger(gx) * look.tile_m;
+      const double dy = toNearestInteger(gy) * look.tile_m;
       if (dx < 0.004 || dy < 0.004) return bgr(0.55, 0.55, 0.53);
       const double tone =
-          0.92 + 0.12 * unit(hashTail(room_head, static_cast<std::int64_t>(std::floor(gx)),
-                                      static_cast<std::int64_t>(std::floor(gy))));
+          0.92 + 0.12 * unit(hashTail(room_head, static_cast<std::int64_t>(floorOf(gx)),
+                                      static_cast<std::int64_t>(floorOf(gy))));
       return look.base * (tone * (0.97 + 0.06 * valueNoise(seed + 5, x, y, 0.05)));
     }
     case FloorMaterial::kCarpet: {
