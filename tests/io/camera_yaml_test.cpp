@@ -163,6 +163,20 @@ TEST_F(CameraYamlError, MalformedYaml) {
   expectError("- just\n- a list\n", ":1", "expected a YAML map");
 }
 
+TEST_F(CameraYamlError, DeepNestingIsRefusedBeforeAnyParserRecurses) {
+  // OpenCV's FileStorage overflowed the stack on 50 000 nested brackets (a crash, not an
+  // error); both formats now stop at 64 levels, naming the line.
+  expectError("%YAML:1.0\n---\nx: " + std::string(50000, '['), ":3", "nesting deeper than 64");
+  expectError("image_width: 640\nx: " + std::string(100, '{'), ":2", "nesting deeper than 64");
+  // Brackets inside quotes and comments do not count; 64 levels are still parsed.
+  test::writeText(
+      dir_ / "camera.yaml",
+      replaced(good_, "image_width: 640", "image_width: 640 # " + std::string(99, '[')) +
+          "note: \"" + std::string(99, '{') + "\"\nx: " + std::string(64, '[') +
+          std::string(64, ']') + "\n");
+  EXPECT_EQ(readCamera(dir_ / "camera.yaml").width_px, 640);
+}
+
 TEST(CameraYaml, SmallQuaternionDeviationIsNormalised) {
   TempDir dir;
   test::writeText(dir / "camera.yaml",
