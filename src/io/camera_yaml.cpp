@@ -270,48 +270,15 @@ std::string list(std::initializer_list<double> values) {
   return text + "]";
 }
 
-// Flow collections ([ and {, outside quotes and comments) nested deeper than this are
-// refused before a parser sees them: OpenCV's FileStorage recurses once per level and
-// overflows the stack at a few tens of thousands; no camera file needs more than three.
-constexpr int kMaxNesting = 64;
-
-void checkNesting(const std::string& content, const std::filesystem::path& file) {
-  int depth = 0;
-  std::size_t line = 1;
-  char quote = 0;
-  bool comment = false;
-  for (const char c : content) {
-    if (c == '\n') {
-      ++line;
-      comment = false;
-      continue;
-    }
-    if (comment) continue;
-    if (quote) {
-      if (c == quote) quote = 0;
-      continue;
-    }
-    if (c == '"' || c == '\'') {
-      quote = c;
-    } else if (c == '#') {
-      comment = true;
-    } else if (c == '[' || c == '{') {
-      if (++depth > kMaxNesting) {
-        throw DataError(file, line,
-                        "nesting deeper than " + std::to_string(kMaxNesting) +
-                            " levels of [ or {: not a camera file");
-      }
-    } else if ((c == ']' || c == '}') && depth > 0) {
-      --depth;
-    }
-  }
-}
-
 }  // namespace
 
 Camera readCamera(const std::filesystem::path& file) {
   const std::string content = readFile(file);
-  checkNesting(content, file);
+  if (const FlowNesting nesting = flowNesting(content, kMaxYamlNesting); nesting.line_past_limit) {
+    throw DataError(file, nesting.line_past_limit,
+                    "nesting deeper than " + std::to_string(kMaxYamlNesting) +
+                        " levels of [ or {: not a camera file");
+  }
   if (content.rfind("%YAML:", 0) == 0 || content.find("!!opencv-matrix") != std::string::npos) {
     return readOpenCv(file);
   }

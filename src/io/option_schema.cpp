@@ -13,37 +13,6 @@ namespace voxmatch::io {
 namespace {
 
 constexpr std::uintmax_t kMaxFileBytes = 1 << 20;
-constexpr int kMaxNesting = 64;
-
-// The deepest nesting of flow collections ([ and {) outside quoted scalars: yaml-cpp's
-// parser recurses once per level.
-int flowNesting(const std::string& text) {
-  int depth = 0;
-  int deepest = 0;
-  char quote = 0;
-  for (std::size_t i = 0; i < text.size(); ++i) {
-    const char c = text[i];
-    if (quote != 0) {
-      if (c == '\\' && quote == '"') {
-        ++i;
-      } else if (c == quote) {
-        quote = 0;
-      }
-      continue;
-    }
-    if (c == '#') {
-      while (i < text.size() && text[i] != '\n') ++i;
-    } else if (c == '"' || c == '\'') {
-      quote = c;
-    } else if (c == '[' || c == '{') {
-      deepest = std::max(deepest, ++depth);
-    } else if ((c == ']' || c == '}') && depth > 0) {
-      --depth;
-    }
-  }
-  return deepest;
-}
-
 // The entry of `key` in a table's entries (const or not), or null.
 template <typename Entries>
 auto lookup(Entries& entries, const std::string& key) -> decltype(&entries.front()) {
@@ -180,8 +149,9 @@ void OptionTable::readYaml(const std::filesystem::path& file) {
     throw DataError(file, 0, "an options file must be at most 1 MiB", std::to_string(bytes));
   }
   const std::string text = readFile(file);
-  if (flowNesting(text) > kMaxNesting) {
-    throw DataError(file, 0, "nested more than " + std::to_string(kMaxNesting) + " levels deep");
+  if (const FlowNesting nesting = flowNesting(text, kMaxYamlNesting); nesting.line_past_limit) {
+    throw DataError(file, nesting.line_past_limit,
+                    "nested more than " + std::to_string(kMaxYamlNesting) + " levels deep");
   }
   YAML::Node root;
   try {

@@ -1,5 +1,6 @@
 #include "voxmatch/io/text.hpp"
 
+#include <algorithm>
 #include <cctype>
 #include <charconv>
 #include <cmath>
@@ -48,6 +49,37 @@ std::vector<TextLine> readTextLines(const std::filesystem::path& file) {
     lines.push_back({number, std::move(text)});
   }
   return lines;
+}
+
+FlowNesting flowNesting(std::string_view text, int limit) {
+  FlowNesting result;
+  int depth = 0;
+  std::size_t line = 1;
+  char quote = 0;
+  for (std::size_t i = 0; i < text.size(); ++i) {
+    const char c = text[i];
+    if (c == '\n') ++line;
+    if (quote != 0) {
+      if (c == '\\' && quote == '"') {
+        if (i + 1 < text.size() && text[i + 1] == '\n') ++line;
+        ++i;
+      } else if (c == quote) {
+        quote = 0;
+      }
+      continue;
+    }
+    if (c == '#') {
+      while (i + 1 < text.size() && text[i + 1] != '\n') ++i;
+    } else if (c == '"' || c == '\'') {
+      quote = c;
+    } else if (c == '[' || c == '{') {
+      result.deepest = std::max(result.deepest, ++depth);
+      if (depth > limit && result.line_past_limit == 0) result.line_past_limit = line;
+    } else if ((c == ']' || c == '}') && depth > 0) {
+      --depth;
+    }
+  }
+  return result;
 }
 
 std::string readFile(const std::filesystem::path& file) {

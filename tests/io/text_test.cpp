@@ -62,4 +62,14 @@ TEST(Text, SplitsCommaListsKeepingEmptyItems) {
 }
 
 }  // namespace
+TEST(Text, FlowNestingCountsBracketsOutsideQuotesAndComments) {
+  EXPECT_EQ(flowNesting("a: [1, {b: [2]}]\n", 64).deepest, 3);
+  EXPECT_EQ(flowNesting("a: '[[[' # [[[[\nb: \"{{\\\"{\"\n", 64).deepest, 0);
+  const FlowNesting deep = flowNesting("a: 1\nb: [[\n  [[\n", 3);
+  EXPECT_EQ(deep.deepest, 4);
+  EXPECT_EQ(deep.line_past_limit, 3u);  // the fourth [ opens on line 3
+  EXPECT_EQ(flowNesting(std::string(100000, '['), 64).line_past_limit, 1u);
+  EXPECT_EQ(flowNesting("[[]]", 2).line_past_limit, 0u);
+}
+
 }  // namespace voxmatch::io

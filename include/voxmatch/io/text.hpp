@@ -24,6 +24,18 @@ struct TextLine {
 /// Whole file as a string; throws DataError when it cannot be opened.
 [[nodiscard]] std::string readFile(const std::filesystem::path& file);
 
+/// The deepest nesting of YAML flow collections ([ and {) in `text`, outside quoted scalars
+/// and comments, and the 1-based line where it first exceeds `limit` (0 when it never does).
+struct FlowNesting {
+  int deepest = 0;
+  std::size_t line_past_limit = 0;
+};
+[[nodiscard]] FlowNesting flowNesting(std::string_view text, int limit);
+
+/// The nesting every YAML reader allows before parsing: yaml-cpp and OpenCV's FileStorage
+/// recurse once per level (FileStorage overflows the stack at a few tens of thousands).
+inline constexpr int kMaxYamlNesting = 64;
+
 /// Splits on runs of spaces and tabs.
 [[nodiscard]] std::vector<std::string_view> splitWhitespace(std::string_view text);
 
