@@ -225,10 +225,27 @@ Camera readOpenCv(const std::filesystem::path& file) {
   const cv::FileNode extrinsic = fs["body_from_camera"];
   if (extrinsic.empty()) throw DataError(file, 0, "missing field", "body_from_camera");
   if (extrinsic.isMap() && !extrinsic["translation"].empty()) {
-    std::vector<double> t;
-    std::vector<double> q;
-    extrinsic["translation"] >> t;
-    extrinsic["quaternion"] >> q;
+    // A list of numbers each; anything else (a string, a map) is OpenCV's exception, made a
+    // one-line error here.
+    const auto numbers = [&](const char* key) {
+      std::vector<double> values;
+      const cv::FileNode node = extrinsic[key];
+      bool numeric = node.isSeq();
+      for (const cv::FileNode& v : node) numeric = numeric && (v.isReal() || v.isInt());
+      if (!numeric) {
+        throw DataError(file, 0,
+                        std::string("body_from_camera.") + key + ": expected a list of numbers");
+      }
+      try {
+        node >> values;
+      } catch (const cv::Exception&) {
+        throw DataError(file, 0,
+                        std::string("body_from_camera.") + key + ": expected a list of numbers");
+      }
+      return values;
+    };
+    const std::vector<double> t = numbers("translation");
+    const std::vector<double> q = numbers("quaternion");
     if (t.size() != 3 || q.size() != 4) {
       throw DataError(file, 0, "body_from_camera: expected translation[3] and quaternion[4]");
     }

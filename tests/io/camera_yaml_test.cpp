@@ -151,6 +151,30 @@ TEST(CameraYaml, OpenCvExtrinsicMustBeRigid) {
                     "body_from_camera: not a rigid transform");
 }
 
+TEST(CameraYaml, OpenCvExtrinsicMapReadsNumbersOnly) {
+  // body_from_camera as a translation/quaternion map in an OpenCV file: read when both are
+  // lists of numbers; anything else is one error line, not OpenCV's exception.
+  TempDir dir;
+  const std::string head =
+      "%YAML:1.0\n---\nimage_width: 640\nimage_height: 480\n"
+      "camera_matrix: !!opencv-matrix\n  rows: 3\n  cols: 3\n  dt: d\n"
+      "  data: [500, 0, 320, 0, 500, 240, 0, 0, 1]\nbody_from_camera:\n";
+  const auto read = [&](const std::string& extrinsic) {
+    test::writeText(dir / "camera.yaml", head + extrinsic);
+    return readCamera(dir / "camera.yaml");
+  };
+  EXPECT_EQ(read("  translation: [0, 0, 0.1]\n  quaternion: [-0.5, 0.5, -0.5, 0.5]\n")
+                .body_from_camera.translation()
+                .z(),
+            0.1);
+  EXPECT_DATA_ERROR((void)read("  translation: abc\n  quaternion: [-0.5, 0.5, -0.5, 0.5]\n"),
+                    "camera.yaml", "body_from_camera.translation: expected a list of numbers");
+  EXPECT_DATA_ERROR((void)read("  translation: [0, 0, 0.1]\n  quaternion: [a, b, c, d]\n"),
+                    "camera.yaml", "body_from_camera.quaternion: expected a list of numbers");
+  EXPECT_DATA_ERROR((void)read("  translation: [0, 0]\n  quaternion: [-0.5, 0.5, -0.5, 0.5]\n"),
+                    "camera.yaml", "expected translation[3] and quaternion[4]");
+}
+
 TEST_F(CameraYamlError, QuaternionFarFromUnitLength) {
   expectError(replaced(good_, "[-0.5, 0.5, -0.5, 0.5]", "[-0.5, 0.5, -0.5, 0.7]"), ":14",
               "body_from_camera.quaternion: not of unit length");
