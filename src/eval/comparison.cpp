@@ -104,6 +104,11 @@ struct YamlReader {
     if (!node.IsScalar()) throw DataError(file, line(node), key + ": expected a value");
     return node.Scalar();
   }
+  // A map key: a plain name (a list or map as a key is an error, not yaml-cpp's exception).
+  [[nodiscard]] std::string key(const YAML::Node& node) const {
+    if (!node.IsScalar()) throw DataError(file, line(node), "expected a key name");
+    return node.Scalar();
+  }
   [[nodiscard]] double number(const YAML::Node& node, const std::string& key) const {
     return io::parseDouble(scalar(node, key), file, line(node), key);
   }
@@ -287,7 +292,7 @@ StudyConfig readStudyConfig(const std::filesystem::path& file) {
   StudyConfig config;
   bool have_datasets = false;
   for (const auto& item : root) {
-    const std::string key = item.first.as<std::string>();
+    const std::string key = y.key(item.first);
     const YAML::Node& value = item.second;
     if (key == "datasets") {
       have_datasets = true;
@@ -300,7 +305,7 @@ StudyConfig readStudyConfig(const std::filesystem::path& file) {
         StudyDataset d;
         std::vector<std::string> clutters;
         for (const auto& field : entry) {
-          const std::string k = field.first.as<std::string>();
+          const std::string k = y.key(field.first);
           const YAML::Node& v = field.second;
           if (k == "name") {
             d.name = y.scalar(v, k);

@@ -138,6 +138,9 @@ TEST(StudyConfig, BadFilesNameTheFileAndLine) {
   rejects("datasets: [{preset: tiny}]\ncarve: [maybe]\n", "s.yaml:2", "true or false");
   rejects("datasets: [{preset: tiny, seed: -1}]\n", "s.yaml:1", "seed");
   rejects("datasets: [{preset: tiny\n", "s.yaml", "malformed YAML");
+  // A list or a map as a key (yaml-cpp's "bad conversion" before), at the top or in a dataset.
+  rejects("datasets: [{preset: tiny}]\n? [a, b]\n: 1\n", "s.yaml:2", "expected a key name");
+  rejects("datasets: [{preset: tiny, {a: b}: 1}]\n", "s.yaml:1", "expected a key name");
   // Semantic errors are OptionErrors naming what is wrong.
   const auto invalid = [&](const std::string& text, const std::string& message) {
     test::writeText(dir / "s.yaml", text);
