@@ -31,6 +31,16 @@ class CocoReader {
       root = json::parse(text);
     } catch (const json::parse_error& e) {
       throw DataError(file_, lineAtByte(text, e.byte), "malformed JSON", e.what());
+    } catch (const json::out_of_range& e) {
+      // A number beyond a double's range ("number overflow parsing '1e309'"): the line of the
+      // token the message quotes.
+      const std::string what = e.what();
+      const auto open = what.find('\''), close = what.rfind('\'');
+      const std::string token =
+          open != std::string::npos && close > open ? what.substr(open + 1, close - open - 1) : "";
+      const auto at = token.empty() ? std::string::npos : text.find(token);
+      throw DataError(file_, at == std::string::npos ? 0 : lineAtByte(text, at),
+                      "number out of range (beyond ±1.8e308)", token);
     }
     if (root.is_array()) {
       // A bare COCO results list: image_id is the frame id.

@@ -31,7 +31,7 @@ class SceneReader {
     json root;
     try {
       root = json::parse(text);
-    } catch (const json::parse_error& e) {
+    } catch (const json::exception& e) {  // syntax, or a number beyond a double's range
       throw DataError(file_, 0, "malformed JSON", e.what());
     }
     Scene s;

@@ -95,6 +95,9 @@ TEST(CocoJson, RejectsBadInput) {
          "images[1]: file_name matches no frame's image (images/c.png)");
   expect(replaced(kGood, "\"id\": 11", "\"id\": 10"), ": ", "images[1]: duplicate image id (10)");
   expect(R"({"annotations": []})", ": ", "missing field images");
+  // A number beyond a double's range is an error at its line, not an internal error.
+  expect(replaced(kGood, "\"score\": 0.4", "\"score\": 1e309"), ":6",
+         "number out of range (beyond ±1.8e308) (1e309)");
 }
 
 TEST(CocoJson, ASessionCanCarryDetectionsAsJson) {
