@@ -278,20 +278,16 @@ Eigen::Vector3d rgbOf(const std::array<std::uint8_t, 3>& c) {
 
 // An impostor as set up for one camera position.
 struct Billboard {
-  const SceneObject* object;
   const ObjectView* view;
   Eigen::Vector3d center, normal, right, up;
-  double metres_per_px;
   double px_per_metre;
   double distance;  // from the camera to the centre, along the normal
   double col_mid, row_mid;
-  double radius;
 };
 
 Billboard billboard(const SceneRenderer::Impostor& impostor,
                     const Eigen::Vector3d& camera_in_world) {
   Billboard b{};
-  b.object = impostor.object;
   const OrientedBox& box = impostor.object->extent;
   b.center = impostor.center;
   Eigen::Vector3d to_camera = camera_in_world - b.center;
@@ -321,12 +317,10 @@ Billboard billboard(const SceneRenderer::Impostor& impostor,
   const double height = box.z_max - box.z_min;
   const double vertical = height * std::cos(elevation) + depth * std::abs(std::sin(elevation));
   const PixelRect& m = b.view->mask_bounds;
-  b.metres_per_px = std::max(across, vertical) / std::max(m.width, m.height);
+  const double metres_per_px = std::max(across, vertical) / std::max(m.width, m.height);
+  b.px_per_metre = 1.0 / metres_per_px;
   b.col_mid = m.x + 0.5 * m.width;
   b.row_mid = m.y + 0.5 * m.height;
-  // Only mask pixels are ever hit, and they lie within half the mask's diagonal of its centre.
-  b.radius = b.metres_per_px * 0.5 * std::hypot(m.width, m.height);
-  b.px_per_metre = 1.0 / b.metres_per_px;
   return b;
 }
 
@@ -489,25 +483,24 @@ Image SceneRenderer::render(const Camera& camera, const Eigen::Isometry3d& world
     solid_distances.push_back(distanceToBox(solid, local_origins.back()));
   }
   std::vector<Candidate> candidates;
+  // Sample positions along one axis of the tile, and whether each is within the image.
+  const auto axisSamples = [](int first, int count, double start, double step, double limit,
+                              std::vector<double>& at, std::vector<char>& within) {
+    at.resize(static_cast<std::size_t>(count));
+    within.resize(static_cast<std::size_t>(count));
+    for (int i = 0; i < count; ++i) {
+      const auto k = static_cast<std::size_t>(i);
+      at[k] = start + (first + i + 0.5) * step;
+      within[k] = at[k] >= 0.0 && at[k] <= limit;
+    }
+  };
   const int tile_w = kTile * ss_x, tile_h = kTile * ss_y;
   for (int ty = 0; ty < samples_h; ty += tile_h) {
     for (int tx = 0; tx < samples_w; tx += tile_w) {
       const int nx = std::min(tile_w, samples_w - tx), ny = std::min(tile_h, samples_h - ty);
       const std::size_t n = static_cast<std::size_t>(nx) * static_cast<std::size_t>(ny);
-      xs.resize(static_cast<std::size_t>(nx));
-      column_inside.resize(static_cast<std::size_t>(nx));
-      for (int i = 0; i < nx; ++i) {
-        xs[static_cast<std::size_t>(i)] = window_px.x_min + (tx + i + 0.5) * step_x;
-        column_inside[static_cast<std::size_t>(i)] =
-            xs[static_cast<std::size_t>(i)] >= 0.0 && xs[static_cast<std::size_t>(i)] <= image_w;
-      }
-      ys.resize(static_cast<std::size_t>(ny));
-      row_inside.resize(static_cast<std::size_t>(ny));
-      for (int j = 0; j < ny; ++j) {
-        ys[static_cast<std::size_t>(j)] = window_px.y_min + (ty + j + 0.5) * step_y;
-        row_inside[static_cast<std::size_t>(j)] =
-            ys[static_cast<std::size_t>(j)] >= 0.0 && ys[static_cast<std::size_t>(j)] <= image_h;
-      }
+      axisSamples(tx, nx, window_px.x_min, step_x, image_w, xs, column_inside);
+      axisSamples(ty, ny, window_px.y_min, step_y, image_h, ys, row_inside);
       // Inside the image area [0, width] × [0, height], as Camera::contains.
       inside.resize(n);
       for (int j = 0; j < ny; ++j) {
@@ -638,7 +631,7 @@ Image SceneRenderer::render(const Camera& camera, const Eigen::Isometry3d& world
           }
           // The billboard faces the camera through its centre: no ray meets its plane nearer
           // than the centre's distance.
-          candidates.push_back({(boards[b].center - origin).norm(), nullptr, nullptr, &boards[b]});
+          candidates.push_back({boards[b].distance, nullptr, nullptr, &boards[b]});
         }
         // Insertion sort: a handful of candidates, equal bounds kept in the order above.
         for (std::size_t a = 1; a < candidates.size(); ++a) {
