@@ -85,6 +85,12 @@ const RenderFixture* renderFixture() {
   return fixture ? &*fixture : nullptr;
 }
 
+// The true camera pose of the frame that holds detection `d` of the fixture's home.
+Eigen::Isometry3d cameraPoseOf(const RenderFixture& f, const voxmatch::Detection& d) {
+  return f.home.truth.poses()[*f.home.episode.frameIndex(d.frame_id)] *
+         f.home.true_camera.body_from_camera;
+}
+
 void BM_RenderCrop(benchmark::State& state) {
   const RenderFixture* f = renderFixture();
   if (!f) {
@@ -96,8 +102,7 @@ void BM_RenderCrop(benchmark::State& state) {
   std::size_t i = 0;
   for (auto _ : state) {
     const auto& d = detections[i++ % detections.size()];
-    const auto pose = f->home.truth.poses()[*f->home.episode.frameIndex(d.frame_id)] *
-                      f->home.true_camera.body_from_camera;
+    const auto pose = cameraPoseOf(*f, d);
     benchmark::DoNotOptimize(
         renderCrop(renderer, f->home.true_camera, pose, d.box_px, voxmatch::io::CropOptions{}, {}));
   }
@@ -131,8 +136,7 @@ void BM_RenderDemoHomeCrops(benchmark::State& state) {
   const auto& detections = f->home.episode.detections();
   for (auto _ : state) {
     for (const auto& d : detections) {
-      const auto pose = f->home.truth.poses()[*f->home.episode.frameIndex(d.frame_id)] *
-                        f->home.true_camera.body_from_camera;
+      const auto pose = cameraPoseOf(*f, d);
       const auto crop = renderCrop(renderer, f->home.true_camera, pose, d.box_px,
                                    f->options.appearance.crop, framePhotometric(1, 0, 0));
       benchmark::DoNotOptimize(
@@ -154,8 +158,7 @@ void BM_RenderFrame(benchmark::State& state) {
   std::size_t i = 0;
   for (auto _ : state) {
     const auto& d = detections[(i++ * 37) % detections.size()];
-    const auto pose = f->home.truth.poses()[*f->home.episode.frameIndex(d.frame_id)] *
-                      f->home.true_camera.body_from_camera;
+    const auto pose = cameraPoseOf(*f, d);
     benchmark::DoNotOptimize(renderer.renderFrame(f->home.true_camera, pose, {}));
   }
   state.SetItemsProcessed(state.iterations());  // frames

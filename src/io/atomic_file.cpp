@@ -23,6 +23,23 @@ std::filesystem::path parentOf(const std::filesystem::path& path) {
   return parent.empty() ? std::filesystem::path(".") : parent;
 }
 
+// Writes `content` to `path` (created or truncated) and flushes; on failure removes what was
+// written and returns false.
+bool writeBytes(const std::filesystem::path& path, std::string_view content) {
+  bool written = false;
+  {
+    std::ofstream out(path, std::ios::binary | std::ios::trunc);
+    out.write(content.data(), static_cast<std::streamsize>(content.size()));
+    out.flush();
+    written = static_cast<bool>(out);
+  }
+  if (!written) {
+    std::error_code ignored;
+    std::filesystem::remove(path, ignored);
+  }
+  return written;
+}
+
 }  // namespace
 
 void writeFileAtomically(const std::filesystem::path& file, std::string_view content) {
@@ -31,16 +48,7 @@ void writeFileAtomically(const std::filesystem::path& file, std::string_view con
     throw DataError(file, 0, "output folder does not exist", folder.string());
   }
   const auto temporary = uniqueSibling(file);
-  {
-    std::ofstream out(temporary, std::ios::binary | std::ios::trunc);
-    out.write(content.data(), static_cast<std::streamsize>(content.size()));
-    out.flush();
-    if (!out) {
-      std::error_code ignored;
-      std::filesystem::remove(temporary, ignored);
-      throw DataError(file, 0, "cannot write file");
-    }
-  }
+  if (!writeBytes(temporary, content)) throw DataError(file, 0, "cannot write file");
   std::error_code ec;
   std::filesystem::rename(temporary, file, ec);
   if (ec) {
@@ -51,18 +59,7 @@ void writeFileAtomically(const std::filesystem::path& file, std::string_view con
 }
 
 void writeStagedFile(const std::filesystem::path& file, std::string_view content) {
-  bool written = false;
-  {
-    std::ofstream out(file, std::ios::binary | std::ios::trunc);
-    out.write(content.data(), static_cast<std::streamsize>(content.size()));
-    out.flush();
-    written = static_cast<bool>(out);
-  }
-  if (!written) {
-    std::error_code ignored;
-    std::filesystem::remove(file, ignored);
-    throw DataError(file, 0, "cannot write file");
-  }
+  if (!writeBytes(file, content)) throw DataError(file, 0, "cannot write file");
 }
 
 StagedFolder::StagedFolder(std::filesystem::path target, bool replace_existing)

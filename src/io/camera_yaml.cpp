@@ -232,13 +232,14 @@ Camera readOpenCv(const std::filesystem::path& file) {
       const cv::FileNode node = extrinsic[key];
       bool numeric = node.isSeq();
       for (const cv::FileNode& v : node) numeric = numeric && (v.isReal() || v.isInt());
-      if (!numeric) {
-        throw DataError(file, 0,
-                        std::string("body_from_camera.") + key + ": expected a list of numbers");
+      if (numeric) {
+        try {
+          node >> values;
+        } catch (const cv::Exception&) {
+          numeric = false;
+        }
       }
-      try {
-        node >> values;
-      } catch (const cv::Exception&) {
+      if (!numeric) {
         throw DataError(file, 0,
                         std::string("body_from_camera.") + key + ": expected a list of numbers");
       }
