@@ -513,7 +513,8 @@ Image SceneRenderer::render(const Camera& camera, const Eigen::Isometry3d& world
       // rotated to the world and bilinearly interpolated between (rotation and interpolation
       // commute). Samples are less than 2 image px apart, so cells span at most 8 px, over
       // which the distortion is smooth: an interpolated ray reprojects within 0.005 px for the
-      // demo camera's lens (k1 = −0.04) and 0.07 px for a strong one (k1 = −0.25).
+      // demo camera's lens (k1 = −0.04) and 0.07 px for a strong one (k1 = −0.25)
+      // (benchmarks/lattice_error.py).
       latticeNodes(nx, nodes_x);
       latticeNodes(ny, nodes_y);
       const std::size_t w = nodes_x.size();
