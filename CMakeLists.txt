@@ -6,6 +6,7 @@ project(voxmatch VERSION 0.1.0 LANGUAGES C CXX
 
 option(VOXMATCH_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(VOXMATCH_BUILD_BENCHMARKS "Build the Google Benchmark kernels" OFF)
+option(VOXMATCH_SANITIZE "Build everything with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
@@ -40,6 +41,14 @@ pkg_check_modules(PLPLOTCXX REQUIRED IMPORTED_TARGET plplot-c++)
 find_package(Torch REQUIRED)
 
 set(VOXMATCH_WARNINGS -Wall -Wextra -Wpedantic)
+
+# ASan + UBSan for every target (the test suite's sanitizer configuration, run by .ci/run).
+# -O1 keeps the build and the tests quick; assertions stay on; any report aborts the process.
+if(VOXMATCH_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=all
+                      -fno-omit-frame-pointer -O1 -UNDEBUG)
+  add_link_options(-fsanitize=address,undefined)
+endif()
 
 add_subdirectory(src)
 add_subdirectory(apps)

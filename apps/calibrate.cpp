@@ -15,6 +15,7 @@
 #include "option_flags.hpp"
 #include "voxmatch/calib/calibrate.hpp"
 #include "voxmatch/core/error.hpp"
+#include "voxmatch/io/atomic_file.hpp"
 #include "voxmatch/io/camera_yaml.hpp"
 #include "voxmatch/io/dataset.hpp"
 #include "voxmatch/io/text.hpp"
@@ -83,6 +84,11 @@ int runCalibrate(const CalibrateArgs& args) {
   refiner.floor_z_m = mining_options.voxel.floor_z_m;
   refiner.floor_below_body = mining_options.voxel.floor_below_body;
   options.validate();
+  if (args.out) {
+    io::requireOutputApart(
+        "--out", *args.out,
+        {{"the dataset", args.dataset}, {"the --config file", args.config.value_or("")}});
+  }
   if (args.out && std::filesystem::exists(*args.out) && !args.force) {
     throw DataError(*args.out, 0, "output already exists (pass --force to replace it)");
   }

@@ -176,6 +176,13 @@ int runCompare(const CompareArgs& args) {
     runs.push_back(study.grid.expand(d.name));
     total += runs.back().size();
   }
+  std::vector<io::InputPath> inputs = {{"the --config file", args.config.value_or("")},
+                                       {"the --mine-config file", args.mine_config.value_or("")}};
+  for (const auto& d : study.datasets) {
+    inputs.push_back({"the dataset", d.path});
+    inputs.push_back({"the mine config", d.mine_config.value_or("")});
+  }
+  io::requireOutputApart("--out", args.out, inputs);
   io::StagedFolder staged(args.out, args.force);
   const fs::path root = staged.path();
   fs::create_directories(root / "runs");

@@ -86,14 +86,8 @@ int runCrops(const CropsArgs& args) {
   if (args.threads < 0) {
     throw OptionError("--threads", "must be >= 0 (0: every core)", std::to_string(args.threads));
   }
+  io::requireOutputApart("--out", args.out, {{"the dataset", args.dataset}});
   const io::Dataset dataset = io::loadDataset(args.dataset);
-  // The output must not replace or sit inside what it reads.
-  const fs::path in = fs::weakly_canonical(fs::absolute(args.dataset));
-  const fs::path target = fs::weakly_canonical(fs::absolute(args.out));
-  const auto [a, b] = std::mismatch(in.begin(), in.end(), target.begin(), target.end());
-  if (a == in.end() || b == target.end()) {
-    throw OptionError("--out", "must not be, contain or lie inside the dataset", args.out.string());
-  }
   io::StagedFolder staged(args.out, args.force);
   const io::CropRun run = io::writeDatasetCrops(dataset, staged.path(), args.crop, args.threads);
   if (args.contact_sheet) {

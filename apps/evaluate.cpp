@@ -17,6 +17,7 @@
 #include "voxmatch/eval/explain.hpp"
 #include "voxmatch/eval/metrics.hpp"
 #include "voxmatch/eval/plot.hpp"
+#include "voxmatch/io/atomic_file.hpp"
 #include "voxmatch/io/dataset.hpp"
 #include "voxmatch/io/session.hpp"
 #include "voxmatch/io/text.hpp"
@@ -231,6 +232,11 @@ int runEvaluate(const EvaluateArgs& args_in) {
   args.options.validate();
   if (args.pr_png && args.pr_png->extension() != ".png") {
     throw OptionError("--pr-png", "must name a .png file", args.pr_png->string());
+  }
+  if (args.pr_png) {
+    std::vector<io::InputPath> inputs = {{"the dataset", args.dataset}};
+    for (const auto& file : args.pairs) inputs.push_back({"the --pairs input", file});
+    io::requireOutputApart("--pr-png", *args.pr_png, inputs);
   }
   const io::Dataset data = io::loadDataset(args.dataset, args.read, io::Objects::kRead);
   data.requireGroundTruth("evaluate");

@@ -8,6 +8,7 @@
 #include "commands.hpp"
 #include "perturbation_options.hpp"
 #include "voxmatch/core/error.hpp"
+#include "voxmatch/io/atomic_file.hpp"
 #include "voxmatch/io/kitti.hpp"
 #include "voxmatch/io/session.hpp"
 
@@ -84,6 +85,9 @@ int runImportKitti(const ImportArgs& args) {
   options.image_width_px = width;
   options.image_height_px = height;
   options.calibration = args.calibration.empty() ? findCalibration(args.root) : args.calibration;
+  io::requireOutputApart(
+      "--out", args.out,
+      {{"the KITTI root", args.root}, {"the --calib file", options.calibration}});
   const std::vector<std::string> sequences =
       args.sequences.empty() ? findSequences(args.root) : args.sequences;
   const std::string pose_folder = args.poses == "oxts" ? "oxts_tum" : "orbslam3";

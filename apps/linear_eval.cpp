@@ -52,6 +52,12 @@ std::string npyBytes(const torch::Tensor& matrix) {
 }
 
 int runLinearEval(const LinearEvalArgs& args) {
+  if (args.embeddings) {
+    io::requireOutputApart("--embeddings", *args.embeddings,
+                           {{"the model", args.model},
+                            {"the dataset", args.dataset},
+                            {"the crop root", args.crops.value_or("")}});
+  }
   if (args.threads < 0) {
     throw OptionError("--threads", "must be >= 0 (0: every core)", std::to_string(args.threads));
   }

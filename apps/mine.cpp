@@ -37,6 +37,8 @@ std::string mineToFolder(const MineJob& job) {
   const std::unique_ptr<mining::Miner> miner = options.makeMiner();
   const bool voxel = options.method == "voxel";
   const bool maps = voxel && job.maps;
+  io::requireOutputApart("--out", job.out,
+                         {{"the dataset", job.dataset}, {"the crop root", job.crops.value_or("")}});
   io::StagedFolder staged(job.out, job.force);
   const auto start = std::chrono::steady_clock::now();
   const io::Dataset dataset = io::loadDataset(job.dataset, job.read);
@@ -154,6 +156,7 @@ struct MineArgs {
 // Options: the YAML config (mining_options.hpp) first, then the flags.
 int runMine(const MineArgs& args) {
   MineJob job = args.job;
+  io::requireOutputApart("--out", job.out, {{"the --config file", args.config.value_or("")}});
   io::OptionTable table = mining::miningOptionTable(job.options);
   if (args.config) table.readYaml(*args.config);
   applyOptionFlags(args.options, table);

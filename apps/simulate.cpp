@@ -11,6 +11,7 @@
 #include "commands.hpp"
 #include "perturbation_options.hpp"
 #include "voxmatch/core/error.hpp"
+#include "voxmatch/io/atomic_file.hpp"
 #include "voxmatch/io/camera_yaml.hpp"
 #include "voxmatch/sim/simulator.hpp"
 
@@ -117,6 +118,9 @@ sim::SimulatorOptions buildOptions(const SimulateArgs& a) {
 
 int runSimulate(const SimulateArgs& args) {
   const sim::SimulatorOptions options = buildOptions(args);
+  io::requireOutputApart("--out", args.out,
+                         {{"the --camera file", args.camera.value_or("")},
+                          {"the ETH-80 root", options.appearance.root}});
   const bool show_progress = ::isatty(STDERR_FILENO) != 0;
   const auto start = std::chrono::steady_clock::now();
   const auto summary = sim::simulateDataset(

@@ -32,6 +32,13 @@ int runTrain(TrainArgs args) {
   if (!loss) throw OptionError("--loss", "must be simclr, simsiam or triplet", args.loss);
   args.options.loss = *loss;
   args.options.validate();
+  io::requireOutputApart(
+      "--out", args.out,
+      {{"the dataset", args.dataset},
+       {"the crop root", args.crops.value_or("")},
+       {"the --positives file", args.positives == "none" || args.positives == "truth"
+                                    ? fs::path()
+                                    : fs::path(args.positives)}});
   const io::Dataset dataset = io::loadDataset(args.dataset, {}, io::Objects::kRead);
   const ssl::CropSet crops = ssl::loadCropSet(dataset, args.crops.value_or(args.dataset),
                                               args.options.image_size, args.options.split);

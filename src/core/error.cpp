@@ -5,8 +5,16 @@
 namespace voxmatch {
 namespace {
 
-// An error is printed as one line: line breaks inside a message or value become spaces.
+// An error is printed as one line: line breaks inside a message or value become spaces, and a
+// text longer than kMaxEchoedBytes is cut (at a UTF-8 character boundary) and says so.
 std::string oneLine(std::string text) {
+  if (text.size() > kMaxEchoedBytes) {
+    std::size_t cut = kMaxEchoedBytes;
+    while (cut > 0 && (static_cast<unsigned char>(text[cut]) & 0xC0u) == 0x80u) --cut;
+    const std::size_t total = text.size();
+    text.resize(cut);
+    text.append("… [").append(std::to_string(total)).append(" bytes in all]");
+  }
   for (char& c : text) {
     if (c == '\n' || c == '\r') c = ' ';
   }

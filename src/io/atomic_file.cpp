@@ -2,6 +2,7 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
 #include <fstream>
 #include <system_error>
@@ -55,6 +56,32 @@ void writeFileAtomically(const std::filesystem::path& file, std::string_view con
     std::error_code ignored;
     std::filesystem::remove(temporary, ignored);
     throw DataError(file, 0, "cannot move file into place", ec.message());
+  }
+}
+
+bool pathsOverlap(const std::filesystem::path& a, const std::filesystem::path& b) {
+  const auto resolved = [](const std::filesystem::path& p) {
+    std::filesystem::path r = std::filesystem::weakly_canonical(std::filesystem::absolute(p));
+    if (r.filename().empty()) r = r.parent_path();  // "dir/" names dir
+    return r;
+  };
+  const std::filesystem::path ra = resolved(a);
+  const std::filesystem::path rb = resolved(b);
+  const auto [ia, ib] = std::mismatch(ra.begin(), ra.end(), rb.begin(), rb.end());
+  return ia == ra.end() || ib == rb.end();
+}
+
+void requireOutputApart(std::string_view out_option, const std::filesystem::path& out,
+                        const std::vector<InputPath>& inputs) {
+  for (const InputPath& input : inputs) {
+    if (input.path.empty() || !std::filesystem::exists(input.path)) continue;
+    if (pathsOverlap(out, input.path)) {
+      throw OptionError(std::string(out_option),
+                        "must not be, contain or lie inside " + std::string(input.what) + " " +
+                            input.path.string() +
+                            " (outputs never replace inputs, --force included)",
+                        out.string());
+    }
   }
 }
 

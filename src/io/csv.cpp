@@ -4,6 +4,7 @@
 #include <unordered_set>
 
 #include "voxmatch/core/error.hpp"
+#include "voxmatch/io/text.hpp"
 
 namespace voxmatch::io {
 
@@ -50,9 +51,9 @@ std::string csvField(std::string_view text) {
 }
 
 CsvTable CsvTable::read(const std::filesystem::path& file) {
-  if (!std::filesystem::exists(file)) throw DataError(file, 0, "file not found");
+  requireReadableFile(file);
   std::ifstream in(file, std::ios::binary);
-  if (!in || std::filesystem::is_directory(file)) throw DataError(file, 0, "cannot open file");
+  if (!in) throw DataError(file, 0, "cannot open file");
   CsvTable table;
   table.file_ = file;
   std::string text;
@@ -62,6 +63,7 @@ CsvTable CsvTable::read(const std::filesystem::path& file) {
     ++number;
     if (!text.empty() && text.back() == '\r') text.pop_back();
     if (number == 1 && text.rfind("\xEF\xBB\xBF", 0) == 0) text.erase(0, 3);  // UTF-8 BOM
+    checkLineText(text, file, number);
     if (text.find_first_not_of(" \t") == std::string::npos) continue;
     auto fields = splitCsvLine(text);
     if (!fields) throw DataError(file, number, "unterminated quote", text);

@@ -20,8 +20,7 @@ std::string_view trim(std::string_view text) {
 }
 
 std::ifstream openOrThrow(const std::filesystem::path& file) {
-  if (!std::filesystem::exists(file)) throw DataError(file, 0, "file not found");
-  if (std::filesystem::is_directory(file)) throw DataError(file, 0, "is a folder, not a file");
+  requireReadableFile(file);
   std::ifstream in(file, std::ios::binary);
   if (!in) throw DataError(file, 0, "cannot open file");
   return in;
@@ -36,6 +35,73 @@ bool isYamlNonFinite(std::string_view text) {
 
 }  // namespace
 
+std::uintmax_t requireReadableFile(const std::filesystem::path& file, std::uintmax_t max_bytes) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  const fs::file_status status = fs::status(file, ec);
+  if (status.type() == fs::file_type::not_found) throw DataError(file, 0, "file not found");
+  if (ec) throw DataError(file, 0, "cannot read the file", ec.message());
+  if (fs::is_directory(status)) throw DataError(file, 0, "is a folder, not a file");
+  if (!fs::is_regular_file(status)) {
+    throw DataError(file, 0, "not a regular file (a FIFO, device or socket cannot be read)");
+  }
+  const std::uintmax_t bytes = fs::file_size(file, ec);
+  if (ec) throw DataError(file, 0, "cannot read the file", ec.message());
+  if (bytes > max_bytes) {
+    throw DataError(file, 0,
+                    "file too large (at most " + std::to_string(max_bytes) + " bytes are read)",
+                    std::to_string(bytes) + " bytes");
+  }
+  return bytes;
+}
+
+std::optional<std::size_t> invalidUtf8(std::string_view text) {
+  const auto* bytes = reinterpret_cast<const unsigned char*>(text.data());
+  const std::size_t n = text.size();
+  std::size_t i = 0;
+  while (i < n) {
+    const unsigned char c = bytes[i];
+    if (c < 0x80) {
+      ++i;
+      continue;
+    }
+    std::size_t length = 0;
+    unsigned char low = 0x80, high = 0xBF;  // the allowed range of the second byte
+    if (c >= 0xC2 && c <= 0xDF) {
+      length = 2;
+    } else if (c >= 0xE0 && c <= 0xEF) {
+      length = 3;
+      if (c == 0xE0) low = 0xA0;   // no overlong forms
+      if (c == 0xED) high = 0x9F;  // no surrogates
+    } else if (c >= 0xF0 && c <= 0xF4) {
+      length = 4;
+      if (c == 0xF0) low = 0x90;
+      if (c == 0xF4) high = 0x8F;  // at most U+10FFFF
+    } else {
+      return i;
+    }
+    if (i + length > n || bytes[i + 1] < low || bytes[i + 1] > high) return i;
+    for (std::size_t k = 2; k < length; ++k) {
+      if ((bytes[i + k] & 0xC0u) != 0x80u) return i;
+    }
+    i += length;
+  }
+  return std::nullopt;
+}
+
+void checkLineText(std::string_view text, const std::filesystem::path& file, std::size_t line) {
+  if (const auto at = invalidUtf8(text)) {
+    throw DataError(file, line,
+                    "invalid UTF-8 (byte " + std::to_string(*at + 1) +
+                        " of the line); files must be UTF-8 text");
+  }
+  if (text.find('\r') != std::string_view::npos) {
+    throw DataError(file, line,
+                    "carriage return inside a line: lines must end in \\n or \\r\\n (a file "
+                    "with \\r alone, old Mac style, must be converted)");
+  }
+}
+
 std::vector<TextLine> readTextLines(const std::filesystem::path& file) {
   std::ifstream in = openOrThrow(file);
   std::vector<TextLine> lines;
@@ -44,6 +110,7 @@ std::vector<TextLine> readTextLines(const std::filesystem::path& file) {
   while (std::getline(in, text)) {
     ++number;
     if (!text.empty() && text.back() == '\r') text.pop_back();
+    checkLineText(text, file, number);
     const std::string_view content = trim(text);
     if (content.empty() || content.front() == '#') continue;
     lines.push_back({number, std::move(text)});
@@ -86,7 +153,18 @@ std::string readFile(const std::filesystem::path& file) {
   std::ifstream in = openOrThrow(file);
   std::ostringstream buffer;
   buffer << in.rdbuf();
-  return buffer.str();
+  std::string text = buffer.str();
+  if (text.size() > kMaxInputFileBytes) {  // grew while being read
+    throw DataError(
+        file, 0,
+        "file too large (at most " + std::to_string(kMaxInputFileBytes) + " bytes are read)");
+  }
+  if (const auto at = invalidUtf8(text)) {
+    const auto line = 1 + static_cast<std::size_t>(std::count(
+                              text.begin(), text.begin() + static_cast<std::ptrdiff_t>(*at), '\n'));
+    throw DataError(file, line, "invalid UTF-8; files must be UTF-8 text");
+  }
+  return text;
 }
 
 std::vector<std::string_view> splitWhitespace(std::string_view text) {
@@ -117,6 +195,7 @@ double parseDouble(std::string_view text, const std::filesystem::path& file, std
   const std::string_view t = trim(text);
   std::string_view digits = t;
   if (!digits.empty() && digits.front() == '+') digits.remove_prefix(1);
+  if (digits.size() != t.size() && !digits.empty() && digits.front() == '-') digits = t;  // "+-3"
   std::string_view unsigned_digits = digits;
   if (!unsigned_digits.empty() && unsigned_digits.front() == '-') unsigned_digits.remove_prefix(1);
   if (isYamlNonFinite(unsigned_digits)) {
@@ -138,6 +217,7 @@ std::int64_t parseInt(std::string_view text, const std::filesystem::path& file, 
   const std::string_view t = trim(text);
   std::string_view digits = t;
   if (!digits.empty() && digits.front() == '+') digits.remove_prefix(1);
+  if (digits.size() != t.size() && !digits.empty() && digits.front() == '-') digits = t;  // "+-3"
   std::int64_t value = 0;
   const auto [end, ec] = std::from_chars(digits.data(), digits.data() + digits.size(), value);
   if (digits.empty() || ec != std::errc() || end != digits.data() + digits.size()) {

@@ -1,5 +1,6 @@
 // End-to-end tests of the voxmatch binary: exit codes, one-line errors, no partial output.
 
+#include <sys/stat.h>
 #include <sys/wait.h>
 
 #include <octomap/OcTree.h>
@@ -471,6 +472,108 @@ TEST(Cli, MineAndEvaluateRejectBadInput) {
   const auto j = nlohmann::json::parse(k.out);
   EXPECT_FALSE(j.contains("reachable_recall"));
   EXPECT_GT(j["pairs"].get<double>(), 0.0);
+}
+
+// An output that is, contains or lies inside an input is refused, --force included, and the
+// input is left as it was.
+TEST(Cli, OutputsNeverReplaceOrEnterTheirInputs) {
+  TempDir dir;
+  const auto data = dir / "sim";
+  ASSERT_EQ(run("simulate --preset tiny --out " + data.string(), dir).exit_code, 0);
+  const auto session = data / "home_0001";
+  const std::string detections = test::readText(session / "detections.csv");
+  const auto refused = [&](const std::string& args, const std::string& message) {
+    const Result r = run(args, dir);
+    EXPECT_EQ(r.exit_code, 1) << args;
+    EXPECT_EQ(lines(r.err), 1u) << r.err;
+    EXPECT_THAT(r.err, ::testing::HasSubstr(message)) << args;
+  };
+  const std::string inside = "must not be, contain or lie inside the dataset";
+  refused("mine " + data.string() + " --out " + data.string() + " --force", inside);
+  refused("mine " + data.string() + " --out " + session.string() + " --force", inside);
+  refused("mine " + session.string() + " --out " + data.string() + " --force", inside);
+  refused("mine " + data.string() + "/ --out " + (data / "." / "home_0001" / "..").string() +
+              " --force",
+          inside);
+  refused("compare " + data.string() + " --out " + session.string() + " --force", inside);
+  refused("crops " + data.string() + " --out " + (session / "crops").string() + " --force", inside);
+  refused(
+      "calibrate " + session.string() + " --out " + (session / "camera.yaml").string() + " --force",
+      inside);
+  refused("evaluate " + data.string() + " --pairs " + (session / "frames.csv").string() +
+              " --pr-png " + (session / "pr.png").string(),
+          inside);
+  refused("import-kitti " + test::kittiExample().string() + " --out " +
+              test::kittiExample().string() + " --force",
+          "must not be, contain or lie inside the KITTI root");
+  test::writeText(dir / "mine.yaml", "method: polygon\n");
+  refused("mine " + data.string() + " --config " + (dir / "mine.yaml").string() + " --out " +
+              dir.path().string() + " --force",
+          "must not be, contain or lie inside the --config file");
+  // A symbolic link to the dataset is the dataset.
+  std::filesystem::create_directory_symlink(data, dir / "link");
+  refused("mine " + data.string() + " --out " + (dir / "link").string() + " --force", inside);
+  EXPECT_EQ(test::readText(session / "detections.csv"), detections);
+  EXPECT_TRUE(std::filesystem::exists(session / "camera.yaml"));
+  EXPECT_FALSE(std::filesystem::exists(session / "pr.png"));
+  // Beside the dataset is fine.
+  EXPECT_EQ(run("mine " + data.string() + " --out " + (dir / "m").string(), dir).exit_code, 0);
+}
+
+// Files that are not regular files, or that loop, are refused with their path, never read.
+TEST(Cli, FifosDevicesAndLinkLoopsAreErrorsNotHangs) {
+  TempDir dir;
+  test::writeSessionFiles(dir / "fifo", test::validSessionFiles());
+  std::filesystem::remove(dir / "fifo" / "frames.csv");
+  ASSERT_EQ(::mkfifo((dir / "fifo" / "frames.csv").c_str(), 0600), 0);
+  Result r = run("info " + (dir / "fifo").string(), dir);
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_THAT(r.err, ::testing::HasSubstr("fifo/frames.csv: not a regular file"));
+
+  test::writeSessionFiles(dir / "zero", test::validSessionFiles());
+  std::filesystem::remove(dir / "zero" / "trajectory.txt");
+  std::filesystem::create_symlink("/dev/zero", dir / "zero" / "trajectory.txt");
+  r = run("info " + (dir / "zero").string(), dir);
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_THAT(r.err, ::testing::HasSubstr("zero/trajectory.txt: not a regular file"));
+
+  test::writeSessionFiles(dir / "loop", test::validSessionFiles());
+  std::filesystem::remove(dir / "loop" / "camera.yaml");
+  std::filesystem::create_symlink("camera.yaml", dir / "loop" / "camera.yaml");
+  r = run("info " + (dir / "loop").string(), dir);
+  EXPECT_EQ(r.exit_code, 1) << r.err;
+  EXPECT_EQ(lines(r.err), 1u) << r.err;
+  EXPECT_THAT(r.err, ::testing::HasSubstr("loop/camera.yaml"));
+  EXPECT_THAT(r.err, ::testing::HasSubstr("symbolic links"));
+  EXPECT_THAT(r.err, ::testing::Not(::testing::HasSubstr("internal error")));
+
+  std::filesystem::create_directory(dir / "loops");
+  std::filesystem::create_directory_symlink("b", dir / "loops" / "a");
+  std::filesystem::create_directory_symlink("a", dir / "loops" / "b");
+  r = run("mine " + (dir / "loops").string() + " --out " + (dir / "m").string(), dir);
+  EXPECT_EQ(r.exit_code, 1) << r.err;
+  EXPECT_THAT(r.err, ::testing::Not(::testing::HasSubstr("internal error")));
+  EXPECT_FALSE(std::filesystem::exists(dir / "m"));
+}
+
+// A label that is not UTF-8 is refused by every reader at its line, not at JSON output.
+TEST(Cli, InvalidUtf8InALabelIsAnErrorAtItsLine) {
+  TempDir dir;
+  test::SessionFiles files = test::validSessionFiles();
+  files.detections_csv = test::replaced(files.detections_csv, "cable",
+                                        "c\xE9"
+                                        "ble");
+  test::writeSessionFiles(dir / "ep", files);
+  for (const std::string& args :
+       {"info " + (dir / "ep").string(),
+        "mine " + (dir / "ep").string() + " --out " + (dir / "m").string()}) {
+    const Result r = run(args, dir);
+    EXPECT_EQ(r.exit_code, 1) << args;
+    EXPECT_EQ(lines(r.err), 1u) << r.err;
+    EXPECT_THAT(r.err, ::testing::HasSubstr("detections.csv:"));
+    EXPECT_THAT(r.err, ::testing::HasSubstr("invalid UTF-8"));
+  }
+  EXPECT_FALSE(std::filesystem::exists(dir / "m"));
 }
 
 TEST(Cli, ImportRefusesToOverwriteWithoutForce) {

@@ -26,6 +26,34 @@ TEST(AtomicFile, MissingFolderIsAnError) {
                     "output folder does not exist");
 }
 
+TEST(AtomicFile, PathsOverlapWhenOneIsOrHoldsTheOther) {
+  TempDir dir;
+  std::filesystem::create_directories(dir / "data" / "home_0001");
+  EXPECT_TRUE(pathsOverlap(dir / "data", dir / "data"));
+  EXPECT_TRUE(pathsOverlap(dir / "data", dir / "data" / "home_0001"));
+  EXPECT_TRUE(pathsOverlap(dir / "data" / "home_0001" / "new", dir / "data"));
+  EXPECT_TRUE(pathsOverlap(dir / "data" / "home_0001" / "..", dir / "data/"));
+  EXPECT_FALSE(pathsOverlap(dir / "data", dir / "data2"));  // a prefix of the name is not inside
+  EXPECT_FALSE(pathsOverlap(dir / "data" / "home_0001", dir / "data" / "home_0002"));
+  std::filesystem::create_directory_symlink(dir / "data" / "home_0001", dir / "alias");
+  EXPECT_TRUE(pathsOverlap(dir / "alias" / "out", dir / "data"));
+}
+
+TEST(AtomicFile, AnOutputInsideAnInputIsRefused) {
+  TempDir dir;
+  std::filesystem::create_directories(dir / "data");
+  try {
+    requireOutputApart("--out", dir / "data" / "m", {{"the dataset", dir / "data"}});
+    FAIL() << "accepted";
+  } catch (const OptionError& e) {
+    EXPECT_THAT(e.what(), ::testing::StartsWith("option --out: must not be, contain or lie inside "
+                                                "the dataset"));
+  }
+  // Inputs that do not exist (a preset's name) or are not given are no obstacle.
+  EXPECT_NO_THROW(requireOutputApart("--out", dir / "demo", {{"the dataset", "demo"}, {"x", ""}}));
+  EXPECT_NO_THROW(requireOutputApart("--out", dir / "m", {{"the dataset", dir / "data"}}));
+}
+
 TEST(StagedFolder, CommitMovesIntoPlace) {
   TempDir dir;
   {

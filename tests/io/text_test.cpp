@@ -1,5 +1,7 @@
 #include "voxmatch/io/text.hpp"
 
+#include <sys/stat.h>
+
 #include <cmath>
 
 #include "test_util.hpp"
@@ -25,6 +27,14 @@ TEST(Text, ParsesNumbersStrictly) {
                     "malformed integer");
 }
 
+TEST(Text, ASignIsGivenOnce) {
+  EXPECT_DATA_ERROR((void)parseDouble("+-3.0", "t.txt", 2, "x"), "t.txt:2",
+                    "x: malformed number (+-3.0)");
+  EXPECT_DATA_ERROR((void)parseDouble("-+3.0", "t.txt", 2, "x"), "t.txt:2", "malformed number");
+  EXPECT_DATA_ERROR((void)parseInt("+-3", "t.txt", 2, "id"), "t.txt:2", "malformed integer");
+  EXPECT_DATA_ERROR((void)parseDouble("++3", "t.txt", 2, "x"), "t.txt:2", "malformed number");
+}
+
 TEST(Text, FormattedDoublesReadBackExactly) {
   for (const double v : {0.1, 1.0 / 3.0, -1e-300, 123456789.125, 0.0}) {
     EXPECT_EQ(parseDouble(formatDouble(v), "f", 1, "v"), v);
@@ -42,6 +52,48 @@ TEST(Text, ReadsLinesSkippingBlanksAndComments) {
   EXPECT_EQ(lines[1].number, 6u);
   EXPECT_DATA_ERROR((void)readTextLines(dir / "missing.txt"), "missing.txt", "file not found");
   EXPECT_DATA_ERROR((void)readTextLines(dir.path()), dir.path().string(), "is a folder");
+}
+
+TEST(Text, RecognisesWellFormedUtf8Only) {
+  EXPECT_EQ(invalidUtf8("plain ascii"), std::nullopt);
+  EXPECT_EQ(invalidUtf8("caf\xC3\xA9 \xE2\x82\xAC \xF0\x9F\xA7\xA6"), std::nullopt);  // é € 🧦
+  EXPECT_EQ(invalidUtf8("caf\xE9"), 3u);                                              // Latin-1 é
+  EXPECT_EQ(invalidUtf8("a\xC0\xAF"), 1u);         // overlong '/'
+  EXPECT_EQ(invalidUtf8("a\xED\xA0\x80"), 1u);     // a UTF-16 surrogate
+  EXPECT_EQ(invalidUtf8("\xF4\x90\x80\x80"), 0u);  // past U+10FFFF
+  EXPECT_EQ(invalidUtf8("ab\xE2\x82"), 2u);        // cut short
+  EXPECT_EQ(invalidUtf8("\x80"), 0u);              // a lone continuation byte
+}
+
+TEST(Text, RefusesFilesThatAreNotRegularOrTooLarge) {
+  TempDir dir;
+  EXPECT_DATA_ERROR((void)readTextLines(dir / "none.txt"), "none.txt", "file not found");
+  EXPECT_DATA_ERROR((void)readTextLines(dir.path()), "", "is a folder, not a file");
+  ASSERT_EQ(::mkfifo((dir / "fifo").c_str(), 0600), 0);
+  EXPECT_DATA_ERROR((void)readTextLines(dir / "fifo"), "fifo", "not a regular file");
+  EXPECT_DATA_ERROR((void)readFile(dir / "fifo"), "fifo", "not a regular file");
+  std::filesystem::create_symlink("/dev/zero", dir / "zero");
+  EXPECT_DATA_ERROR((void)readFile(dir / "zero"), "zero", "not a regular file");
+  std::filesystem::create_symlink("loop", dir / "loop");
+  EXPECT_DATA_ERROR((void)readFile(dir / "loop"), "loop", "symbolic links");
+  test::writeText(dir / "big.txt", std::string(100, 'x'));
+  EXPECT_EQ(requireReadableFile(dir / "big.txt", 100), 100u);
+  EXPECT_DATA_ERROR((void)requireReadableFile(dir / "big.txt", 99), "big.txt",
+                    "file too large (at most 99 bytes are read) (100 bytes)");
+}
+
+TEST(Text, LinesMustBeUtf8AndEndInANewline) {
+  TempDir dir;
+  test::writeText(dir / "latin1.txt", "1 2\n# ok\nch\xE8vre\n");
+  EXPECT_DATA_ERROR((void)readTextLines(dir / "latin1.txt"), "latin1.txt:3",
+                    "invalid UTF-8 (byte 3 of the line)");
+  test::writeText(dir / "cr.txt", "0 0 0\r1 1 1\r");
+  EXPECT_DATA_ERROR((void)readTextLines(dir / "cr.txt"), "cr.txt:1",
+                    "carriage return inside a line");
+  test::writeText(dir / "crlf.txt", "0 0 0\r\n1 1 1\r\n");
+  EXPECT_EQ(readTextLines(dir / "crlf.txt").size(), 2u);
+  test::writeText(dir / "whole.yaml", "a: 1\nb: \xFF\n");
+  EXPECT_DATA_ERROR((void)readFile(dir / "whole.yaml"), "whole.yaml:2", "invalid UTF-8");
 }
 
 TEST(Text, SplitsOnWhitespaceRuns) {

@@ -12,10 +12,14 @@
 
 namespace voxmatch {
 
+/// The most bytes of a message or value an error echoes; the rest is cut and its length said.
+inline constexpr std::size_t kMaxEchoedBytes = 200;
+
 class DataError : public std::runtime_error {
  public:
   /// what() reads `file:line: message (value)` on one line (line breaks in message or value
-  /// become spaces); `:line` is left out when line == 0 and ` (value)` when value is empty.
+  /// become spaces, each cut to kMaxEchoedBytes); `:line` is left out when line == 0 and
+  /// ` (value)` when value is empty.
   DataError(std::filesystem::path file, std::size_t line, std::string message,
             std::string value = {});
 

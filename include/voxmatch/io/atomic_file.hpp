@@ -4,6 +4,7 @@
 
 #include <filesystem>
 #include <string_view>
+#include <vector>
 
 namespace voxmatch::io {
 
@@ -17,6 +18,22 @@ void writeFileAtomically(const std::filesystem::path& file, std::string_view con
 /// file is needed. Throws DataError when the file cannot be written; a partly written file is
 /// removed.
 void writeStagedFile(const std::filesystem::path& file, std::string_view content);
+
+/// Whether `a` and `b`, made absolute and resolved (symbolic links, `.` and `..`), are the same
+/// path or one lies inside the other. Paths that do not exist are resolved as far as they do.
+[[nodiscard]] bool pathsOverlap(const std::filesystem::path& a, const std::filesystem::path& b);
+
+/// An input of a command, for requireOutputApart: what it is ("the dataset") and where.
+struct InputPath {
+  std::string_view what;
+  std::filesystem::path path;
+};
+
+/// Throws OptionError(out_option) when `out` is, contains or lies inside one of the inputs that
+/// exist: an output never replaces or writes into what a command reads, --force included.
+/// Inputs with an empty path are skipped.
+void requireOutputApart(std::string_view out_option, const std::filesystem::path& out,
+                        const std::vector<InputPath>& inputs);
 
 /// A folder built under a temporary name and moved onto its target by commit(). The
 /// destructor removes the temporary folder when commit() was not reached.

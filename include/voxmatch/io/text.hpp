@@ -4,6 +4,7 @@
 
 #include <cstdint>
 #include <filesystem>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -16,12 +17,32 @@ struct TextLine {
   std::string text;
 };
 
-/// Reads a text file. Lines that are empty or contain only whitespace, and lines whose first
-/// non-blank character is '#', are skipped; a trailing '\r' is removed. Throws DataError
-/// when the file cannot be opened.
+/// The largest input file any reader opens (1 GiB): a bound on the memory one file can take.
+inline constexpr std::uintmax_t kMaxInputFileBytes = std::uintmax_t{1} << 30;
+
+/// Checks that `file` (symbolic links followed) is a regular file of at most `max_bytes` and
+/// returns its size. Throws DataError naming the file when it is missing, a folder, a FIFO,
+/// device or socket (reading those could block or never end), too large, or unreachable (a
+/// symbolic link loop, no permission).
+std::uintmax_t requireReadableFile(const std::filesystem::path& file,
+                                   std::uintmax_t max_bytes = kMaxInputFileBytes);
+
+/// The 0-based offset of the first byte of `text` that is not well-formed UTF-8 (overlong
+/// forms, surrogates and code points past U+10FFFF included), or nullopt when it all is.
+[[nodiscard]] std::optional<std::size_t> invalidUtf8(std::string_view text);
+
+/// Throws DataError(file, line) when a line (its '\n' and trailing '\r' removed) is not
+/// UTF-8 or still holds a carriage return (a file whose lines end in '\r' alone).
+void checkLineText(std::string_view text, const std::filesystem::path& file, std::size_t line);
+
+/// Reads a text file (requireReadableFile's checks first). Lines that are empty or contain
+/// only whitespace, and lines whose first non-blank character is '#', are skipped; a trailing
+/// '\r' is removed. Every line is checked by checkLineText. Throws DataError when the file
+/// cannot be read.
 [[nodiscard]] std::vector<TextLine> readTextLines(const std::filesystem::path& file);
 
-/// Whole file as a string; throws DataError when it cannot be opened.
+/// Whole file as a string, after requireReadableFile's checks; throws DataError when it
+/// cannot be read or is not UTF-8 (naming the line of the first bad byte).
 [[nodiscard]] std::string readFile(const std::filesystem::path& file);
 
 /// The deepest nesting of YAML flow collections ([ and {) in `text`, outside quoted scalars
