@@ -81,6 +81,7 @@ int runCalibrate(const CalibrateArgs& args) {
   io::OptionTable table = mining::miningOptionTable(mining_options);
   if (args.config) table.readYaml(*args.config);
   applyOptionFlags(args.mining, table);  // the command line overrides the config
+  table.validateNamingTheFile([&] { mining_options.validate(); });
   refiner.floor_z_m = mining_options.voxel.floor_z_m;
   refiner.floor_below_body = mining_options.voxel.floor_below_body;
   options.validate();

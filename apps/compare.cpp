@@ -139,7 +139,9 @@ eval::StudyConfig buildStudy(const CompareArgs& a) {
     if (d.mine_config) {
       // Read now so that a bad file fails before any work is done.
       mining::MiningOptions options;
-      mining::miningOptionTable(options).readYaml(*d.mine_config);
+      io::OptionTable table = mining::miningOptionTable(options);
+      table.readYaml(*d.mine_config);
+      table.validateNamingTheFile([&] { options.validate(); });
     }
   }
   if (a.threads < 0) {
@@ -187,96 +189,108 @@ int runCompare(const CompareArgs& args) {
   const fs::path root = staged.path();
   fs::create_directories(root / "runs");
   std::vector<eval::RunResult> results;
-  std::size_t done = 0;
-  for (std::size_t di = 0; di < study.datasets.size(); ++di) {
-    const eval::StudyDataset& d = study.datasets[di];
-    fs::path folder = d.path;
-    if (!d.preset.empty()) {
-      // Simulated as `voxmatch simulate` would, into DIR/data/NAME.
-      folder = root / "data" / d.name;
-      fs::create_directories(root / "data");
-      sim::SimulatorOptions simulated = sim::SimulatorOptions::preset(*sim::parsePreset(d.preset));
-      if (d.seed) simulated.seed = *d.seed;
-      if (d.homes) simulated.homes = *d.homes;
-      if (d.clutter) simulated.home.clutter = *sim::parseClutterLevel(*d.clutter);
-      std::cerr << "simulating " << d.name << " (" << d.preset << ")\n";
-      const sim::DatasetSummary summary =
-          sim::simulateDataset(simulated, folder, false, true, args.threads);
-      const std::string homes =
-          std::to_string(summary.homes) + (summary.homes == 1 ? " home" : " homes");
-      io::writeFileAtomically(
-          root / "data" / (d.name + ".log"),
-          "simulated " + homes + " (" + d.preset + ", seed " + std::to_string(simulated.seed) +
-              ") into " + (args.out / "data" / d.name).string() + ": " +
-              std::to_string(summary.frames) + " frames, " + std::to_string(summary.detections) +
-              " detections, " + std::to_string(summary.objects) + " objects\n");
-    }
-    // The ground truth is read first, so that a dataset that cannot be evaluated fails before
-    // any mining, and again after the runs, so that it is not resident while they are measured.
-    io::loadDataset(folder, {}, io::Objects::kRead).requireGroundTruth("compare");
-    std::vector<eval::RunResult> mined;
-    for (const eval::RunSetting& setting : runs[di]) {
-      const std::string id = setting.id();
-      MineJob job;
-      job.dataset = folder.string();
-      job.out = root / "runs" / id;
-      job.report_as = args.out / "runs" / id;
-      job.threads = args.threads;
-      job.maps = args.maps;
-      io::OptionTable table = mining::miningOptionTable(job.options);
-      if (d.mine_config) table.readYaml(*d.mine_config);
-      const auto set = [&](const std::string& key, const std::string& value) {
-        table.set(key, value, [&](const std::string& message, const std::string& text) {
-          throw OptionError(key, message, text);
-        });
-      };
-      set("method", setting.method);
-      set("max_depth_m", io::formatDouble(setting.max_depth_m));
-      if (setting.voxel_size_m) set("voxel_size_m", io::formatDouble(*setting.voxel_size_m));
-      if (setting.carve && !*setting.carve) set("carve", "false");
-      ++done;
-      std::cerr << "[" << done << "/" << total << "] " << setting.dataset << ": "
-                << setting.variant() << ", max depth " << io::formatDouble(setting.max_depth_m)
-                << " m ... " << std::flush;
-      resetPeakResident();
-      const auto start = std::chrono::steady_clock::now();
-      const std::string log = mineToFolder(job);
-      eval::RunResult r;
-      r.setting = setting;
-      r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-      r.peak_rss_mib = peakResidentMib();
-      io::writeFileAtomically(root / "runs" / (id + ".log"), log);
-      r.pairs_file = fs::path("runs") / id / "pairs.csv";
-      char line[80];
-      std::snprintf(line, sizeof(line), "%.1f s, %.0f MiB\n", r.seconds, r.peak_rss_mib);
-      std::cerr << line;
-      mined.push_back(std::move(r));
-    }
-    const io::Dataset data = io::loadDataset(folder, {}, io::Objects::kRead);
-    for (eval::RunResult& r : mined) {
-      const mining::PairSet pairs = mining::readPairsCsv(root / r.pairs_file, data.episodes);
-      eval::EvaluationOptions options;
-      options.max_depth_m = r.setting.max_depth_m;
-      options.target_precision = study.target_precision;
-      r.evaluation = eval::evaluate(data.episodes, pairs, data.objects, options);
-      char line[160];
-      std::snprintf(line, sizeof(line), "  %s: %s, max depth %s m: precision %.3f, recall %.3f\n",
-                    r.setting.dataset.c_str(), r.setting.variant().c_str(),
-                    io::formatDouble(r.setting.max_depth_m).c_str(), r.evaluation.precision,
-                    r.evaluation.recall);
-      std::cerr << line;
-      results.push_back(std::move(r));
-    }
-  }
-  const std::string markdown = eval::comparisonMarkdown(results, study.target_precision);
-  io::writeFileAtomically(root / "comparison.md", markdown);
-  io::writeFileAtomically(root / "comparison.csv", eval::comparisonCsv(results));
-  io::writeFileAtomically(root / "comparison.json",
-                          eval::comparisonJson(results, study.target_precision));
+  std::string markdown;
   std::vector<std::string> chart_files;
-  for (const auto& [name, chart] : eval::comparisonCharts(results)) {
-    eval::writeChartPng(root / name, chart);
-    chart_files.push_back(name);
+  try {
+    std::size_t done = 0;
+    for (std::size_t di = 0; di < study.datasets.size(); ++di) {
+      const eval::StudyDataset& d = study.datasets[di];
+      fs::path folder = d.path;
+      if (!d.preset.empty()) {
+        // Simulated as `voxmatch simulate` would, into DIR/data/NAME.
+        folder = root / "data" / d.name;
+        fs::create_directories(root / "data");
+        sim::SimulatorOptions simulated =
+            sim::SimulatorOptions::preset(*sim::parsePreset(d.preset));
+        if (d.seed) simulated.seed = *d.seed;
+        if (d.homes) simulated.homes = *d.homes;
+        if (d.clutter) simulated.home.clutter = *sim::parseClutterLevel(*d.clutter);
+        std::cerr << "simulating " << d.name << " (" << d.preset << ")\n";
+        const sim::DatasetSummary summary =
+            sim::simulateDataset(simulated, folder, false, true, args.threads);
+        const std::string homes =
+            std::to_string(summary.homes) + (summary.homes == 1 ? " home" : " homes");
+        io::writeFileAtomically(
+            root / "data" / (d.name + ".log"),
+            "simulated " + homes + " (" + d.preset + ", seed " + std::to_string(simulated.seed) +
+                ") into " + (args.out / "data" / d.name).string() + ": " +
+                std::to_string(summary.frames) + " frames, " + std::to_string(summary.detections) +
+                " detections, " + std::to_string(summary.objects) + " objects\n");
+      }
+      // The ground truth is read first, so that a dataset that cannot be evaluated fails before
+      // any mining, and again after the runs, so that it is not resident while they are measured.
+      io::loadDataset(folder, {}, io::Objects::kRead).requireGroundTruth("compare");
+      std::vector<eval::RunResult> mined;
+      for (const eval::RunSetting& setting : runs[di]) {
+        const std::string id = setting.id();
+        MineJob job;
+        job.dataset = folder.string();
+        job.out = root / "runs" / id;
+        job.report_as = args.out / "runs" / id;
+        job.threads = args.threads;
+        job.maps = args.maps;
+        io::OptionTable table = mining::miningOptionTable(job.options);
+        if (d.mine_config) table.readYaml(*d.mine_config);
+        const auto set = [&](const std::string& key, const std::string& value) {
+          table.set(key, value, [&](const std::string& message, const std::string& text) {
+            throw OptionError(key, message, text);
+          });
+        };
+        set("method", setting.method);
+        set("max_depth_m", io::formatDouble(setting.max_depth_m));
+        if (setting.voxel_size_m) set("voxel_size_m", io::formatDouble(*setting.voxel_size_m));
+        if (setting.carve && !*setting.carve) set("carve", "false");
+        table.validateNamingTheFile([&] { job.options.validate(); });
+        ++done;
+        std::cerr << "[" << done << "/" << total << "] " << setting.dataset << ": "
+                  << setting.variant() << ", max depth " << io::formatDouble(setting.max_depth_m)
+                  << " m ... " << std::flush;
+        resetPeakResident();
+        const auto start = std::chrono::steady_clock::now();
+        const std::string log = mineToFolder(job);
+        eval::RunResult r;
+        r.setting = setting;
+        r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+        r.peak_rss_mib = peakResidentMib();
+        io::writeFileAtomically(root / "runs" / (id + ".log"), log);
+        r.pairs_file = fs::path("runs") / id / "pairs.csv";
+        char line[80];
+        std::snprintf(line, sizeof(line), "%.1f s, %.0f MiB\n", r.seconds, r.peak_rss_mib);
+        std::cerr << line;
+        mined.push_back(std::move(r));
+      }
+      const io::Dataset data = io::loadDataset(folder, {}, io::Objects::kRead);
+      for (eval::RunResult& r : mined) {
+        const mining::PairSet pairs = mining::readPairsCsv(root / r.pairs_file, data.episodes);
+        eval::EvaluationOptions options;
+        options.max_depth_m = r.setting.max_depth_m;
+        options.target_precision = study.target_precision;
+        r.evaluation = eval::evaluate(data.episodes, pairs, data.objects, options);
+        char line[160];
+        std::snprintf(line, sizeof(line), "  %s: %s, max depth %s m: precision %.3f, recall %.3f\n",
+                      r.setting.dataset.c_str(), r.setting.variant().c_str(),
+                      io::formatDouble(r.setting.max_depth_m).c_str(), r.evaluation.precision,
+                      r.evaluation.recall);
+        std::cerr << line;
+        results.push_back(std::move(r));
+      }
+    }
+    markdown = eval::comparisonMarkdown(results, study.target_precision);
+    io::writeFileAtomically(root / "comparison.md", markdown);
+    io::writeFileAtomically(root / "comparison.csv", eval::comparisonCsv(results));
+    io::writeFileAtomically(root / "comparison.json",
+                            eval::comparisonJson(results, study.target_precision));
+    for (const auto& [name, chart] : eval::comparisonCharts(results)) {
+      eval::writeChartPng(root / name, chart);
+      chart_files.push_back(name);
+    }
+  } catch (const DataError& e) {
+    // The staging folder is gone once the error is printed: name the file by its place in
+    // the output instead.
+    const fs::path inside = e.file().lexically_relative(root);
+    if (inside.empty() || *inside.begin() == "..") throw;
+    throw DataError(args.out / inside, e.line(), e.message() + " (in the output, not written)",
+                    e.value());
   }
   staged.commit();
   std::ostringstream out;

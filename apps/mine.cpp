@@ -160,6 +160,7 @@ int runMine(const MineArgs& args) {
   io::OptionTable table = mining::miningOptionTable(job.options);
   if (args.config) table.readYaml(*args.config);
   applyOptionFlags(args.options, table);
+  table.validateNamingTheFile([&] { job.options.validate(); });
   job.maps = !args.no_maps;
   job.progress = ::isatty(STDERR_FILENO) != 0;
   std::cout << mineToFolder(job);

@@ -276,11 +276,20 @@ std::vector<double> parseNumberList(std::string_view text, const std::string& op
 }
 
 StudyConfig readStudyConfig(const std::filesystem::path& file) {
+  const std::string text = io::readFile(file);
+  if (const io::FlowNesting nesting = io::flowNesting(text, io::kMaxYamlNesting);
+      nesting.line_past_limit) {
+    throw DataError(file, nesting.line_past_limit,
+                    "nested more than " + std::to_string(io::kMaxYamlNesting) + " levels deep");
+  }
   YAML::Node root;
   try {
-    root = YAML::Load(io::readFile(file));
+    root = YAML::Load(text);
   } catch (const YAML::Exception& e) {
     throw DataError(file, static_cast<std::size_t>(e.mark.line + 1), "malformed YAML", e.msg);
+  }
+  if (const auto duplicate = io::duplicateYamlKey(text)) {
+    throw DataError(file, duplicate->line, "key given twice", duplicate->key);
   }
   const YamlReader y{file};
   if (!root.IsMap()) throw DataError(file, 1, "expected a YAML map (datasets:, methods:, ...)");
@@ -291,9 +300,11 @@ StudyConfig readStudyConfig(const std::filesystem::path& file) {
   };
   StudyConfig config;
   bool have_datasets = false;
+  std::map<std::string, std::size_t> key_lines;  // for errors of the checks at the end
   for (const auto& item : root) {
     const std::string key = y.key(item.first);
     const YAML::Node& value = item.second;
+    key_lines[key] = y.line(item.first);
     if (key == "datasets") {
       have_datasets = true;
       if (!value.IsSequence()) throw DataError(file, y.line(value), "datasets: expected a list");
@@ -320,7 +331,13 @@ StudyConfig readStudyConfig(const std::filesystem::path& file) {
             if (seed < 0) throw DataError(file, y.line(v), "seed: must be >= 0", v.Scalar());
             d.seed = static_cast<std::uint64_t>(seed);
           } else if (k == "homes") {
-            d.homes = static_cast<int>(io::parseInt(y.scalar(v, k), file, y.line(v), k));
+            const auto homes = io::parseInt(y.scalar(v, k), file, y.line(v), k);
+            if (homes < 1 || homes > sim::kMaxHomes) {
+              throw DataError(file, y.line(v),
+                              "homes: must be in [1, " + std::to_string(sim::kMaxHomes) + "]",
+                              v.Scalar());
+            }
+            d.homes = static_cast<int>(homes);
           } else if (k == "mine_config") {
             d.mine_config = resolve(y.scalar(v, k));
           } else {
@@ -368,13 +385,18 @@ StudyConfig readStudyConfig(const std::filesystem::path& file) {
   if (have_datasets && config.datasets.empty()) {
     throw DataError(file, 1, "datasets: the list is empty");
   }
-  if (config.datasets.empty()) {
-    // The command line names the dataset: check the rest now, the whole study later.
-    StudyConfig probe = config;
-    probe.datasets.push_back({"probe", "probe", {}, {}, {}, {}, {}});
-    probe.validate();
-  } else {
-    config.validate();
+  try {
+    if (config.datasets.empty()) {
+      // The command line names the dataset: check the rest now, the whole study later.
+      StudyConfig probe = config;
+      probe.datasets.push_back({"probe", "probe", {}, {}, {}, {}, {}});
+      probe.validate();
+    } else {
+      config.validate();
+    }
+  } catch (const OptionError& e) {
+    const auto it = key_lines.find(e.option());
+    throw DataError(file, it == key_lines.end() ? 0 : it->second, e.what());
   }
   return config;
 }

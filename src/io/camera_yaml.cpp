@@ -169,11 +169,36 @@ class RosReader {
   std::filesystem::path file_;
 };
 
-// OpenCV FileStorage YAML ("%YAML:1.0", !!opencv-matrix).
-Camera readOpenCv(const std::filesystem::path& file) {
+// The 1-based line of the top-level `key: value` line in OpenCV YAML `content` (keys at column
+// 0, as FileStorage writes them) and its value's text, or {0, ""}.
+std::pair<std::size_t, std::string> topLevelScalar(std::string_view content, std::string_view key) {
+  std::size_t line = 1;
+  for (std::size_t begin = 0; begin < content.size(); ++line) {
+    const std::size_t end = std::min(content.find('\n', begin), content.size());
+    std::string_view text = content.substr(begin, end - begin);
+    begin = end + 1;
+    if (text.substr(0, key.size()) != key) continue;
+    text.remove_prefix(key.size());
+    const auto colon = text.find_first_not_of(" \t");
+    if (colon == std::string_view::npos || text[colon] != ':') continue;
+    text.remove_prefix(colon + 1);
+    text = text.substr(0, text.find('#'));
+    const auto first = text.find_first_not_of(" \t\r");
+    const auto last = text.find_last_not_of(" \t\r");
+    if (first == std::string_view::npos) return {line, ""};
+    return {line, std::string(text.substr(first, last - first + 1))};
+  }
+  return {0, ""};
+}
+
+// OpenCV FileStorage YAML ("%YAML:1.0", !!opencv-matrix), already checked by yaml-cpp (its
+// nesting and duplicate keys): FileStorage itself recurses without bound.
+Camera readOpenCv(const std::filesystem::path& file, const std::string& content) {
   cv::FileStorage fs;
   try {
-    fs.open(file.string(), cv::FileStorage::READ | cv::FileStorage::FORMAT_YAML);
+    // From memory, FileStorage tells YAML by its header only.
+    const std::string text = content.rfind("%YAML", 0) == 0 ? content : "%YAML:1.0\n" + content;
+    fs.open(text, cv::FileStorage::READ | cv::FileStorage::MEMORY | cv::FileStorage::FORMAT_YAML);
   } catch (const cv::Exception& e) {
     throw DataError(file, 0, "malformed OpenCV YAML", e.msg);
   }
@@ -195,7 +220,14 @@ Camera readOpenCv(const std::filesystem::path& file) {
     const cv::FileNode node = fs[key];
     if (node.empty()) throw DataError(file, 0, "missing field", key);
     if (!node.isInt()) throw DataError(file, 0, std::string(key) + ": expected an integer");
-    return static_cast<int>(node);
+    // FileStorage keeps the low 32 bits of a larger integer: the bound is checked on the text.
+    const auto [line, text] = topLevelScalar(content, key);
+    const std::int64_t value = line > 0 ? parseInt(text, file, line, key) : static_cast<int>(node);
+    if (value <= 0 || value > 1'000'000) {
+      throw DataError(file, line, std::string(key) + ": must be a positive pixel count",
+                      line > 0 ? text : std::to_string(value));
+    }
+    return static_cast<int>(value);
   };
   Camera camera;
   camera.width_px = integer("image_width");
@@ -288,24 +320,51 @@ std::string list(std::initializer_list<double> values) {
   return text + "]";
 }
 
+// Whether a line of `content`, outside its comment, carries OpenCV's matrix tag.
+bool hasOpenCvMatrixTag(std::string_view content) {
+  for (std::size_t begin = 0; begin < content.size();) {
+    const std::size_t end = std::min(content.find('\n', begin), content.size());
+    std::string_view text = content.substr(begin, end - begin);
+    begin = end + 1;
+    for (std::size_t hash = text.find('#'); hash != std::string_view::npos;
+         hash = text.find('#', hash + 1)) {
+      if (hash == 0 || text[hash - 1] == ' ' || text[hash - 1] == '\t') {
+        text = text.substr(0, hash);
+        break;
+      }
+    }
+    if (text.find("!!opencv-matrix") != std::string_view::npos) return true;
+  }
+  return false;
+}
+
 }  // namespace
 
 Camera readCamera(const std::filesystem::path& file) {
-  const std::string content = readFile(file);
+  std::string content = readFile(file);
+  if (content.rfind("\xEF\xBB\xBF", 0) == 0) content.erase(0, 3);  // a UTF-8 byte-order mark
   if (const FlowNesting nesting = flowNesting(content, kMaxYamlNesting); nesting.line_past_limit) {
     throw DataError(file, nesting.line_past_limit,
                     "nesting deeper than " + std::to_string(kMaxYamlNesting) +
                         " levels of [ or {: not a camera file");
   }
-  if (content.rfind("%YAML:", 0) == 0 || content.find("!!opencv-matrix") != std::string::npos) {
-    return readOpenCv(file);
+  const bool opencv = content.rfind("%YAML:", 0) == 0 || hasOpenCvMatrixTag(content);
+  // OpenCV's "%YAML:1.0" is not a YAML 1.2 directive: blanked (keeping the line count), the
+  // rest is YAML that yaml-cpp checks first, with its bound on block nesting.
+  std::string yaml = content;
+  if (opencv && yaml.rfind("%YAML:", 0) == 0) {
+    for (std::size_t i = 0; i < yaml.size() && yaml[i] != '\n'; ++i) yaml[i] = ' ';
   }
   YAML::Node root;
   try {
-    root = YAML::Load(content);
+    root = YAML::Load(yaml);
   } catch (const YAML::Exception& e) {
     throw DataError(file, static_cast<std::size_t>(e.mark.line + 1), "malformed YAML", e.msg);
   }
+  if (const auto duplicate = duplicateYamlKey(yaml)) {
+    throw DataError(file, duplicate->line, "key given twice", duplicate->key);
+  }
+  if (opencv) return readOpenCv(file, content);
   try {
     return RosReader(file).read(root);
   } catch (const YAML::Exception& e) {

@@ -89,6 +89,11 @@ class CocoReader {
   std::int64_t integer(const json& object, const char* key, const std::string& where) const {
     const json& value = member(object, key, where);
     if (!value.is_number_integer()) fail(where + "." + key, "expected an integer", value.dump());
+    // nlohmann keeps integers above 2^63 - 1 unsigned; they would wrap to negatives.
+    if (value.is_number_unsigned() &&
+        value.get<std::uint64_t>() > static_cast<std::uint64_t>(INT64_MAX)) {
+      fail(where + "." + key, "integer out of range (at most 9223372036854775807)", value.dump());
+    }
     return value.get<std::int64_t>();
   }
 

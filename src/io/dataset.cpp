@@ -21,7 +21,18 @@ Dataset loadDataset(const std::filesystem::path& path, const ReadOptions& option
   if (objects == Objects::kRead) {
     for (std::size_t i = 0; i < d.episodes.size(); ++i) {
       const auto file = d.sessions[i].folder / "objects.csv";
-      if (std::filesystem::exists(file)) d.objects[i] = readObjectsCsv(file);
+      if (!std::filesystem::exists(file)) continue;
+      d.objects[i] = readObjectsCsv(file);
+      // Every object a detection shows must be listed, or figures that need the objects
+      // (reachable pairs, view angles) would silently leave its pairs out.
+      for (const Detection& det : d.episodes[i].detections()) {
+        if (!det.object_id || det.object_id->value() < 0) continue;
+        if (d.objects[i].count(*det.object_id) == 0) {
+          throw DataError(file, 0,
+                          "object_id " + std::to_string(det.object_id->value()) + " of detection " +
+                              std::to_string(det.id.value()) + " is not listed");
+        }
+      }
     }
   }
   return d;

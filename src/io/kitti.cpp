@@ -58,7 +58,11 @@ KittiCalibration readKittiCalibration(const std::filesystem::path& file) {
     for (const auto token : splitWhitespace(std::string_view(line.text).substr(colon + 1))) {
       values.push_back(parseDouble(token, file, line.number, key));
     }
-    entries[key] = {line.number, std::move(values)};
+    if (!entries.emplace(key, std::make_pair(line.number, std::move(values))).second) {
+      throw DataError(file, line.number,
+                      "key given twice (first on line " + std::to_string(entries[key].first) + ")",
+                      key);
+    }
   }
   const auto get = [&](std::initializer_list<const char*> keys, std::size_t count) {
     for (const char* key : keys) {
@@ -109,7 +113,11 @@ std::vector<KittiLabel> readKittiLabels(const std::filesystem::path& file) {
     label.track_id = parseInt(t[1], file, line.number, "track_id");
     label.type = std::string(t[2]);
     label.truncated = parseDouble(t[3], file, line.number, "truncated");
-    label.occluded = static_cast<int>(parseInt(t[4], file, line.number, "occluded"));
+    const std::int64_t occluded = parseInt(t[4], file, line.number, "occluded");
+    if (occluded < -1 || occluded > 3) {
+      throw DataError(file, line.number, "occluded: must be -1, 0, 1, 2 or 3", std::string(t[4]));
+    }
+    label.occluded = static_cast<int>(occluded);
     label.box_px = {
         parseDouble(t[6], file, line.number, "x1"), parseDouble(t[7], file, line.number, "y1"),
         parseDouble(t[8], file, line.number, "x2"), parseDouble(t[9], file, line.number, "y2")};

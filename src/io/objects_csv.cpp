@@ -20,10 +20,13 @@ std::map<ObjectId, ObjectTruth> readObjectsCsv(const std::filesystem::path& file
     if (id.value() < 0) throw DataError(file, row.line, "object_id must be >= 0", row.fields[c_id]);
     ObjectTruth truth;
     truth.label = row.fields[c_label];
+    const double height = parseDouble(row.fields[c_height], file, row.line, "height");
+    if (height < 0.0) {
+      throw DataError(file, row.line, "height must be >= 0", row.fields[c_height]);
+    }
     truth.center = {parseDouble(row.fields[c_x], file, row.line, "x"),
                     parseDouble(row.fields[c_y], file, row.line, "y"),
-                    parseDouble(row.fields[c_z], file, row.line, "z") +
-                        0.5 * parseDouble(row.fields[c_height], file, row.line, "height")};
+                    parseDouble(row.fields[c_z], file, row.line, "z") + 0.5 * height};
     if (!objects.emplace(id, std::move(truth)).second) {
       throw DataError(file, row.line, "duplicate object_id", row.fields[c_id]);
     }

@@ -81,6 +81,7 @@ void OptionTable::set(const std::string& key, const std::string& text, const Err
   };
   Entry* entry = lookup(entries_, key);
   if (entry == nullptr) fail("unknown option");
+  origins_.erase(key);
   const std::vector<std::string>& sections = entry->sections;
   const std::size_t only =
       section.empty()
@@ -120,7 +121,7 @@ void OptionTable::set(const std::string& key, const std::string& text, const Err
         fail(e.message().substr(2));  // parseInt's message reads ": malformed number"
       }
       if (n < std::numeric_limits<int>::min() || n > std::numeric_limits<int>::max()) {
-        fail(entry->range.requirement());
+        fail(entry->range.requirement() + ", and an integer option holds at most ±2147483647");
       }
       value = static_cast<double>(n);
       break;
@@ -159,6 +160,9 @@ void OptionTable::readYaml(const std::filesystem::path& file) {
   } catch (const YAML::Exception& e) {
     throw DataError(file, static_cast<std::size_t>(e.mark.line + 1), "malformed YAML", e.msg);
   }
+  if (const auto duplicate = duplicateYamlKey(text)) {
+    throw DataError(file, duplicate->line, "option given twice", duplicate->key);
+  }
   if (root.IsNull()) return;
   if (!root.IsMap()) throw DataError(file, 1, "expected a YAML map of options");
   std::vector<std::string> sections;
@@ -191,11 +195,22 @@ void OptionTable::readYaml(const std::filesystem::path& file) {
             throw DataError(file, line, key + ": " + message, text);
           },
           section);
+      origins_[key] = {file, line};
     }
   };
   apply(root, {});
   for (const std::string& section : sections) {
     if (root[section]) apply(root[section], section);
+  }
+}
+
+void OptionTable::validateNamingTheFile(const std::function<void()>& validate) const {
+  try {
+    validate();
+  } catch (const OptionError& e) {
+    const auto it = origins_.find(e.option());
+    if (it == origins_.end()) throw;
+    throw DataError(it->second.first, it->second.second, e.what());
   }
 }
 

@@ -1,11 +1,14 @@
 #include "voxmatch/io/text.hpp"
 
+#include <yaml-cpp/yaml.h>
+
 #include <algorithm>
 #include <cctype>
 #include <charconv>
 #include <cmath>
 #include <fstream>
 #include <sstream>
+#include <unordered_set>
 
 #include "voxmatch/core/error.hpp"
 
@@ -147,6 +150,39 @@ FlowNesting flowNesting(std::string_view text, int limit) {
     }
   }
   return result;
+}
+
+namespace {
+
+std::optional<DuplicateKey> duplicateKeyIn(const YAML::Node& node, int depth) {
+  if (depth > 2 * kMaxYamlNesting) return std::nullopt;  // block nesting: bounded regardless
+  if (node.IsMap()) {
+    std::unordered_set<std::string> keys;
+    for (const auto& item : node) {
+      if (item.first.IsScalar() && !keys.insert(item.first.Scalar()).second) {
+        return DuplicateKey{item.first.Scalar(),
+                            static_cast<std::size_t>(item.first.Mark().line + 1)};
+      }
+      if (auto inner = duplicateKeyIn(item.second, depth + 1)) return inner;
+    }
+  } else if (node.IsSequence()) {
+    for (const auto& item : node) {
+      if (auto inner = duplicateKeyIn(item, depth + 1)) return inner;
+    }
+  }
+  return std::nullopt;
+}
+
+}  // namespace
+
+std::optional<DuplicateKey> duplicateYamlKey(const std::string& text) {
+  YAML::Node root;
+  try {
+    root = YAML::Load(text);
+  } catch (const YAML::Exception&) {
+    return std::nullopt;
+  }
+  return duplicateKeyIn(root, 0);
 }
 
 std::string readFile(const std::filesystem::path& file) {

@@ -77,7 +77,9 @@ std::string miningManifest(const MiningOptions& options) {
 
 MiningOptions readMiningManifest(const std::filesystem::path& file) {
   MiningOptions options;
-  miningOptionTable(options).readYaml(file);
+  io::OptionTable table = miningOptionTable(options);
+  table.readYaml(file);
+  table.validateNamingTheFile([&] { options.validate(); });
   return options;
 }
 

@@ -161,8 +161,9 @@ SimulatorOptions SimulatorOptions::preset(Preset preset) {
 }
 
 void SimulatorOptions::validate() const {
-  if (homes < 1 || homes > 100000) {
-    throw OptionError("homes", "must be in [1, 100000]", std::to_string(homes));
+  if (homes < 1 || homes > kMaxHomes) {
+    throw OptionError("homes", "must be in [1, " + std::to_string(kMaxHomes) + "]",
+                      std::to_string(homes));
   }
   if (!std::isfinite(frame_rate_hz) || !(frame_rate_hz > 0.0) || frame_rate_hz > 100.0) {
     throw OptionError("frame_rate_hz", "must be in (0, 100]", io::formatDouble(frame_rate_hz));

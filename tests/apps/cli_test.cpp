@@ -278,8 +278,11 @@ TEST(Cli, TrainAndLinearEvalRejectBadInputWithOneLine) {
                   "{\"episode\":\"home_0001\",\"detection\":123456,\"positives\":[]}\n");
   expect("train " + data.string() + tiny + " --positives " + (dir / "p.jsonl").string() + out,
          "p.jsonl:1: unknown detection of home_0001");
-  expect("train " + data.string() + tiny + " --crops " + dir.path().string() + out,
+  std::filesystem::create_directory(dir / "no_crops");
+  expect("train " + data.string() + tiny + " --crops " + (dir / "no_crops").string() + out,
          "no crops found");
+  expect("train " + data.string() + tiny + " --crops " + dir.path().string() + out,
+         "must not be, contain or lie inside the crop root");
   EXPECT_FALSE(std::filesystem::exists(dir / "model"));
   ASSERT_EQ(run("train " + data.string() + tiny + out, dir).exit_code, 0);
   expect("linear-eval " + (dir / "model").string() + " " + data.string() + " --labels 0",
@@ -441,6 +444,13 @@ TEST(Cli, MineAndEvaluateRejectBadInput) {
   test::writeText(dir / "bad.yaml", "polygon:\n  max_depth: 0.7\n");
   expect("mine " + data.string() + out + " --config " + (dir / "bad.yaml").string(),
          "bad.yaml:2: unknown option (");
+  // A value the config gives that the checks across options refuse names the config's line.
+  test::writeText(dir / "cross.yaml", "method: voxel\nvoxel:\n  near_m: 3\n  max_depth_m: 2\n");
+  expect("mine " + data.string() + out + " --config " + (dir / "cross.yaml").string(),
+         "cross.yaml:3: option near_m: must be in [0, max_depth_m) (3)");
+  test::writeText(dir / "twice.yaml", "method: voxel\nmethod: polygon\n");
+  expect("mine " + data.string() + out + " --config " + (dir / "twice.yaml").string(),
+         "twice.yaml:2: option given twice (method)");
   EXPECT_FALSE(std::filesystem::exists(dir / "m"));
   test::writeText(dir / "pairs.csv",
                   "episode,anchor,positive,anchor_frame,positive_frame,score,method\n"

@@ -141,23 +141,29 @@ TEST(StudyConfig, BadFilesNameTheFileAndLine) {
   // A list or a map as a key (yaml-cpp's "bad conversion" before), at the top or in a dataset.
   rejects("datasets: [{preset: tiny}]\n? [a, b]\n: 1\n", "s.yaml:2", "expected a key name");
   rejects("datasets: [{preset: tiny, {a: b}: 1}]\n", "s.yaml:1", "expected a key name");
-  // Semantic errors are OptionErrors naming what is wrong.
+  // A key given twice (yaml-cpp would keep the last).
+  rejects("datasets: [{preset: tiny}]\nmethods: [voxel]\nmethods: [polygon]\n", "s.yaml:3",
+          "key given twice (methods)");
+  rejects("datasets: [{preset: tiny, homes: 2, homes: 3}]\n", "s.yaml:1",
+          "key given twice (homes)");
+  // Integers beyond a home count are refused, not truncated to 32 bits.
+  rejects("datasets: [{preset: tiny, homes: 4294967297}]\n", "s.yaml:1",
+          "homes: must be in [1, 100000] (4294967297)");
+  // Semantic errors name the file (and the key's line where the key is a top-level one).
   const auto invalid = [&](const std::string& text, const std::string& message) {
     test::writeText(dir / "s.yaml", text);
-    try {
-      (void)readStudyConfig(dir / "s.yaml");
-      ADD_FAILURE() << "accepted " << text;
-    } catch (const OptionError& e) {
-      EXPECT_THAT(e.what(), HasSubstr(message)) << text;
-    }
+    EXPECT_DATA_ERROR((void)readStudyConfig(dir / "s.yaml"), "s.yaml", message);
   };
+  test::writeText(dir / "s.yaml", "datasets: [{preset: tiny}]\n\nmax_depth_m: [200]\n");
+  EXPECT_DATA_ERROR((void)readStudyConfig(dir / "s.yaml"), "s.yaml:3",
+                    "option max_depth_m: must be in (0, 100] (200)");
   invalid("datasets: [{preset: huge}]\n", "preset must be tiny, demo or paper");
   invalid("datasets: [{preset: tiny, path: x}]\n", "exactly one of path and preset");
   invalid("datasets: [{path: x, seed: 3}]\n", "presets only");
   invalid("datasets: [{preset: tiny, clutter: messy}]\n", "clutter must be");
   invalid("datasets: [{preset: tiny}, {preset: tiny}]\n", "name used twice");
   invalid("datasets: [{preset: tiny, name: 'a b'}]\n", "a name needs");
-  invalid("datasets: [{preset: tiny, homes: 0}]\n", "homes must be at least 1");
+  invalid("datasets: [{preset: tiny, homes: 0}]\n", "homes: must be in [1, 100000]");
   invalid("datasets: [{preset: tiny}]\nmethods: [voxel, voxel]\n", "listed twice");
   invalid("datasets: [{preset: tiny}]\ntarget_precision: 1.5\n", "[0, 1]");
 }

@@ -201,6 +201,65 @@ TEST_F(CameraYamlError, DeepNestingIsRefusedBeforeAnyParserRecurses) {
   EXPECT_EQ(readCamera(dir_ / "camera.yaml").width_px, 640);
 }
 
+TEST_F(CameraYamlError, DeepBlockNestingIsRefusedTooInOpenCvFiles) {
+  // FileStorage also recursed without bound on block sequences ("- - - …"): yaml-cpp, with its
+  // own depth bound, checks an OpenCV file before FileStorage reads it.
+  expectError(
+      "%YAML:1.0\n---\nx: " +
+          [] {
+            std::string dashes;
+            for (int i = 0; i < 50000; ++i) dashes += "- ";
+            return dashes;
+          }() +
+          "1\n",
+      ":3", "malformed YAML");
+}
+
+// Both formats in one place: their head (sizes, K) and an extrinsic.
+const std::string kOpenCvHead =
+    "%YAML:1.0\n---\nimage_width: 640\nimage_height: 480\n"
+    "camera_matrix: !!opencv-matrix\n  rows: 3\n  cols: 3\n  dt: d\n"
+    "  data: [500, 0, 320, 0, 500, 240, 0, 0, 1]\n";
+const std::string kOpenCvExtrinsic =
+    "body_from_camera:\n  translation: [0, 0, 0.1]\n  quaternion: [-0.5, 0.5, -0.5, 0.5]\n";
+
+TEST_F(CameraYamlError, AKeyGivenTwiceIsRefusedInBothFormats) {
+  expectError(replaced(good_, "image_height: 480\n", "image_height: 480\nimage_width: 320\n"), ":3",
+              "key given twice (image_width)");
+  expectError(kOpenCvHead + "image_width: 320\n" + kOpenCvExtrinsic, ":10",
+              "key given twice (image_width)");
+  expectError(replaced(good_, "  rows: 3\n", "  rows: 3\n  rows: 3\n"), ":5",
+              "key given twice (rows)");
+}
+
+TEST_F(CameraYamlError, OpenCvPixelCountsAreBoundedOnTheirText) {
+  // FileStorage keeps the low 32 bits: 99999999999 read as 1215752191, 4294967936 as 640.
+  expectError(
+      replaced(kOpenCvHead, "image_width: 640", "image_width: 99999999999") + kOpenCvExtrinsic,
+      ":3", "image_width: must be a positive pixel count (99999999999)");
+  expectError(
+      replaced(kOpenCvHead, "image_height: 480", "image_height: 4294967776") + kOpenCvExtrinsic,
+      ":4", "image_height: must be a positive pixel count (4294967776)");
+  expectError(replaced(kOpenCvHead, "image_width: 640", "image_width: 1000001") + kOpenCvExtrinsic,
+              ":3", "must be a positive pixel count");
+}
+
+TEST(CameraYaml, AByteOrderMarkAndTagsInCommentsAreNoObstacle) {
+  TempDir dir;
+  test::writeText(dir / "camera.yaml", "\xEF\xBB\xBF" + kOpenCvHead + kOpenCvExtrinsic);
+  EXPECT_EQ(readCamera(dir / "camera.yaml").K(0, 0), 500);
+  const std::string ros = test::validSessionFiles().camera_yaml;
+  test::writeText(dir / "camera.yaml", "\xEF\xBB\xBF" + ros);
+  EXPECT_EQ(readCamera(dir / "camera.yaml").width_px, 640);
+  // A ROS file that mentions OpenCV's tag in a comment is still a ROS file.
+  test::writeText(dir / "camera.yaml", "# converted from an !!opencv-matrix file\n" + ros);
+  EXPECT_EQ(readCamera(dir / "camera.yaml").width_px, 640);
+  // The OpenCV file without its %YAML header is recognised by its tag.
+  test::writeText(dir / "camera.yaml",
+                  kOpenCvHead.substr(kOpenCvHead.find("---")) + kOpenCvExtrinsic);
+  EXPECT_EQ(readCamera(dir / "camera.yaml").K(1, 1), 500);
+}
+
 TEST(CameraYaml, SmallQuaternionDeviationIsNormalised) {
   TempDir dir;
   test::writeText(dir / "camera.yaml",

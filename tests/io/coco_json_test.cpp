@@ -98,6 +98,11 @@ TEST(CocoJson, RejectsBadInput) {
   // A number beyond a double's range is an error at its line, not an internal error.
   expect(replaced(kGood, "\"score\": 0.4", "\"score\": 1e309"), ":6",
          "number out of range (beyond ±1.8e308) (1e309)");
+  // Integers past 2^63 - 1 are refused, not wrapped to negative ids.
+  expect(replaced(kGood, "\"id\": 77", "\"id\": 18446744073709551615"), ": ",
+         "integer out of range (at most 9223372036854775807) (18446744073709551615)");
+  expect(replaced(kGood, "\"image_id\": 10", "\"image_id\": 9223372036854775808"), ": ",
+         "integer out of range");
 }
 
 TEST(CocoJson, ASessionCanCarryDetectionsAsJson) {

@@ -16,7 +16,7 @@ TEST(Dataset, ReadsEpisodesSessionsAndObjectsWhereTheyAre) {
   test::writeSessionFiles(dir / "data" / "a", test::validSessionFiles());
   test::writeSessionFiles(dir / "data" / "b", test::validSessionFiles());
   test::writeText(dir / "data" / "b" / "objects.csv",
-                  "object_id,label,x,y,z,height\n3,sock,1.0,2.0,0.0,0.1\n");
+                  "object_id,label,x,y,z,height\n3,sock,1.0,2.0,0.0,0.1\n4,shoe,0,0,0,0.2\n");
   const Dataset d = loadDataset(dir / "data", {}, Objects::kRead);
   ASSERT_EQ(d.episodes.size(), 2u);
   ASSERT_EQ(d.sessions.size(), 2u);
@@ -24,7 +24,7 @@ TEST(Dataset, ReadsEpisodesSessionsAndObjectsWhereTheyAre) {
   EXPECT_EQ(d.sessions[1].episode, d.episodes[1].id());
   ASSERT_EQ(d.objects.size(), 2u);
   EXPECT_TRUE(d.objects[0].empty());
-  ASSERT_EQ(d.objects[1].size(), 1u);
+  ASSERT_EQ(d.objects[1].size(), 2u);
   EXPECT_NEAR(d.objects[1].at(ObjectId(3)).center.z(), 0.05, 1e-12);
   EXPECT_NO_THROW(d.requireGroundTruth("evaluate"));
   // Without Objects::kRead objects.csv is not read, not even a malformed one.
@@ -33,6 +33,19 @@ TEST(Dataset, ReadsEpisodesSessionsAndObjectsWhereTheyAre) {
   ASSERT_EQ(skipped.objects.size(), 2u);
   EXPECT_TRUE(skipped.objects[1].empty());
   EXPECT_THROW((void)loadDataset(dir / "data", {}, Objects::kRead), DataError);
+}
+
+// An objects.csv must list every object its detections show: a header alone, or one object
+// left out, would make reachable pairs silently disappear from evaluation.
+TEST(Dataset, ObjectsCsvMustListEveryObjectItsDetectionsShow) {
+  TempDir dir;
+  test::writeSessionFiles(dir / "s", test::validSessionFiles());
+  test::writeText(dir / "s" / "objects.csv", "object_id,label,x,y,z,height\n");
+  EXPECT_DATA_ERROR((void)loadDataset(dir / "s", {}, Objects::kRead), "s/objects.csv",
+                    "object_id 3 of detection 0 is not listed");
+  test::writeText(dir / "s" / "objects.csv", "object_id,label,x,y,z,height\n3,sock,1,2,0,0.1\n");
+  EXPECT_DATA_ERROR((void)loadDataset(dir / "s", {}, Objects::kRead), "s/objects.csv",
+                    "object_id 4 of detection 2 is not listed");
 }
 
 TEST(Dataset, AnEpisodeWithoutObjectIdsHasNoGroundTruth) {

@@ -77,6 +77,9 @@ TEST(KittiCalibration, RejectsBadFiles) {
   test::writeText(dir / "c.txt", "P2: 1 0 0 0 0 1 0 0 0 0 1 0\n");
   EXPECT_DATA_ERROR((void)readKittiCalibration(dir / "c.txt"), "c.txt",
                     "missing calibration entry (R0_rect)");
+  test::writeText(dir / "c.txt", "P2: 1 0 0 0 0 1 0 0 0 0 1 0\nP2: 2 0 0 0 0 2 0 0 0 0 1 0\n");
+  EXPECT_DATA_ERROR((void)readKittiCalibration(dir / "c.txt"), "c.txt:2",
+                    "key given twice (first on line 1) (P2)");
 }
 
 TEST(KittiLabels, RejectsBadLines) {
@@ -87,6 +90,9 @@ TEST(KittiLabels, RejectsBadLines) {
   EXPECT_DATA_ERROR((void)readKittiLabels(dir / "l.txt"), "l.txt:1", "expected 17 fields");
   test::writeText(dir / "l.txt", "-3 1 Car 0 0 0 10 10 50 20 1 1 1 0 0 5 0\n");
   EXPECT_DATA_ERROR((void)readKittiLabels(dir / "l.txt"), "l.txt:1", "negative frame (-3)");
+  test::writeText(dir / "l.txt", "0 1 Car 0 4294967297 0 10 10 50 20 1 1 1 0 0 5 0\n");
+  EXPECT_DATA_ERROR((void)readKittiLabels(dir / "l.txt"), "l.txt:1",
+                    "occluded: must be -1, 0, 1, 2 or 3 (4294967297)");
 }
 
 TEST(KittiImport, Sequence0000HasTheKnownCounts) {

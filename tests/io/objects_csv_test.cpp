@@ -31,6 +31,8 @@ TEST(ObjectsCsv, RejectsBadRows) {
   EXPECT_DATA_ERROR((void)readObjectsCsv(dir / "o.csv"), "o.csv:2", "object_id must be >= 0");
   test::writeText(dir / "o.csv", "object_id,label,x,y,z,height\n3,shoe,1,nan,0,0.1\n");
   EXPECT_DATA_ERROR((void)readObjectsCsv(dir / "o.csv"), "o.csv:2", "y: not finite");
+  test::writeText(dir / "o.csv", "object_id,label,x,y,z,height\n3,shoe,1,2,0,-0.1\n");
+  EXPECT_DATA_ERROR((void)readObjectsCsv(dir / "o.csv"), "o.csv:2", "height must be >= 0 (-0.1)");
 }
 
 }  // namespace

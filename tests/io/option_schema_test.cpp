@@ -99,7 +99,9 @@ TEST(OptionTable, SetsFromTextAndRejectsBadValues) {
   rejects("size_m", "0.1.2", "option size_m: malformed number (0.1.2)");
   rejects("enabled", "yes", "option enabled: expected true or false (yes)");
   rejects("count", "2.5", "option count: malformed integer (2.5)");
-  rejects("count", "99999999999", "option count: must be in [1, 10] (99999999999)");
+  rejects("count", "99999999999",
+          "option count: must be in [1, 10], and an integer option holds at most ±2147483647 "
+          "(99999999999)");
   rejects("colour", "red", "option colour: unknown option (red)");
   // A rejected value leaves the option as it was.
   EXPECT_EQ(toy.size_m, 0.25);
@@ -156,6 +158,27 @@ TEST(OptionTable, ReadsYamlWithSectionsAndNamesTheLineOfAnError) {
   std::filesystem::create_directory(dir / "folder.yaml");
   EXPECT_DATA_ERROR(table.readYaml(dir / "folder.yaml"), "folder.yaml", "not a regular file");
   rejects(std::string(2 << 20, '#'), "bad.yaml", "at most 1 MiB");
+  // A key given twice is refused (yaml-cpp would apply both, the last winning).
+  rejects("size_m: 0.3\nsize_m: 0.4\n", "bad.yaml:2", "option given twice (size_m)");
+  rejects("b:\n  count: 2\n  count: 4\n", "bad.yaml:3", "option given twice (count)");
+}
+
+TEST(OptionTable, CrossFieldErrorsNameTheFileAndLineTheValueCameFrom) {
+  TempDir dir;
+  Toy toy;
+  OptionTable table;
+  table.add("a", toySchema(), toy);
+  test::writeText(dir / "o.yaml", "size_m: 0.3\n\ncount: 7\n");
+  table.readYaml(dir / "o.yaml");
+  const auto check = [&] {
+    if (toy.inner.count > 5) throw OptionError("count", "must be at most 5 here", "7");
+  };
+  EXPECT_DATA_ERROR(table.validateNamingTheFile(check), "o.yaml:3",
+                    "option count: must be at most 5 here (7)");
+  // Set again from elsewhere (a flag), the value is no longer the file's.
+  table.set("count", "7",
+            [](const std::string& m, const std::string& v) { throw OptionError("--count", m, v); });
+  EXPECT_THROW(table.validateNamingTheFile(check), OptionError);
 }
 
 TEST(OptionTable, ManifestReadsBackToTheSameOptions) {

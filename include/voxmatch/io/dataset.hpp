@@ -29,7 +29,8 @@ enum class Objects { kSkip, kRead };
 
 /// Reads the dataset (readDataset: one session folder, or a folder of session folders) and,
 /// with Objects::kRead, every session's objects.csv where present. Throws DataError as
-/// readDataset and readObjectsCsv do.
+/// readDataset and readObjectsCsv do, and for an objects.csv that leaves out an object a
+/// detection shows.
 [[nodiscard]] Dataset loadDataset(const std::filesystem::path& path,
                                   const ReadOptions& options = {},
                                   Objects objects = Objects::kSkip);

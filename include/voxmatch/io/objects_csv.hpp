@@ -20,7 +20,7 @@ struct ObjectTruth {
 
 /// Reads objects.csv (columns object_id, label, x, y, z, height required; others ignored).
 /// Throws DataError(file, line, …) for a missing column, a malformed number, a negative or
-/// duplicate object_id.
+/// duplicate object_id, a negative height.
 [[nodiscard]] std::map<ObjectId, ObjectTruth> readObjectsCsv(const std::filesystem::path& file);
 
 }  // namespace voxmatch::io

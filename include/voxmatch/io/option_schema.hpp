@@ -18,8 +18,10 @@
 #include <filesystem>
 #include <functional>
 #include <limits>
+#include <map>
 #include <string>
 #include <type_traits>
+#include <utility>
 #include <vector>
 
 namespace voxmatch::io {
@@ -133,12 +135,19 @@ class OptionTable {
   /// 1 MiB, nested at most 64 levels deep.
   void readYaml(const std::filesystem::path& file);
 
+  /// Runs `validate` (the options' cross-field checks); when it throws OptionError for an
+  /// option whose value came from a file read by readYaml (and was not set again since),
+  /// throws DataError(file, line, what()) instead, so that the error names where the value is.
+  void validateNamingTheFile(const std::function<void()>& validate) const;
+
   /// "key: value" lines (YAML) of the options bound in `section` (the empty name: those bound
   /// without a section), in table order, with their current values there.
   [[nodiscard]] std::string manifest(const std::string& section) const;
 
  private:
   std::vector<Entry> entries_;
+  /// key -> the file and line readYaml took its value from, while it is unchanged
+  std::map<std::string, std::pair<std::filesystem::path, std::size_t>> origins_;
 };
 
 // --- implementation -------------------------------------------------------------------------

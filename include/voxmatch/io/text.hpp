@@ -57,6 +57,18 @@ struct FlowNesting {
 /// recurse once per level (FileStorage overflows the stack at a few tens of thousands).
 inline constexpr int kMaxYamlNesting = 64;
 
+/// A key given twice in one YAML mapping: its text and the 1-based line of the second one.
+struct DuplicateKey {
+  std::string key;
+  std::size_t line = 0;
+};
+
+/// The first key that appears twice in one mapping of the YAML document `text` (nested
+/// mappings included), or nullopt. YAML forbids duplicates, yet parsers keep the first or the
+/// last silently, so readers reject them. Also nullopt when `text` is not valid YAML (the
+/// reader's own parse reports that). Nesting must have been bounded (flowNesting) first.
+[[nodiscard]] std::optional<DuplicateKey> duplicateYamlKey(const std::string& text);
+
 /// Splits on runs of spaces and tabs.
 [[nodiscard]] std::vector<std::string_view> splitWhitespace(std::string_view text);
 

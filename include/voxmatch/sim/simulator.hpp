@@ -57,6 +57,9 @@ struct ExtrinsicPerturbation {
 /// Pixels for every detection (simulate --appearance): clutter objects become instances of
 /// the image set at `root`, every detection gets a crop rendered through its box, and
 /// `frames` also renders whole frames.
+/// The most homes one dataset may have.
+inline constexpr int kMaxHomes = 100'000;
+
 struct AppearanceOptions {
   std::filesystem::path root;  ///< the image set's folder (views.csv); empty: no appearance
   InstanceSplit split;
