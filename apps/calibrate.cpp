@@ -56,6 +56,7 @@ struct CalibrateArgs {
   double tolerance_cm = 2.0;
   std::string axes = "roll,pitch,yaw,x,y,z";
   int threads = 0;
+  std::string max_memory;
   bool force = false;
   io::ReadOptions read;
 };
@@ -70,6 +71,9 @@ int runCalibrate(const CalibrateArgs& args) {
   options.check = tolerances;
   options.rounds = args.rounds;
   options.threads = args.threads;
+  options.max_memory_bytes = args.max_memory.empty()
+                                 ? defaultMemoryBudget()
+                                 : parseMemorySize(args.max_memory, "--max-memory");
   calib::RefinerOptions& refiner = options.refiner;
   io::OptionTable refiner_table;
   refiner_table.add("refiner", calib::refinerOptionSchema(), refiner);
@@ -169,6 +173,7 @@ void registerCalibrate(CLI::App& app, Runner& runner) {
   io::OptionTable refiner_table;
   refiner_table.add("refiner", calib::refinerOptionSchema(), refiner_defaults);
   addOptionFlags(*sub, refiner_table, args->refiner, kRefinerFlags);
+  addMaxMemoryFlag(*sub, args->max_memory);
   sub->add_option("--threads", args->threads, "mining threads (0: every core)")
       ->capture_default_str();
   sub->add_flag("--drop-frames-outside-trajectory", args->read.drop_frames_outside_trajectory,

@@ -19,6 +19,7 @@
 
 #include "commands.hpp"
 #include "mine_job.hpp"
+#include "option_flags.hpp"
 #include "voxmatch/core/error.hpp"
 #include "voxmatch/eval/comparison.hpp"
 #include "voxmatch/io/atomic_file.hpp"
@@ -48,6 +49,7 @@ struct CompareArgs {
   std::optional<fs::path> mine_config;
   std::optional<double> target_precision;
   int threads = 0;
+  std::string max_memory;
   bool maps = false;
   bool force = false;
 };
@@ -172,6 +174,9 @@ void resetPeakResident() {
 
 int runCompare(const CompareArgs& args) {
   const eval::StudyConfig study = buildStudy(args);
+  const double max_memory_bytes = args.max_memory.empty()
+                                      ? defaultMemoryBudget()
+                                      : parseMemorySize(args.max_memory, "--max-memory");
   std::vector<std::vector<eval::RunSetting>> runs;
   std::size_t total = 0;
   for (const auto& d : study.datasets) {
@@ -228,6 +233,7 @@ int runCompare(const CompareArgs& args) {
         job.out = root / "runs" / id;
         job.report_as = args.out / "runs" / id;
         job.threads = args.threads;
+        job.max_memory_bytes = max_memory_bytes;
         job.maps = args.maps;
         io::OptionTable table = mining::miningOptionTable(job.options);
         if (d.mine_config) table.readYaml(*d.mine_config);
@@ -343,6 +349,7 @@ void registerCompare(CLI::App& app, Runner& runner) {
       ->check(CLI::ExistingFile);
   sub->add_option("--target-precision", args->target_precision,
                   "precision of the high-precision operating point (default 0.95)");
+  addMaxMemoryFlag(*sub, args->max_memory);
   sub->add_option("--threads", args->threads, "worker threads of each run (0: every core)")
       ->capture_default_str();
   sub->add_flag("--maps", args->maps, "keep the voxel runs' map files (maps/EPISODE/...)");

@@ -48,6 +48,7 @@ std::string mineToFolder(const MineJob& job) {
   std::map<std::string, sim::Scene> scenes;
   mining::MiningRun run;
   run.threads = job.threads;
+  run.max_memory_bytes = job.max_memory_bytes;
   if (maps) {
     for (const io::SessionReport& r : dataset.sessions) {
       const auto file = r.folder / "scene.json";
@@ -70,7 +71,19 @@ std::string mineToFolder(const MineJob& job) {
     };
   }
   const auto mining_start = std::chrono::steady_clock::now();
-  const mining::DatasetMining mined = mining::mineDataset(*miner, episodes, run);
+  const mining::DatasetMining mined = [&] {
+    try {
+      return mining::mineDataset(*miner, episodes, run);
+    } catch (const DataError& e) {
+      // The miners name an episode whose poses they cannot use: name its trajectory instead.
+      for (const io::SessionReport& r : dataset.sessions) {
+        if (e.file() == r.episode) {
+          throw DataError(r.folder / "trajectory.txt", 0, e.message(), e.value());
+        }
+      }
+      throw;
+    }
+  }();
   if (job.progress) std::cerr << "\n";
   const mining::PairSet& pairs = mined.pairs;
   const double mining_seconds =
@@ -148,6 +161,7 @@ namespace {
 
 struct MineArgs {
   MineJob job;
+  std::string max_memory;
   std::optional<std::filesystem::path> config;
   OptionFlags options;
   bool no_maps = false;
@@ -161,6 +175,8 @@ int runMine(const MineArgs& args) {
   if (args.config) table.readYaml(*args.config);
   applyOptionFlags(args.options, table);
   table.validateNamingTheFile([&] { job.options.validate(); });
+  job.max_memory_bytes = args.max_memory.empty() ? defaultMemoryBudget()
+                                                 : parseMemorySize(args.max_memory, "--max-memory");
   job.maps = !args.no_maps;
   job.progress = ::isatty(STDERR_FILENO) != 0;
   std::cout << mineToFolder(job);
@@ -186,6 +202,7 @@ void registerMine(CLI::App& app, Runner& runner) {
   sub->add_flag("--no-maps", args->no_maps, "voxel: skip maps/EPISODE/map.bt and voxels.ply");
   sub->add_option("--threads", args->job.threads, "worker threads (0: every core)")
       ->capture_default_str();
+  addMaxMemoryFlag(*sub, args->max_memory);
   sub->add_flag("--drop-frames-outside-trajectory", args->job.read.drop_frames_outside_trajectory,
                 "drop (and count) frames outside the trajectory's time span instead of failing");
   sub->add_flag("--force", args->job.force, "replace an existing output folder");

@@ -15,9 +15,10 @@ struct MineJob {
   std::string dataset;  ///< session folder, or folder of session folders
   std::filesystem::path out;
   mining::MiningOptions options;
-  bool maps = true;    ///< voxel: maps/EPISODE/map.bt, voxels.ply, voxels.png
-  int threads = 0;     ///< 0: every core
-  bool force = false;  ///< replace an existing `out`
+  bool maps = true;               ///< voxel: maps/EPISODE/map.bt, voxels.ply, voxels.png
+  int threads = 0;                ///< 0: every core
+  double max_memory_bytes = 0.0;  ///< MiningRun::max_memory_bytes (0: no bound)
+  bool force = false;             ///< replace an existing `out`
   io::ReadOptions read;
   bool progress = false;  ///< episodes mined, on stderr
   /// Where the crops are (CROP_ROOT/EPISODE/crops/ID.png, as `voxmatch crops` writes them);

@@ -1,6 +1,13 @@
 #include "option_flags.hpp"
 
+#include <unistd.h>
+
+#include <cctype>
+#include <cmath>
+#include <cstdio>
+
 #include "voxmatch/core/error.hpp"
+#include "voxmatch/io/text.hpp"
 
 namespace voxmatch::cli {
 
@@ -45,6 +52,55 @@ void applyOptionFlags(const OptionFlags& flags, io::OptionTable& table) {
       throw OptionError("--" + (on ? flag : off_flag), message, text);
     });
   }
+}
+
+double defaultMemoryBudget() {
+  const long pages = ::sysconf(_SC_PHYS_PAGES);
+  const long page_bytes = ::sysconf(_SC_PAGE_SIZE);
+  if (pages <= 0 || page_bytes <= 0) return 4.0 * (1u << 30);  // unknown: 4 GiB
+  return 0.5 * static_cast<double>(pages) * static_cast<double>(page_bytes);
+}
+
+double parseMemorySize(const std::string& text, const std::string& flag) {
+  const auto fail = [&] {
+    throw OptionError(flag, "expected a size such as 512M, 8G or 1.5GiB (at least 1M)", text);
+  };
+  std::size_t end = 0;
+  while (end < text.size() &&
+         (std::isdigit(static_cast<unsigned char>(text[end])) != 0 || text[end] == '.')) {
+    ++end;
+  }
+  if (end == 0) fail();
+  double value = 0.0;
+  try {
+    value = io::parseDouble(text.substr(0, end), {}, 0, "");
+  } catch (const DataError&) {
+    fail();
+  }
+  std::string unit = text.substr(end);
+  if (unit.size() >= 2 && unit.substr(unit.size() - 2) == "iB")
+    unit.resize(unit.size() - 2);
+  else if (unit.size() >= 2 && unit.back() == 'B')
+    unit.pop_back();
+  static const std::string kUnits = "KMGT";
+  double scale = 1.0;
+  if (unit.size() == 1 && kUnits.find(unit[0]) != std::string::npos) {
+    scale = std::pow(1024.0, static_cast<double>(kUnits.find(unit[0]) + 1));
+  } else if (!unit.empty() && unit != "B") {
+    fail();
+  }
+  const double bytes = value * scale;
+  if (!std::isfinite(bytes) || bytes < 1024.0 * 1024.0) fail();
+  return bytes;
+}
+
+void addMaxMemoryFlag(CLI::App& sub, std::string& value) {
+  char text[32];
+  std::snprintf(text, sizeof(text), "%.1fG", defaultMemoryBudget() / (1u << 30));
+  sub.add_option("--max-memory", value,
+                 "memory mining may take (e.g. 8G); a run estimated to need more is refused "
+                 "before it starts (default half the physical memory, here " +
+                     std::string(text) + ")");
 }
 
 }  // namespace voxmatch::cli

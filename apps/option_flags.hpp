@@ -33,4 +33,15 @@ void addOptionFlags(CLI::App& sub, const io::OptionTable& table, OptionFlags& fl
 /// for a value that is malformed or out of range, or a boolean given both ways.
 void applyOptionFlags(const OptionFlags& flags, io::OptionTable& table);
 
+/// The default memory budget of mining: half the machine's physical memory (bytes).
+[[nodiscard]] double defaultMemoryBudget();
+
+/// --max-memory's value: a positive number of bytes with an optional binary unit (K, M, G, T,
+/// optionally followed by "iB" or "B": "512M", "8GiB", "1.5G"). Throws OptionError(flag) for
+/// anything else, or below 1 MiB.
+[[nodiscard]] double parseMemorySize(const std::string& text, const std::string& flag);
+
+/// Registers --max-memory on `sub`, its default (defaultMemoryBudget) in the help.
+void addMaxMemoryFlag(CLI::App& sub, std::string& value);
+
 }  // namespace voxmatch::cli

@@ -26,10 +26,11 @@ voxmatch_module(core
   core/error.cpp
   core/image_border.cpp
   core/summary.cpp
+  core/threads.cpp
   core/trajectory.cpp
   core/transform.cpp
   PUBLIC Eigen3::Eigen
-  PRIVATE opencv_core opencv_calib3d)
+  PRIVATE opencv_core opencv_calib3d TBB::tbb)
 voxmatch_module(io
   SOURCES
   io/atomic_file.cpp

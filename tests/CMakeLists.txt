@@ -7,6 +7,7 @@ add_executable(voxmatch_tests
   core/error_test.cpp
   core/image_border_test.cpp
   core/summary_test.cpp
+  core/threads_test.cpp
   core/trajectory_test.cpp
   core/transform_test.cpp
   io/atomic_file_test.cpp

@@ -80,7 +80,10 @@ CalibrationReport calibrate(std::span<const Episode> episodes, const mining::Min
   for (int round = 0; round < options.rounds; ++round) {
     say(round, "mining");
     const std::vector<Episode> mined_with = withMounting(episodes, current);
-    const mining::PairSet pairs = mining::mineDataset(miner, mined_with, options.threads);
+    mining::MiningRun run;
+    run.threads = options.threads;
+    run.max_memory_bytes = options.max_memory_bytes;
+    const mining::PairSet pairs = mining::mineDataset(miner, mined_with, run).pairs;
     say(round, "refining");
     std::vector<Associations> associations;
     for (std::size_t e = 0; e < episodes.size(); ++e) {

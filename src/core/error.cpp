@@ -6,10 +6,10 @@ namespace voxmatch {
 namespace {
 
 // An error is printed as one line: line breaks inside a message or value become spaces, and a
-// text longer than kMaxEchoedBytes is cut (at a UTF-8 character boundary) and says so.
-std::string oneLine(std::string text) {
-  if (text.size() > kMaxEchoedBytes) {
-    std::size_t cut = kMaxEchoedBytes;
+// text longer than `limit` is cut (at a UTF-8 character boundary) and says so.
+std::string oneLine(std::string text, std::size_t limit) {
+  if (text.size() > limit) {
+    std::size_t cut = limit;
     while (cut > 0 && (static_cast<unsigned char>(text[cut]) & 0xC0u) == 0x80u) --cut;
     const std::size_t total = text.size();
     text.resize(cut);
@@ -28,16 +28,16 @@ std::string formatDataError(const std::filesystem::path& file, std::size_t line,
   // Appended piece by piece: GCC 12 warns falsely (-Wrestrict) on `"x" + std::string`.
   std::string text = file.string();
   if (line > 0) text.append(":").append(std::to_string(line));
-  text.append(": ").append(oneLine(message));
-  if (!value.empty()) text.append(" (").append(oneLine(value)).append(")");
+  text.append(": ").append(oneLine(message, kMaxMessageBytes));
+  if (!value.empty()) text.append(" (").append(oneLine(value, kMaxEchoedBytes)).append(")");
   return text;
 }
 
 std::string formatOptionError(const std::string& option, const std::string& message,
                               const std::string& value) {
   std::string text = "option ";
-  text.append(option).append(": ").append(oneLine(message));
-  if (!value.empty()) text.append(" (").append(oneLine(value)).append(")");
+  text.append(option).append(": ").append(oneLine(message, kMaxMessageBytes));
+  if (!value.empty()) text.append(" (").append(oneLine(value, kMaxEchoedBytes)).append(")");
   return text;
 }
 

@@ -11,6 +11,7 @@
 #include <stdexcept>
 
 #include "voxmatch/core/error.hpp"
+#include "voxmatch/core/threads.hpp"
 #include "voxmatch/io/atomic_file.hpp"
 #include "voxmatch/io/csv.hpp"
 #include "voxmatch/io/image_io.hpp"
@@ -185,7 +186,7 @@ CropRun writeDatasetCrops(const Dataset& dataset, const fs::path& out, const Cro
     }
     fs::create_directories(out / episode.id() / "crops");
   }
-  tbb::task_arena arena(threads > 0 ? threads : tbb::task_arena::automatic);
+  tbb::task_arena arena(workerThreads(threads));
   // Decoding errors are found in parallel; report the first in dataset order.
   std::vector<std::optional<DataError>> errors(jobs.size());
   arena.execute([&] {

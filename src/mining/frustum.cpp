@@ -66,6 +66,14 @@ bool insideBounded(const Frustum& frustum, const FrustumBounds& b, const Eigen::
   return true;
 }
 
+std::uint64_t countVoxelsInFrustum(const Frustum& frustum, const FrustumBounds& b) {
+  std::uint64_t count = 0;
+  forEachColumnInFrustum(frustum, b, [&](int, int, int k0, int k1) {
+    count += static_cast<std::uint64_t>(static_cast<std::int64_t>(k1) - k0 + 1);
+  });
+  return count;
+}
+
 std::vector<VoxelIndex> voxelsInFrustum(const Frustum& frustum, const FrustumBounds& b) {
   std::vector<VoxelIndex> out;
   forEachVoxelInFrustum(frustum, b, [&](int i, int j, int k) { out.emplace_back(i, j, k); });

@@ -3,7 +3,13 @@
 #include <tbb/parallel_for.h>
 #include <tbb/task_arena.h>
 
+#include <algorithm>
+#include <cstdio>
 #include <mutex>
+#include <numeric>
+
+#include "voxmatch/core/error.hpp"
+#include "voxmatch/core/threads.hpp"
 
 namespace voxmatch::mining {
 
@@ -14,16 +20,65 @@ MiningStatistics& MiningStatistics::operator+=(const MiningStatistics& other) {
   return *this;
 }
 
+namespace {
+
+std::string formatBytes(double bytes) {
+  const char* units[] = {"B", "KiB", "MiB", "GiB", "TiB", "PiB"};
+  int u = 0;
+  while (bytes >= 1024.0 && u < 5) {
+    bytes /= 1024.0;
+    ++u;
+  }
+  char text[32];
+  std::snprintf(text, sizeof(text), u == 0 ? "%.0f %s" : "%.1f %s", bytes, units[u]);
+  return text;
+}
+
+}  // namespace
+
 DatasetMining mineDataset(const Miner& miner, std::span<const Episode> episodes,
                           const MiningRun& run) {
   std::vector<std::vector<Pair>> per_episode(episodes.size());
   std::vector<MiningStatistics> statistics(episodes.size());
   std::size_t done = 0;
   std::mutex mutex;
-  tbb::task_arena arena(run.threads > 0 ? run.threads : tbb::task_arena::automatic);
+  const int threads = workerThreads(run.threads);
+  tbb::task_arena arena(threads);
+  MineRequest request = run.request;
+  if (run.max_memory_bytes > 0.0 && !episodes.empty()) {
+    // The largest episodes that can be in flight together must fit, before any work.
+    std::vector<double> bytes(episodes.size());
+    arena.execute([&] {
+      tbb::parallel_for(std::size_t{0}, episodes.size(),
+                        [&](std::size_t i) { bytes[i] = miner.estimateBytes(episodes[i]); });
+    });
+    const std::size_t largest_at_once =
+        std::min(episodes.size(), static_cast<std::size_t>(threads));
+    std::vector<std::size_t> order(episodes.size());
+    std::iota(order.begin(), order.end(), std::size_t{0});
+    std::partial_sort(order.begin(), order.begin() + static_cast<std::ptrdiff_t>(largest_at_once),
+                      order.end(), [&](std::size_t a, std::size_t b) {
+                        return bytes[a] != bytes[b] ? bytes[a] > bytes[b] : a < b;
+                      });
+    double peak = 0.0;
+    for (std::size_t r = 0; r < largest_at_once; ++r) peak += bytes[order[r]];
+    if (peak > run.max_memory_bytes) {
+      const std::size_t worst = order.front();
+      throw OptionError(
+          "max_memory",
+          "mining " + std::to_string(largest_at_once) + " episode" +
+              (largest_at_once == 1 ? "" : "s") + " at a time would take about " +
+              formatBytes(peak) + " (episode " + episodes[worst].id() + " alone " +
+              formatBytes(bytes[worst]) + "), more than the budget; change the options that " +
+              "make the work grow (voxel_size_m, max_depth_m, floor_contact, floor_slab), use "
+              "fewer threads, or raise the budget",
+          formatBytes(run.max_memory_bytes));
+    }
+    request.max_bytes = run.max_memory_bytes / static_cast<double>(largest_at_once);
+  }
   arena.execute([&] {
     tbb::parallel_for(std::size_t{0}, episodes.size(), [&](std::size_t i) {
-      EpisodeMining result = miner.mine(episodes[i], run.request);
+      EpisodeMining result = miner.mine(episodes[i], request);
       for (Pair& p : result.pairs) p.episode = i;
       if (run.each) run.each(i, result);
       const std::lock_guard<std::mutex> lock(mutex);

@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <stdexcept>
 #include <unordered_map>
@@ -147,24 +148,98 @@ VoxelMiner::VoxelMiner(VoxelMinerOptions options) : options_(options) { options_
 
 VoxelIndex VoxelIncidences::voxel(std::size_t v) const { return unpackKey(voxels[v]); }
 
-VoxelIncidences enumerateIncidences(const Episode& episode, const VoxelMinerOptions& o) {
-  const FrustumBounds base_bounds = o.bounds();
+namespace {
+
+// Detection d's bounded frustum and its bounds (the frame's floor height).
+std::pair<Frustum, FrustumBounds> boundedFrustum(const Episode& episode, std::size_t d,
+                                                 const VoxelMinerOptions& o) {
+  const Detection& det = episode.detections()[d];
+  const Frame& frame = episode.frames()[*episode.frameIndex(det.frame_id)];
+  FrustumBounds bounds = o.bounds();
+  bounds.floor_z_m = frame.floorZ(o.floor_z_m, o.floor_below_body);
+  Frustum frustum = makeFrustum(episode.camera(), episode.worldFromCamera(frame), det.box_px);
+  if (o.floor_contact) {
+    // A box cut by the image's bottom border hides its contact: bound only the far side.
+    const bool truncated = borderCut(det.box_px, episode.camera()).bottom;
+    boundByFloorContact(frustum, bounds.floor_z_m, o.max_object_depth_m,
+                        truncated ? std::nullopt : std::optional<double>(o.contact_margin_m));
+  }
+  return {frustum, bounds};
+}
+
+}  // namespace
+
+void checkWorldExtent(const Episode& episode, const VoxelMinerOptions& o) {
+  // OctoMap keys reach 2^15 voxels from the origin; the frustum's columns reach max_depth_m
+  // from the eye (and the slab a little above and below it).
+  const double reach = 32768.0 * o.voxel_size_m;
+  const double margin = o.max_depth_m + 2.0 * o.voxel_size_m;
+  for (const Detection& det : episode.detections()) {
+    const Frame& frame = episode.frames()[*episode.frameIndex(det.frame_id)];
+    const Eigen::Vector3d eye = episode.worldFromCamera(frame).translation();
+    if (!(eye.cwiseAbs().maxCoeff() + margin < reach)) {
+      char where[160];
+      std::snprintf(where, sizeof(where),
+                    "the camera of frame %lld is at (%.2f, %.2f, %.2f) m, beyond the %.2f m",
+                    static_cast<long long>(frame.id.value()), eye.x(), eye.y(), eye.z(),
+                    reach - margin);
+      throw DataError(episode.id(), 0,
+                      std::string(where) + " from the world origin that an OctoMap of " +
+                          io::formatDouble(o.voxel_size_m) + " m voxels reaches at max depth " +
+                          io::formatDouble(o.max_depth_m) +
+                          " m: give poses relative to a nearby origin, or use larger voxels");
+    }
+  }
+}
+
+double estimateIncidences(const Episode& episode, const VoxelMinerOptions& o) {
+  const std::size_t n = episode.detections().size();
+  if (n == 0) return 0.0;
+  checkWorldExtent(episode, o);
+  constexpr std::size_t kSamples = 32;
+  const std::size_t samples = std::min(n, kSamples);
+  // Counted on a grid no finer than max_depth / 64 (≤ 130² columns a frustum), then scaled
+  // by the volume ratio: the count of a fine grid is the frustum's volume over a voxel's.
+  VoxelMinerOptions coarse = o;
+  coarse.voxel_size_m = std::max(o.voxel_size_m, o.max_depth_m / 64.0);
+  const double scale = std::pow(coarse.voxel_size_m / o.voxel_size_m, 3);
+  double total = 0.0;
+  for (std::size_t s = 0; s < samples; ++s) {
+    const std::size_t d = s * n / samples;
+    const auto [frustum, bounds] = boundedFrustum(episode, d, coarse);
+    total += static_cast<double>(countVoxelsInFrustum(frustum, bounds)) * scale;
+  }
+  return total * static_cast<double>(n) / static_cast<double>(samples);
+}
+
+VoxelIncidences enumerateIncidences(const Episode& episode, const VoxelMinerOptions& o,
+                                    std::uint64_t max_incidences) {
   const auto& dets = episode.detections();
   const std::size_t n = dets.size();
+  checkWorldExtent(episode, o);
   VoxelIncidences out;
   out.frame_of.resize(n);
   std::vector<std::pair<std::uint64_t, std::uint32_t>> incidences;
   for (std::size_t d = 0; d < n; ++d) {
     out.frame_of[d] = static_cast<std::uint32_t>(*episode.frameIndex(dets[d].frame_id));
-    const Frame& frame = episode.frames()[out.frame_of[d]];
-    FrustumBounds bounds = base_bounds;
-    bounds.floor_z_m = frame.floorZ(o.floor_z_m, o.floor_below_body);
-    Frustum frustum = makeFrustum(episode.camera(), episode.worldFromCamera(frame), dets[d].box_px);
-    if (o.floor_contact) {
-      // A box cut by the image's bottom border hides its contact: bound only the far side.
-      const bool truncated = borderCut(dets[d].box_px, episode.camera()).bottom;
-      boundByFloorContact(frustum, bounds.floor_z_m, o.max_object_depth_m,
-                          truncated ? std::nullopt : std::optional<double>(o.contact_margin_m));
+    const auto [frustum, bounds] = boundedFrustum(episode, d, o);
+    // A frustum that could take the incidences past the bound is counted before it is stored;
+    // the cheap bound (every column of the depth disc full over the slab) spares the count on
+    // ordinary settings.
+    const double s = o.voxel_size_m;
+    const double z_span = bounds.floor_slab ? bounds.slab_height_m : 2e3;
+    const double most = 3.15 * std::pow(o.max_depth_m / s + 2.0, 2) * (z_span / s + 2.0);
+    const double left =
+        static_cast<double>(max_incidences) - static_cast<double>(incidences.size());
+    if (most > left && static_cast<double>(countVoxelsInFrustum(frustum, bounds)) > left) {
+      throw OptionError("max_memory",
+                        "episode " + episode.id() + " has more than " +
+                            std::to_string(max_incidences) +
+                            " voxel incidences, this worker's share of the memory budget (at " +
+                            "voxel_size_m " + io::formatDouble(o.voxel_size_m) + ", max_depth_m " +
+                            io::formatDouble(o.max_depth_m) +
+                            "): use larger voxels, a shorter max depth, floor_contact or "
+                            "floor_slab, fewer threads, or a larger budget");
     }
     forEachVoxelInFrustum(frustum, bounds, [&](int i, int j, int k) {
       checkKeyRange(i, j, k, o.voxel_size_m);
@@ -402,8 +477,15 @@ std::vector<Pair> scoreVoxelPairs(const Episode& episode, const VoxelIncidences&
   return pairs;
 }
 
+double VoxelMiner::estimateBytes(const Episode& episode) const {
+  return estimateIncidences(episode, options_) * kBytesPerIncidence;
+}
+
 EpisodeMining VoxelMiner::mine(const Episode& episode, const MineRequest& request) const {
-  const VoxelIncidences table = enumerateIncidences(episode, options_);
+  const std::uint64_t max_incidences =
+      request.max_bytes > 0 ? static_cast<std::uint64_t>(request.max_bytes / kBytesPerIncidence)
+                            : std::numeric_limits<std::uint64_t>::max();
+  const VoxelIncidences table = enumerateIncidences(episode, options_, max_incidences);
   const std::vector<std::uint32_t> misses = carveMisses(episode, table, options_);
   auto tree = std::make_shared<octomap::OcTree>(options_.voxel_size_m);
   const std::vector<bool> occupied = fuseIntoOctree(table, misses, options_, *tree);

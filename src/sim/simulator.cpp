@@ -10,6 +10,7 @@
 #include <numbers>
 
 #include "voxmatch/core/error.hpp"
+#include "voxmatch/core/threads.hpp"
 #include "voxmatch/core/transform.hpp"
 #include "voxmatch/io/atomic_file.hpp"
 #include "voxmatch/io/camera_yaml.hpp"
@@ -316,7 +317,7 @@ DatasetSummary simulateDataset(const SimulatorOptions& options, const std::files
   std::atomic<std::size_t> frames{0}, detections{0}, objects{0};
   std::atomic<int> done{0};
   std::mutex progress_mutex;
-  tbb::task_arena arena(threads > 0 ? threads : tbb::task_arena::automatic);
+  tbb::task_arena arena(workerThreads(threads));
   arena.execute([&] {
     tbb::parallel_for(0, options.homes, [&](int index) {
       const SimulatedHome home = simulateHome(options, index, library ? &*library : nullptr);

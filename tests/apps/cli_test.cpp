@@ -448,6 +448,17 @@ TEST(Cli, MineAndEvaluateRejectBadInput) {
   test::writeText(dir / "cross.yaml", "method: voxel\nvoxel:\n  near_m: 3\n  max_depth_m: 2\n");
   expect("mine " + data.string() + out + " --config " + (dir / "cross.yaml").string(),
          "cross.yaml:3: option near_m: must be in [0, max_depth_m) (3)");
+  // Legal but extreme settings are refused at once with the estimate, not mined for hours.
+  test::writeText(dir / "fine.yaml", "method: voxel\nvoxel:\n  voxel_size_m: 0.001\n");
+  expect("mine " + data.string() + out + " --config " + (dir / "fine.yaml").string() +
+             " --max-memory 2G",
+         "option max_memory: mining 1 episode at a time would take about");
+  test::writeText(dir / "deep.yaml",
+                  "method: voxel\nmax_depth_m: 100\nvoxel:\n  floor_contact: false\n  floor_slab: "
+                  "false\n");
+  expect("mine " + data.string() + out + " --config " + (dir / "deep.yaml").string(), "TiB");
+  expect("mine " + data.string() + out + " --max-memory 12x",
+         "option --max-memory: expected a size such as 512M");
   test::writeText(dir / "twice.yaml", "method: voxel\nmethod: polygon\n");
   expect("mine " + data.string() + out + " --config " + (dir / "twice.yaml").string(),
          "twice.yaml:2: option given twice (method)");
@@ -528,6 +539,27 @@ TEST(Cli, OutputsNeverReplaceOrEnterTheirInputs) {
   EXPECT_FALSE(std::filesystem::exists(session / "pr.png"));
   // Beside the dataset is fine.
   EXPECT_EQ(run("mine " + data.string() + " --out " + (dir / "m").string(), dir).exit_code, 0);
+}
+
+// More threads than cores change nothing, and print nothing beyond the usual lines.
+TEST(Cli, MoreThreadsThanCoresAddNoWarning) {
+  TempDir dir;
+  const auto data = dir / "sim";
+  ASSERT_EQ(run("simulate --preset tiny --threads 64 --out " + data.string(), dir).exit_code, 0);
+  for (const std::string method : {"polygon", "voxel"}) {
+    const Result r = run("mine " + data.string() + " --threads 64 --no-maps --method " + method +
+                             " --out " + (dir / method).string(),
+                         dir);
+    EXPECT_EQ(r.exit_code, 0) << r.err;
+    EXPECT_EQ(r.err, "") << method;
+    ASSERT_EQ(run("mine " + data.string() + " --threads 1 --no-maps --method " + method +
+                      " --out " + (dir / (method + "1")).string(),
+                  dir)
+                  .exit_code,
+              0);
+    EXPECT_EQ(test::readText(dir / method / "pairs.csv"),
+              test::readText(dir / (method + "1") / "pairs.csv"));
+  }
 }
 
 // Files that are not regular files, or that loop, are refused with their path, never read.

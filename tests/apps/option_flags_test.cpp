@@ -50,6 +50,18 @@ TEST(OptionFlags, BadValuesNameTheFlag) {
   EXPECT_EQ(message({"--track", "--no-track"}), "option --track/--no-track: choose one");
 }
 
+TEST(MemorySize, ReadsBinaryUnitsAndRefusesTheRest) {
+  EXPECT_EQ(parseMemorySize("512M", "--max-memory"), 512.0 * 1024 * 1024);
+  EXPECT_EQ(parseMemorySize("8G", "--max-memory"), 8.0 * 1024 * 1024 * 1024);
+  EXPECT_EQ(parseMemorySize("1.5GiB", "--max-memory"), 1.5 * 1024 * 1024 * 1024);
+  EXPECT_EQ(parseMemorySize("2TB", "--max-memory"), 2.0 * 1024 * 1024 * 1024 * 1024);
+  EXPECT_EQ(parseMemorySize("2097152", "--max-memory"), 2097152.0);
+  for (const char* bad : {"", "G", "12x", "-1G", "1e3G", "0.5M", "nanG", "1..2G", "8 G"}) {
+    EXPECT_THROW((void)parseMemorySize(bad, "--max-memory"), OptionError) << bad;
+  }
+  EXPECT_GT(defaultMemoryBudget(), 0.0);
+}
+
 TEST(OptionFlags, HelpShowsDocUnitAndDefault) {
   CLI::App app("test");
   OptionFlags flags;

@@ -1,7 +1,9 @@
 #include "voxmatch/mining/miner.hpp"
 
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include "voxmatch/core/error.hpp"
 #include "voxmatch/mining/pair_io.hpp"
 #include "voxmatch/mining/polygon_miner.hpp"
 #include "voxmatch/mining/voxel_miner.hpp"
@@ -53,6 +55,34 @@ TEST(MineDataset, ReportsProgressForEveryEpisode) {
   });
   std::sort(seen.begin(), seen.end());
   EXPECT_EQ(seen, (std::vector<std::size_t>{1, 2}));
+}
+
+TEST(MineDataset, RefusesARunWhoseEstimatedMemoryExceedsTheBudgetBeforeMining) {
+  const auto episodes = tinyHomes(2);
+  const VoxelMiner miner({});
+  const double one = miner.estimateBytes(episodes[0]);
+  const double two = miner.estimateBytes(episodes[1]);
+  ASSERT_GT(one, 0.0);
+  MiningRun run;
+  std::size_t mined = 0;
+  run.progress = [&](std::size_t, std::size_t) { ++mined; };
+  // Two threads hold both episodes at once; one thread only the larger.
+  run.threads = 2;
+  run.max_memory_bytes = 0.99 * (one + two);
+  try {
+    (void)mineDataset(miner, episodes, run);
+    ADD_FAILURE() << "no error";
+  } catch (const OptionError& e) {
+    EXPECT_EQ(e.option(), "max_memory");
+    EXPECT_THAT(e.what(), ::testing::HasSubstr("mining 2 episodes at a time would take about"));
+  }
+  EXPECT_EQ(mined, 0u);
+  run.threads = 1;
+  run.max_memory_bytes = 1.01 * std::max(one, two) / 0.7;  // room for the estimate's error
+  EXPECT_EQ(mineDataset(miner, episodes, run).pairs.pairs, mineDataset(miner, episodes, 1).pairs);
+  // Polygon matching's memory is its pairs': no estimate, no refusal.
+  run.max_memory_bytes = 1.0;
+  EXPECT_NO_THROW((void)mineDataset(PolygonMiner({}), episodes, run));
 }
 
 }  // namespace

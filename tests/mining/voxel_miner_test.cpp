@@ -1,5 +1,7 @@
 #include "voxmatch/mining/voxel_miner.hpp"
 
+#include "voxmatch/mining/detail/voxel_stages.hpp"
+
 #include <gtest/gtest.h>
 #include <octomap/OcTree.h>
 
@@ -221,13 +223,17 @@ TEST(VoxelMiner, FloorBelowBodyFollowsTheVehicle) {
   }
 }
 
-TEST(VoxelMiner, VoxelsBeyondOctoMapsKeyRangeAreAnOptionError) {
+TEST(VoxelMiner, ACameraBeyondOctoMapsKeyRangeIsADataErrorNamingTheFrame) {
   // 1 mm voxels reach only 32.8 m from the origin; a camera 40 m out is beyond it.
-  std::vector<View> views = {{bodyAt(40, 0, 0), {{{41, 0}, 0}}}};
+  std::vector<View> views = {{bodyAt(1, 0, 0), {{{2, 0}, 0}}}, {bodyAt(40, 0, 0), {{{41, 0}, 0}}}};
   VoxelMinerOptions o = options(false);
   o.voxel_size_m = 0.001;
   o.max_depth_m = 1.5;
-  EXPECT_THROW((void)VoxelMiner(o).mineEpisode(episodeOf(views)), OptionError);
+  EXPECT_DATA_ERROR((void)VoxelMiner(o).mineEpisode(episodeOf(views)), "e",
+                    "the camera of frame 1 is at (40.00, 0.00, 0.10) m, beyond the 31.27 m");
+  EXPECT_DATA_ERROR((void)estimateIncidences(episodeOf(views), o), "e", "frame 1");
+  o.voxel_size_m = 0.002;  // reaches 65.5 m
+  EXPECT_NO_THROW((void)VoxelMiner(o).mineEpisode(episodeOf(views)));
 }
 
 // Views from (x, y) for y in `ys`, each turned to face `target` and seeing the objects listed.
@@ -248,6 +254,53 @@ VoxelMinerOptions tracking() {
 }
 
 const std::vector<double> kSweep = {-0.3, -0.2, -0.1, 0.0, 0.1, 0.2, 0.3};
+
+// Sweeps past three objects, for the work estimate.
+Episode threeSweeps() {
+  std::vector<View> views = facing(0.0, kSweep, {1, 0}, {{{1, 0}, 0}});
+  for (const View& v : facing(0.5, kSweep, {1.5, 0.4}, {{{1.5, 0.4}, 1}})) views.push_back(v);
+  for (const View& v : facing(-0.4, kSweep, {0.6, -0.5}, {{{0.6, -0.5}, 2}})) views.push_back(v);
+  return episodeOf(views);
+}
+
+TEST(VoxelMiner, TheWorkEstimateIsNearTheIncidencesEnumerated) {
+  const Episode e = threeSweeps();
+  for (const bool contact : {false, true}) {
+    for (const double voxel : {0.01, 0.02, 0.04}) {
+      for (const double depth : {1.5, 3.0}) {
+        VoxelMinerOptions o = options(false, contact);
+        o.voxel_size_m = voxel;
+        o.max_depth_m = depth;
+        const double counted = static_cast<double>(enumerateIncidences(e, o).detection.size());
+        const double estimated = estimateIncidences(e, o);
+        ASSERT_GT(counted, 0.0);
+        EXPECT_NEAR(estimated / counted, 1.0, 0.3)
+            << "contact " << contact << ", voxel " << voxel << ", depth " << depth << ": "
+            << estimated << " estimated, " << counted << " counted";
+      }
+    }
+  }
+}
+
+TEST(VoxelMiner, StopsBeforeStoringMoreIncidencesThanItsBudget) {
+  const Episode e = threeSweeps();
+  const VoxelMinerOptions o = options(false);
+  const std::size_t all = enumerateIncidences(e, o).detection.size();
+  EXPECT_EQ(enumerateIncidences(e, o, all).detection.size(), all);
+  try {
+    (void)enumerateIncidences(e, o, all - 1);
+    ADD_FAILURE() << "no error";
+  } catch (const OptionError& error) {
+    EXPECT_EQ(error.option(), "max_memory");
+    EXPECT_THAT(error.what(), ::testing::HasSubstr("voxel incidences"));
+  }
+  // Through mine(): the request's bytes bound the incidences.
+  MineRequest request;
+  request.max_bytes = VoxelMiner::kBytesPerIncidence * static_cast<double>(all) / 2;
+  EXPECT_THROW((void)VoxelMiner(o).mine(e, request), OptionError);
+  request.max_bytes = VoxelMiner::kBytesPerIncidence * static_cast<double>(all);
+  EXPECT_NO_THROW((void)VoxelMiner(o).mine(e, request));
+}
 
 // A at (1, 0) and B at (1.8, 0), one behind the other on the line y = 0. One pass from x = 0
 // sees only A (B hidden behind it), frames 0-6; after five empty frames a pass from x = 2.8,

@@ -29,6 +29,7 @@ struct CalibrationOptions {
   double converged_deg = 0.01;  ///< a round that moves the rotation less …
   double converged_m = 0.001;   ///< … and the translation less than this is the last
   int threads = 0;              ///< mining threads (0: every core)
+  double max_memory_bytes = 0;  ///< mining's memory budget (mining::MiningRun; 0: no bound)
 
   /// Throws OptionError naming the field: rounds < 1, a negative or non-finite convergence
   /// bound, negative threads, and the refiner's and the check's options.

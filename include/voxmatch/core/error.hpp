@@ -12,13 +12,16 @@
 
 namespace voxmatch {
 
-/// The most bytes of a message or value an error echoes; the rest is cut and its length said.
+/// The most bytes of the value an error echoes (the user's text); the rest is cut and its
+/// length said. Messages are cut likewise at kMaxMessageBytes.
 inline constexpr std::size_t kMaxEchoedBytes = 200;
+inline constexpr std::size_t kMaxMessageBytes = 1000;
 
 class DataError : public std::runtime_error {
  public:
   /// what() reads `file:line: message (value)` on one line (line breaks in message or value
-  /// become spaces, each cut to kMaxEchoedBytes); `:line` is left out when line == 0 and
+  /// become spaces; the message cut to kMaxMessageBytes, the value to kMaxEchoedBytes); `:line`
+  /// is left out when line == 0 and
   /// ` (value)` when value is empty.
   DataError(std::filesystem::path file, std::size_t line, std::string message,
             std::string value = {});

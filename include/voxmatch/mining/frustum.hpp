@@ -86,6 +86,14 @@ void boundByFloorContact(Frustum& frustum, double floor_z_m, double object_depth
 template <typename F>
 void forEachVoxelInFrustum(const Frustum& frustum, const FrustumBounds& b, F&& f);
 
+/// The columns of forEachVoxelInFrustum: g(i, j, k0, k1) for every (i, j) column holding the
+/// voxels k0..k1 (k0 ≤ k1) inside the bounded frustum.
+template <typename G>
+void forEachColumnInFrustum(const Frustum& frustum, const FrustumBounds& b, G&& g);
+
+/// How many voxels forEachVoxelInFrustum visits, in O(columns).
+[[nodiscard]] std::uint64_t countVoxelsInFrustum(const Frustum& frustum, const FrustumBounds& b);
+
 /// The same voxels as a list (for tests and tools).
 [[nodiscard]] std::vector<VoxelIndex> voxelsInFrustum(const Frustum& frustum,
                                                       const FrustumBounds& b);
@@ -94,6 +102,13 @@ void forEachVoxelInFrustum(const Frustum& frustum, const FrustumBounds& b, F&& f
 
 template <typename F>
 void forEachVoxelInFrustum(const Frustum& frustum, const FrustumBounds& b, F&& f) {
+  forEachColumnInFrustum(frustum, b, [&](int i, int j, int k0, int k1) {
+    for (int k = k0; k <= k1; ++k) f(i, j, k);
+  });
+}
+
+template <typename G>
+void forEachColumnInFrustum(const Frustum& frustum, const FrustumBounds& b, G&& g) {
   const double s = b.voxel_size_m;
   const Eigen::Vector3d& e = frustum.eye;
   const int i0 = static_cast<int>(std::floor((e.x() - b.max_depth_m) / s - 0.5)) - 1;
@@ -134,7 +149,7 @@ void forEachVoxelInFrustum(const Frustum& frustum, const FrustumBounds& b, F&& f
       if (empty || lo > hi) continue;
       const int k0 = static_cast<int>(std::ceil(lo / s - 0.5));
       const int k1 = static_cast<int>(std::floor(hi / s - 0.5));
-      for (int k = k0; k <= k1; ++k) f(i, j, k);
+      if (k0 <= k1) g(i, j, k0, k1);
     }
   }
 }

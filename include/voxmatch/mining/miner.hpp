@@ -35,6 +35,9 @@ struct MiningStatistics {
 /// What a caller wants beside the pairs.
 struct MineRequest {
   bool with_map = false;  ///< the carved map and the fused tree (miners that build one)
+  /// The memory mining the episode may take (bytes; 0: no bound). A miner whose work grows
+  /// with its options (the voxel miner) throws OptionError("max_memory") before exceeding it.
+  double max_bytes = 0.0;
 };
 
 /// What mining one episode gave.
@@ -58,6 +61,10 @@ class Miner {
   /// concurrently, and the result depends on the episode and the options alone.
   [[nodiscard]] virtual EpisodeMining mine(const Episode& episode,
                                            const MineRequest& request) const = 0;
+
+  /// An estimate, made quickly before mining, of the peak memory (bytes) mine() takes on
+  /// `episode` beyond the episode itself; 0 for miners whose memory is that of their pairs.
+  [[nodiscard]] virtual double estimateBytes(const Episode& /*episode*/) const { return 0.0; }
   /// The pairs of one episode (mine() without a map).
   [[nodiscard]] std::vector<Pair> mineEpisode(const Episode& episode) const {
     return mine(episode, {}).pairs;
@@ -73,6 +80,10 @@ struct DatasetMining {
 /// How to mine a dataset.
 struct MiningRun {
   int threads = 0;  ///< ≤ 0: every core
+  /// The memory the episodes in flight may take together (bytes; 0: no bound). Before any
+  /// mining, the estimates (Miner::estimateBytes) of the largest episodes that can be in
+  /// flight at once are checked against it; each worker then mines within its share.
+  double max_memory_bytes = 0.0;
   MineRequest request;
   /// Called (may be empty) with (episodes done, total), serialised.
   std::function<void(std::size_t, std::size_t)> progress;
@@ -83,7 +94,8 @@ struct MiningRun {
   std::function<void(std::size_t, EpisodeMining&)> each;
 };
 
-/// Mines every episode in parallel (TBB).
+/// Mines every episode in parallel (TBB). Throws OptionError("max_memory"), before mining,
+/// when the estimated memory exceeds run.max_memory_bytes, saying what would be needed.
 [[nodiscard]] DatasetMining mineDataset(const Miner& miner, std::span<const Episode> episodes,
                                         const MiningRun& run);
 

@@ -113,6 +113,12 @@ class VoxelMiner : public Miner {
   /// carved map and the fused OctoMap.
   [[nodiscard]] EpisodeMining mine(const Episode& episode,
                                    const MineRequest& request) const override;
+  /// The estimated incidences (estimateIncidences) times kBytesPerIncidence.
+  [[nodiscard]] double estimateBytes(const Episode& episode) const override;
+
+  /// The peak memory mining takes per (voxel, detection) incidence: the incidence list while
+  /// it grows and is sorted, the CSR table, misses and scores.
+  static constexpr double kBytesPerIncidence = 48.0;
 
   [[nodiscard]] const VoxelMinerOptions& options() const { return options_; }
 

@@ -3,6 +3,7 @@
 // of the stable API.
 
 #include <cstdint>
+#include <limits>
 #include <span>
 #include <vector>
 
@@ -29,10 +30,23 @@ struct VoxelIncidences {
   [[nodiscard]] VoxelIndex voxel(std::size_t v) const;
 };
 
-/// Stage 1: every detection's bounded frustum enumerated (frustum.hpp). Throws OptionError when
-/// a voxel falls outside OctoMap's key range or the episode exceeds 2³² incidences.
-[[nodiscard]] VoxelIncidences enumerateIncidences(const Episode& episode,
-                                                  const VoxelMinerOptions& options);
+/// Throws DataError(episode id) when a detection's camera lies so far from the world origin that
+/// its frustum would leave OctoMap's key range (2¹⁵ voxels either way).
+void checkWorldExtent(const Episode& episode, const VoxelMinerOptions& options);
+
+/// An estimate of how many incidences enumerateIncidences finds, before finding them: the
+/// frusta of up to 32 evenly spaced detections counted on a grid no finer than max_depth/64,
+/// scaled by the volume ratio to the voxel size and by the detection count. Throws as
+/// checkWorldExtent.
+[[nodiscard]] double estimateIncidences(const Episode& episode, const VoxelMinerOptions& options);
+
+/// Stage 1: every detection's bounded frustum enumerated (frustum.hpp). Throws DataError as
+/// checkWorldExtent; OptionError("max_memory") before storing more than `max_incidences`;
+/// OptionError when a voxel falls outside OctoMap's key range or the episode exceeds 2³²
+/// incidences.
+[[nodiscard]] VoxelIncidences enumerateIncidences(
+    const Episode& episode, const VoxelMinerOptions& options,
+    std::uint64_t max_incidences = std::numeric_limits<std::uint64_t>::max());
 /// Stage 2: misses per voxel — the frames that see a pairable voxel (field of view, depth
 /// bounds) with none of their bounded frusta containing it. All zero when carving is off.
 [[nodiscard]] std::vector<std::uint32_t> carveMisses(const Episode& episode,
