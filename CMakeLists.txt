@@ -7,6 +7,7 @@ project(voxmatch VERSION 0.1.0 LANGUAGES C CXX
 option(VOXMATCH_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(VOXMATCH_BUILD_BENCHMARKS "Build the Google Benchmark kernels" OFF)
 option(VOXMATCH_SANITIZE "Build everything with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(VOXMATCH_FUZZ "Build the readers' libFuzzer targets (clang; see scripts/fuzz.sh)" OFF)
 
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
@@ -49,6 +50,15 @@ if(VOXMATCH_SANITIZE)
                       -fno-omit-frame-pointer -O1 -UNDEBUG)
   add_link_options(-fsanitize=address,undefined)
 endif()
+if(VOXMATCH_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "VOXMATCH_FUZZ needs clang (libFuzzer): configure with "
+                        "-DCMAKE_C_COMPILER=clang-14 -DCMAKE_CXX_COMPILER=clang++-14")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=all
+                      -fno-omit-frame-pointer -O1 -UNDEBUG)
+  add_link_options(-fsanitize=address,undefined)
+endif()
 
 add_subdirectory(src)
 add_subdirectory(apps)
@@ -62,6 +72,10 @@ endif()
 if(VOXMATCH_BUILD_BENCHMARKS)
   find_package(benchmark REQUIRED)
   add_subdirectory(benchmarks)
+endif()
+
+if(VOXMATCH_FUZZ)
+  add_subdirectory(fuzz)
 endif()
 
 # --- install: a CMake package usable with find_package(voxmatch) ---------------------------

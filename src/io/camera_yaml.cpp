@@ -207,6 +207,22 @@ Camera readOpenCv(const std::filesystem::path& file, const std::string& content)
     cv::Mat m;
     const cv::FileNode node = fs[key];
     if (node.empty()) throw DataError(file, 0, "missing field", key);
+    // FileStorage allocates rows × cols before it reads the data: check the shape first.
+    if (node.isMap()) {
+      const cv::FileNode rows = node["rows"];
+      const cv::FileNode cols = node["cols"];
+      const cv::FileNode data = node["data"];
+      const bool small = rows.isInt() && cols.isInt() && static_cast<int>(rows) >= 1 &&
+                         static_cast<int>(rows) <= 16 && static_cast<int>(cols) >= 1 &&
+                         static_cast<int>(cols) <= 16;
+      if (!small || !data.isSeq() ||
+          data.size() !=
+              static_cast<std::size_t>(static_cast<int>(rows) * static_cast<int>(cols))) {
+        throw DataError(
+            file, 0,
+            std::string(key) + ": expected a matrix of 1-16 rows and cols with rows × cols data");
+      }
+    }
     try {
       node >> m;
     } catch (const cv::Exception& e) {

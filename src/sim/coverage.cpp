@@ -192,9 +192,9 @@ std::optional<std::vector<Eigen::Vector2d>> OccupancyGrid::path(const Eigen::Vec
     return static_cast<std::size_t>(y) * static_cast<std::size_t>(nx_) +
            static_cast<std::size_t>(x);
   };
-  const auto heuristic = [&](int x, int y) {
-    const double dx = std::abs(x - bx);
-    const double dy = std::abs(y - by);
+  const auto heuristic = [goal_x = bx, goal_y = by](int x, int y) {
+    const double dx = std::abs(x - goal_x);
+    const double dy = std::abs(y - goal_y);
     return (dx + dy) + (std::sqrt(2.0) - 2.0) * std::min(dx, dy);
   };
   std::vector<double> cost(free_.size(), std::numeric_limits<double>::infinity());

@@ -244,6 +244,17 @@ TEST_F(CameraYamlError, OpenCvPixelCountsAreBoundedOnTheirText) {
               ":3", "must be a positive pixel count");
 }
 
+TEST_F(CameraYamlError, OpenCvMatrixShapeIsCheckedBeforeFileStorageAllocatesIt) {
+  // Found by fuzzing: `rows: ;` made FileStorage allocate 48 GB for camera_matrix.
+  const auto with = [&](const std::string& from, const std::string& to) {
+    return replaced(kOpenCvHead, from, to) + kOpenCvExtrinsic;
+  };
+  expectError(with("  rows: 3\n", "  rows: ;\n"), "", "camera_matrix: expected a matrix of 1-16");
+  expectError(with("  rows: 3\n", "  rows: 100000\n"), "", "expected a matrix of 1-16 rows");
+  expectError(with("  cols: 3\n", "  cols: -3\n"), "", "expected a matrix of 1-16 rows");
+  expectError(with("0, 0, 1]", "0, 0]"), "", "with rows × cols data");
+}
+
 TEST(CameraYaml, AByteOrderMarkAndTagsInCommentsAreNoObstacle) {
   TempDir dir;
   test::writeText(dir / "camera.yaml", "\xEF\xBB\xBF" + kOpenCvHead + kOpenCvExtrinsic);
