@@ -193,7 +193,7 @@ std::pair<std::size_t, std::string> topLevelScalar(std::string_view content, std
 
 // OpenCV FileStorage YAML ("%YAML:1.0", !!opencv-matrix), already checked by yaml-cpp (its
 // nesting and duplicate keys): FileStorage itself recurses without bound.
-Camera readOpenCv(const std::filesystem::path& file, const std::string& content) {
+Camera readOpenCvFields(const std::filesystem::path& file, const std::string& content) {
   cv::FileStorage fs;
   try {
     // From memory, FileStorage tells YAML by its header only.
@@ -203,6 +203,7 @@ Camera readOpenCv(const std::filesystem::path& file, const std::string& content)
     throw DataError(file, 0, "malformed OpenCV YAML", e.msg);
   }
   if (!fs.isOpened()) throw DataError(file, 0, "cannot parse OpenCV YAML");
+  if (!fs.root().isMap()) throw DataError(file, 0, "expected a YAML map of camera fields");
   auto matrix = [&](const char* key) {
     cv::Mat m;
     const cv::FileNode node = fs[key];
@@ -334,6 +335,16 @@ std::string list(std::initializer_list<double> values) {
     first = false;
   }
   return text + "]";
+}
+
+// readOpenCvFields, with any exception of OpenCV's that its checks did not foresee made the
+// file's error.
+Camera readOpenCv(const std::filesystem::path& file, const std::string& content) {
+  try {
+    return readOpenCvFields(file, content);
+  } catch (const cv::Exception& e) {
+    throw DataError(file, 0, "malformed OpenCV YAML", e.msg);
+  }
 }
 
 // Whether a line of `content`, outside its comment, carries OpenCV's matrix tag.

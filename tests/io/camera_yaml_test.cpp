@@ -255,6 +255,12 @@ TEST_F(CameraYamlError, OpenCvMatrixShapeIsCheckedBeforeFileStorageAllocatesIt) 
   expectError(with("0, 0, 1]", "0, 0]"), "", "with rows × cols data");
 }
 
+TEST_F(CameraYamlError, AnOpenCvFileThatIsNotAMapIsAnError) {
+  // Found by fuzzing: OpenCV's operator[] on a non-map root threw its assertion (exit 70).
+  expectError("%YAML:1.0\n---\n- 1\n- 2\n", "", "expected a YAML map of camera fields");
+  expectError("%YAML:1.0\n---\nplain text\n", "", "malformed OpenCV YAML");
+}
+
 TEST(CameraYaml, AByteOrderMarkAndTagsInCommentsAreNoObstacle) {
   TempDir dir;
   test::writeText(dir / "camera.yaml", "\xEF\xBB\xBF" + kOpenCvHead + kOpenCvExtrinsic);
