@@ -337,13 +337,17 @@ std::string list(std::initializer_list<double> values) {
   return text + "]";
 }
 
-// readOpenCvFields, with any exception of OpenCV's that its checks did not foresee made the
-// file's error.
+// readOpenCvFields, with any exception from OpenCV's reader that its checks did not foresee
+// (its assertions, a std::length_error on odd keys) made the file's error.
 Camera readOpenCv(const std::filesystem::path& file, const std::string& content) {
   try {
     return readOpenCvFields(file, content);
+  } catch (const DataError&) {
+    throw;
   } catch (const cv::Exception& e) {
     throw DataError(file, 0, "malformed OpenCV YAML", e.msg);
+  } catch (const std::exception& e) {
+    throw DataError(file, 0, "malformed OpenCV YAML", e.what());
   }
 }
 

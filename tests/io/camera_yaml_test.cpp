@@ -259,6 +259,11 @@ TEST_F(CameraYamlError, AnOpenCvFileThatIsNotAMapIsAnError) {
   // Found by fuzzing: OpenCV's operator[] on a non-map root threw its assertion (exit 70).
   expectError("%YAML:1.0\n---\n- 1\n- 2\n", "", "expected a YAML map of camera fields");
   expectError("%YAML:1.0\n---\nplain text\n", "", "malformed OpenCV YAML");
+  // Found by fuzzing: an empty key in a matrix map made FileStorage throw std::length_error.
+  expectError(
+      "%YAML:1.0\n---\nimage_width: 640\nimage_height: 480\nd: !!opencv-matrix\n   rows: 1\n"
+      "   : 5\n   dt: d\n   data: [1]\n",
+      "", "malformed OpenCV YAML");
 }
 
 TEST(CameraYaml, AByteOrderMarkAndTagsInCommentsAreNoObstacle) {
