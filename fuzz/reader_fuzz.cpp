@@ -15,6 +15,7 @@
 #include <fstream>
 #include <string>
 #include <string_view>
+#include <utility>
 
 #include "voxmatch/core/error.hpp"
 #include "voxmatch/eval/comparison.hpp"
@@ -68,42 +69,43 @@ fs::path session(const std::string& fuzzed, std::string_view data) {
   return folder;
 }
 
+// The readers of one file, by target name.
+using FileReader = void (*)(const fs::path&);
+struct NamedFileReader {
+  std::string_view name;
+  FileReader read;
+};
+const NamedFileReader kFileReaders[] = {
+    {"camera_yaml", [](const fs::path& f) { (void)io::readCamera(f); }},
+    {"trajectory", [](const fs::path& f) { (void)io::readTumTrajectory(f); }},
+    {"kitti_poses", [](const fs::path& f) { (void)io::readKittiPoses(f); }},
+    {"kitti_labels", [](const fs::path& f) { (void)io::readKittiLabels(f); }},
+    {"kitti_calibration", [](const fs::path& f) { (void)io::readKittiCalibration(f); }},
+    {"objects_csv", [](const fs::path& f) { (void)io::readObjectsCsv(f); }},
+    {"mine_config", [](const fs::path& f) { (void)mining::readMiningManifest(f); }},
+    {"study_file", [](const fs::path& f) { (void)eval::readStudyConfig(f); }},
+};
+// The session files, read through readSession with the other files valid.
+const std::pair<std::string_view, const char*> kSessionFiles[] = {
+    {"frames_csv", "frames.csv"},
+    {"detections_csv", "detections.csv"},
+    {"coco_json", "detections.json"}};
+
 void readOne(std::string_view data) {
-  const fs::path file = scratch() / "input";
-  const std::string reader = VOXMATCH_FUZZ_READER;
-  if (reader == "camera_yaml") {
+  const std::string_view reader = VOXMATCH_FUZZ_READER;
+  for (const auto& [name, read] : kFileReaders) {
+    if (name != reader) continue;
+    const fs::path file = scratch() / "input";
     write(file, data);
-    (void)io::readCamera(file);
-  } else if (reader == "trajectory") {
-    write(file, data);
-    (void)io::readTumTrajectory(file);
-  } else if (reader == "kitti_poses") {
-    write(file, data);
-    (void)io::readKittiPoses(file);
-  } else if (reader == "kitti_labels") {
-    write(file, data);
-    (void)io::readKittiLabels(file);
-  } else if (reader == "kitti_calibration") {
-    write(file, data);
-    (void)io::readKittiCalibration(file);
-  } else if (reader == "objects_csv") {
-    write(file, data);
-    (void)io::readObjectsCsv(file);
-  } else if (reader == "frames_csv") {
-    (void)io::readSession(session("frames.csv", data));
-  } else if (reader == "detections_csv") {
-    (void)io::readSession(session("detections.csv", data));
-  } else if (reader == "coco_json") {
-    (void)io::readSession(session("detections.json", data));
-  } else if (reader == "mine_config") {
-    write(file, data);
-    (void)mining::readMiningManifest(file);
-  } else if (reader == "study_file") {
-    write(file, data);
-    (void)eval::readStudyConfig(file);
-  } else {
-    __builtin_trap();  // an unknown reader name is a build mistake
+    read(file);
+    return;
   }
+  for (const auto& [name, file] : kSessionFiles) {
+    if (name != reader) continue;
+    (void)io::readSession(session(file, data));
+    return;
+  }
+  __builtin_trap();  // an unknown reader name is a build mistake
 }
 
 }  // namespace
