@@ -898,6 +898,19 @@ TEST(Cli, CompareRejectsBadStudiesWithOneLineAndNoOutput) {
     EXPECT_EQ(lines(r.err), 1u) << r.err;
     EXPECT_FALSE(std::filesystem::exists(out)) << args;
   }
+  // A failure in a file compare wrote itself (here the simulated home's trajectory, too far
+  // out for 0.1 mm voxels) names it by its place in the output, not by the staging folder
+  // that the failure removes.
+  const Result r =
+      run("compare tiny --methods voxel --voxel-sizes 0.0001 --out " + out.string(), dir);
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_THAT(r.err,
+              ::testing::HasSubstr(
+                  "error: " + (out / "data" / "tiny" / "home_0001" / "trajectory.txt").string() +
+                  ": the camera of frame"));
+  EXPECT_THAT(r.err, ::testing::HasSubstr("(in the output, not written)"));
+  EXPECT_THAT(r.err, ::testing::Not(::testing::HasSubstr(".tmp-")));
+  EXPECT_FALSE(std::filesystem::exists(out));
 }
 
 TEST(Cli, MineMethodFlagOverridesTheConfig) {
