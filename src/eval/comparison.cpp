@@ -288,7 +288,7 @@ StudyConfig readStudyConfig(const std::filesystem::path& file) {
   } catch (const YAML::Exception& e) {
     throw DataError(file, static_cast<std::size_t>(e.mark.line + 1), "malformed YAML", e.msg);
   }
-  if (const auto duplicate = io::duplicateYamlKey(text)) {
+  if (const auto duplicate = io::duplicateYamlKey(root)) {
     throw DataError(file, duplicate->line, "key given twice", duplicate->key);
   }
   const YamlReader y{file};

@@ -392,7 +392,7 @@ Camera readCamera(const std::filesystem::path& file) {
   } catch (const YAML::Exception& e) {
     throw DataError(file, static_cast<std::size_t>(e.mark.line + 1), "malformed YAML", e.msg);
   }
-  if (const auto duplicate = duplicateYamlKey(yaml)) {
+  if (const auto duplicate = duplicateYamlKey(root)) {
     throw DataError(file, duplicate->line, "key given twice", duplicate->key);
   }
   if (opencv) return readOpenCv(file, content);

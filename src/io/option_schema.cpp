@@ -160,7 +160,7 @@ void OptionTable::readYaml(const std::filesystem::path& file) {
   } catch (const YAML::Exception& e) {
     throw DataError(file, static_cast<std::size_t>(e.mark.line + 1), "malformed YAML", e.msg);
   }
-  if (const auto duplicate = duplicateYamlKey(text)) {
+  if (const auto duplicate = duplicateYamlKey(root)) {
     throw DataError(file, duplicate->line, "option given twice", duplicate->key);
   }
   if (root.IsNull()) return;

@@ -175,13 +175,7 @@ std::optional<DuplicateKey> duplicateKeyIn(const YAML::Node& node, int depth) {
 
 }  // namespace
 
-std::optional<DuplicateKey> duplicateYamlKey(const std::string& text) {
-  YAML::Node root;
-  try {
-    root = YAML::Load(text);
-  } catch (const YAML::Exception&) {
-    return std::nullopt;
-  }
+std::optional<DuplicateKey> duplicateYamlKey(const YAML::Node& root) {
   return duplicateKeyIn(root, 0);
 }
 

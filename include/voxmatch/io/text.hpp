@@ -9,6 +9,10 @@
 #include <string_view>
 #include <vector>
 
+namespace YAML {
+class Node;  // yaml-cpp's, for the readers that parse YAML (duplicateYamlKey)
+}
+
 namespace voxmatch::io {
 
 /// One non-empty, non-comment line of a text file with its 1-based line number.
@@ -63,11 +67,10 @@ struct DuplicateKey {
   std::size_t line = 0;
 };
 
-/// The first key that appears twice in one mapping of the YAML document `text` (nested
-/// mappings included), or nullopt. YAML forbids duplicates, yet parsers keep the first or the
-/// last silently, so readers reject them. Also nullopt when `text` is not valid YAML (the
-/// reader's own parse reports that). Nesting must have been bounded (flowNesting) first.
-[[nodiscard]] std::optional<DuplicateKey> duplicateYamlKey(const std::string& text);
+/// The first key that appears twice in one mapping of the parsed YAML document `root` (nested
+/// mappings and sequences included), or nullopt. YAML forbids duplicates, yet yaml-cpp keeps
+/// them all (lookups find the first, iteration applies each), so readers reject them.
+[[nodiscard]] std::optional<DuplicateKey> duplicateYamlKey(const YAML::Node& root);
 
 /// Splits on runs of spaces and tabs.
 [[nodiscard]] std::vector<std::string_view> splitWhitespace(std::string_view text);
