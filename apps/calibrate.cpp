@@ -71,9 +71,7 @@ int runCalibrate(const CalibrateArgs& args) {
   options.check = tolerances;
   options.rounds = args.rounds;
   options.threads = args.threads;
-  options.max_memory_bytes = args.max_memory.empty()
-                                 ? defaultMemoryBudget()
-                                 : parseMemorySize(args.max_memory, "--max-memory");
+  options.max_memory_bytes = memoryBudget(args.max_memory);
   calib::RefinerOptions& refiner = options.refiner;
   io::OptionTable refiner_table;
   refiner_table.add("refiner", calib::refinerOptionSchema(), refiner);

@@ -174,9 +174,7 @@ void resetPeakResident() {
 
 int runCompare(const CompareArgs& args) {
   const eval::StudyConfig study = buildStudy(args);
-  const double max_memory_bytes = args.max_memory.empty()
-                                      ? defaultMemoryBudget()
-                                      : parseMemorySize(args.max_memory, "--max-memory");
+  const double max_memory_bytes = memoryBudget(args.max_memory);
   std::vector<std::vector<eval::RunSetting>> runs;
   std::size_t total = 0;
   for (const auto& d : study.datasets) {

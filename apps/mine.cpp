@@ -175,8 +175,7 @@ int runMine(const MineArgs& args) {
   if (args.config) table.readYaml(*args.config);
   applyOptionFlags(args.options, table);
   table.validateNamingTheFile([&] { job.options.validate(); });
-  job.max_memory_bytes = args.max_memory.empty() ? defaultMemoryBudget()
-                                                 : parseMemorySize(args.max_memory, "--max-memory");
+  job.max_memory_bytes = memoryBudget(args.max_memory);
   job.maps = !args.no_maps;
   job.progress = ::isatty(STDERR_FILENO) != 0;
   std::cout << mineToFolder(job);

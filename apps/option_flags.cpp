@@ -94,6 +94,10 @@ double parseMemorySize(const std::string& text, const std::string& flag) {
   return bytes;
 }
 
+double memoryBudget(const std::string& value) {
+  return value.empty() ? defaultMemoryBudget() : parseMemorySize(value, "--max-memory");
+}
+
 void addMaxMemoryFlag(CLI::App& sub, std::string& value) {
   char text[32];
   std::snprintf(text, sizeof(text), "%.1fG", defaultMemoryBudget() / (1u << 30));

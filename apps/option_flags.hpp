@@ -44,4 +44,8 @@ void applyOptionFlags(const OptionFlags& flags, io::OptionTable& table);
 /// Registers --max-memory on `sub`, its default (defaultMemoryBudget) in the help.
 void addMaxMemoryFlag(CLI::App& sub, std::string& value);
 
+/// The budget --max-memory gives: `value` parsed (parseMemorySize), or defaultMemoryBudget()
+/// when the flag was not given (empty).
+[[nodiscard]] double memoryBudget(const std::string& value);
+
 }  // namespace voxmatch::cli

@@ -60,6 +60,10 @@ TEST(MemorySize, ReadsBinaryUnitsAndRefusesTheRest) {
     EXPECT_THROW((void)parseMemorySize(bad, "--max-memory"), OptionError) << bad;
   }
   EXPECT_GT(defaultMemoryBudget(), 0.0);
+  // Not given, the flag is the default budget; given, its value.
+  EXPECT_EQ(memoryBudget(""), defaultMemoryBudget());
+  EXPECT_EQ(memoryBudget("8G"), 8.0 * 1024 * 1024 * 1024);
+  EXPECT_THROW((void)memoryBudget("12x"), OptionError);
 }
 
 TEST(OptionFlags, HelpShowsDocUnitAndDefault) {

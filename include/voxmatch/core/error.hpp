@@ -20,9 +20,8 @@ inline constexpr std::size_t kMaxMessageBytes = 1000;
 class DataError : public std::runtime_error {
  public:
   /// what() reads `file:line: message (value)` on one line (line breaks in message or value
-  /// become spaces; the message cut to kMaxMessageBytes, the value to kMaxEchoedBytes); `:line`
-  /// is left out when line == 0 and
-  /// ` (value)` when value is empty.
+  /// become spaces; the message is cut to kMaxMessageBytes, the value to kMaxEchoedBytes);
+  /// `:line` is left out when line == 0 and ` (value)` when value is empty.
   DataError(std::filesystem::path file, std::size_t line, std::string message,
             std::string value = {});
 
