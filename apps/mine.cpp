@@ -41,7 +41,9 @@ std::string mineToFolder(const MineJob& job) {
                          {{"the dataset", job.dataset}, {"the crop root", job.crops.value_or("")}});
   io::StagedFolder staged(job.out, job.force);
   const auto start = std::chrono::steady_clock::now();
-  const io::Dataset dataset = io::loadDataset(job.dataset, job.read);
+  io::ReadOptions read = job.read;
+  read.threads = job.threads;
+  const io::Dataset dataset = io::loadDataset(job.dataset, read);
   const std::vector<Episode>& episodes = dataset.episodes;
   // Simulated homes carry scene.json: the bird's-eye picture then shows the true objects.
   // Read them all before mining so that a malformed one fails before any work is done.

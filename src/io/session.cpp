@@ -1,12 +1,18 @@
 #include "voxmatch/io/session.hpp"
 
+#include <tbb/parallel_for.h>
+#include <tbb/task_arena.h>
+
 #include <algorithm>
+#include <atomic>
 #include <cmath>
+#include <exception>
 #include <sstream>
 #include <unordered_map>
 #include <unordered_set>
 
 #include "voxmatch/core/error.hpp"
+#include "voxmatch/core/threads.hpp"
 #include "voxmatch/io/atomic_file.hpp"
 #include "voxmatch/io/camera_yaml.hpp"
 #include "voxmatch/io/coco_json.hpp"
@@ -226,9 +232,7 @@ Episode readSession(const fs::path& folder, const ReadOptions& options, SessionR
   return episode;
 }
 
-std::vector<Episode> readDataset(const fs::path& path, const ReadOptions& options,
-                                 std::vector<SessionReport>* reports) {
-  options.validate();
+std::vector<fs::path> listSessions(const fs::path& path) {
   if (!fs::exists(path)) throw DataError(path, 0, "dataset not found");
   if (!fs::is_directory(path)) throw DataError(path, 0, "dataset must be a folder");
   std::vector<fs::path> sessions;
@@ -246,14 +250,41 @@ std::vector<Episode> readDataset(const fs::path& path, const ReadOptions& option
                     "empty dataset: no session folder (one holding camera.yaml, trajectory.txt "
                     "or frames.csv) here or in its subfolders");
   }
-  std::vector<Episode> episodes;
-  episodes.reserve(sessions.size());
-  for (const fs::path& folder : sessions) {
-    SessionReport report;
-    episodes.push_back(readSession(folder, options, &report));
-    if (reports) reports->push_back(std::move(report));
+  return sessions;
+}
+
+std::vector<Episode> readDataset(const fs::path& path, const ReadOptions& options,
+                                 std::vector<SessionReport>* reports) {
+  options.validate();
+  const std::vector<fs::path> sessions = listSessions(path);
+  const std::size_t n = sessions.size();
+  std::vector<std::optional<Episode>> episodes(n);
+  std::vector<SessionReport> read_reports(n);
+  std::vector<std::exception_ptr> errors(n);
+  // Sessions after a failed one are skipped; the error reported is the first in order.
+  std::atomic<std::size_t> first_error{n};
+  tbb::task_arena arena(workerThreads(options.threads));
+  arena.execute([&] {
+    tbb::parallel_for(std::size_t{0}, n, [&](std::size_t i) {
+      if (i > first_error.load()) return;
+      try {
+        episodes[i] = readSession(sessions[i], options, &read_reports[i]);
+      } catch (...) {
+        errors[i] = std::current_exception();
+        std::size_t seen = first_error.load();
+        while (i < seen && !first_error.compare_exchange_weak(seen, i)) {
+        }
+      }
+    });
+  });
+  for (const std::exception_ptr& e : errors) {
+    if (e) std::rethrow_exception(e);
   }
-  return episodes;
+  std::vector<Episode> out;
+  out.reserve(n);
+  for (auto& e : episodes) out.push_back(std::move(*e));
+  if (reports) reports->insert(reports->end(), read_reports.begin(), read_reports.end());
+  return out;
 }
 
 std::string formatFramesCsv(const Episode& episode) {

@@ -6,6 +6,8 @@
 #include <cctype>
 #include <charconv>
 #include <cmath>
+#include <cstdint>
+#include <cstring>
 #include <fstream>
 #include <sstream>
 #include <unordered_set>
@@ -31,9 +33,13 @@ std::ifstream openOrThrow(const std::filesystem::path& file) {
 
 // YAML spells NaN and infinity .nan and .inf (any case).
 bool isYamlNonFinite(std::string_view text) {
-  std::string lower(text);
-  for (char& c : lower) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-  return lower == ".nan" || lower == ".inf";
+  if (text.size() != 4 || text.front() != '.') return false;
+  char lower[3];
+  for (int i = 0; i < 3; ++i) {
+    lower[i] = static_cast<char>(std::tolower(static_cast<unsigned char>(text[i + 1])));
+  }
+  const std::string_view word(lower, 3);
+  return word == "nan" || word == "inf";
 }
 
 }  // namespace
@@ -63,6 +69,15 @@ std::optional<std::size_t> invalidUtf8(std::string_view text) {
   const std::size_t n = text.size();
   std::size_t i = 0;
   while (i < n) {
+    // ASCII, the common case, eight bytes at a time.
+    if (i + 8 <= n) {
+      std::uint64_t word = 0;
+      std::memcpy(&word, bytes + i, 8);
+      if ((word & 0x8080808080808080ull) == 0) {
+        i += 8;
+        continue;
+      }
+    }
     const unsigned char c = bytes[i];
     if (c < 0x80) {
       ++i;

@@ -248,5 +248,33 @@ TEST_F(Session, ADatasetFailsOnItsFirstBadSession) {
   EXPECT_DATA_ERROR((void)readDataset(dir_.path()), "b_bad/detections.csv:5", "unknown frame_id");
 }
 
+TEST_F(Session, ParallelReadingGivesTheSameEpisodesAndTheFirstErrorInOrder) {
+  for (int i = 0; i < 9; ++i) write(good_, "s" + std::to_string(i));
+  const auto serial = [&] {
+    ReadOptions one;
+    one.threads = 1;
+    return readDataset(dir_.path(), one);
+  }();
+  ReadOptions many;
+  many.threads = 4;
+  const auto parallel = readDataset(dir_.path(), many);
+  ASSERT_EQ(parallel.size(), serial.size());
+  for (std::size_t i = 0; i < serial.size(); ++i) {
+    EXPECT_EQ(parallel[i].id(), serial[i].id());
+    EXPECT_EQ(parallel[i].detections().size(), serial[i].detections().size());
+  }
+  // Two bad sessions: whichever a worker meets first, the one reported is first by name.
+  SessionFiles bad = good_;
+  bad.detections_csv = replaced(bad.detections_csv, "3,2,420", "3,9,420");
+  write(bad, "s3");
+  SessionFiles worse = good_;
+  worse.frames_csv = "frame_id,timestamp\n";
+  write(worse, "s7");
+  for (int run = 0; run < 5; ++run) {
+    EXPECT_DATA_ERROR((void)readDataset(dir_.path(), many), "s3/detections.csv:5",
+                      "unknown frame_id");
+  }
+}
+
 }  // namespace
 }  // namespace voxmatch::io

@@ -21,6 +21,10 @@ TEST(Text, ParsesNumbersStrictly) {
   EXPECT_DATA_ERROR((void)parseDouble("nan", "f.csv", 5, "score"), "f.csv:5",
                     "score: not finite (nan)");
   EXPECT_DATA_ERROR((void)parseDouble("-inf", "f.csv", 5, "y"), "f.csv:5", "not finite");
+  for (const char* yaml : {".nan", ".NaN", "-.Inf", "+.INF", ".inf"}) {
+    EXPECT_DATA_ERROR((void)parseDouble(yaml, "f.csv", 5, "y"), "f.csv:5", "not finite");
+  }
+  EXPECT_DATA_ERROR((void)parseDouble(".nan1", "f.csv", 5, "y"), "f.csv:5", "malformed number");
   EXPECT_DATA_ERROR((void)parseInt("3.0", "f.csv", 6, "frame_id"), "f.csv:6",
                     "frame_id: malformed integer (3.0)");
   EXPECT_DATA_ERROR((void)parseInt("99999999999999999999", "f", 1, "id"), "f:1",
@@ -63,6 +67,11 @@ TEST(Text, RecognisesWellFormedUtf8Only) {
   EXPECT_EQ(invalidUtf8("\xF4\x90\x80\x80"), 0u);  // past U+10FFFF
   EXPECT_EQ(invalidUtf8("ab\xE2\x82"), 2u);        // cut short
   EXPECT_EQ(invalidUtf8("\x80"), 0u);              // a lone continuation byte
+  // Past a run of ASCII words (read eight bytes at a time), at any alignment.
+  for (std::size_t pad = 0; pad < 20; ++pad) {
+    EXPECT_EQ(invalidUtf8(std::string(pad, 'x') + "caf\xE9 ok"), pad + 3) << pad;
+    EXPECT_EQ(invalidUtf8(std::string(pad, 'x') + "\xC3\xA9" + std::string(9, 'y')), std::nullopt);
+  }
 }
 
 TEST(Text, RefusesFilesThatAreNotRegularOrTooLarge) {

@@ -30,6 +30,9 @@ struct ReadOptions {
   /// (left/right) or height (top/bottom); a box further out, or one that does not overlap
   /// the image at all, is an error. Detectors clip at the border, so 0.5 is generous.
   double max_box_outside_fraction = 0.5;
+  /// Sessions readDataset reads at once (≤ 0: every core). The episodes, and the error of a
+  /// bad dataset (that of its first bad session in order), are the same for any number.
+  int threads = 0;
 
   /// Throws OptionError naming the field when a value is out of range
   /// (max_box_outside_fraction must be finite and in [0, 10]).
@@ -63,9 +66,15 @@ void checkDetection(const DetectionRecord& record, const Camera& camera, const R
 [[nodiscard]] Episode readSession(const std::filesystem::path& folder,
                                   const ReadOptions& options = {}, SessionReport* report = nullptr);
 
+/// The session folders of a dataset, in the order readDataset reads them: `path` itself when it
+/// is a session folder, else its session subfolders sorted by name. Throws DataError when the
+/// path is missing, is not a folder or holds no session.
+[[nodiscard]] std::vector<std::filesystem::path> listSessions(const std::filesystem::path& path);
+
 /// Reads a dataset: `path` is either one session folder or a folder whose session
 /// subfolders (sorted by name) are the episodes; other subfolders are ignored. Throws
-/// DataError when the path is missing or holds no session, or on any session's error.
+/// DataError when the path is missing or holds no session, or the first bad session's error
+/// (in the sessions' order), reading sessions in parallel (ReadOptions::threads).
 [[nodiscard]] std::vector<Episode> readDataset(const std::filesystem::path& path,
                                                const ReadOptions& options = {},
                                                std::vector<SessionReport>* reports = nullptr);
