@@ -9,12 +9,11 @@
 #include <sstream>
 #include <string>
 
-#include <unistd.h>
-
 #include "commands.hpp"
 #include "option_flags.hpp"
 #include "voxmatch/calib/calibrate.hpp"
 #include "voxmatch/core/error.hpp"
+#include "voxmatch/core/progress.hpp"
 #include "voxmatch/io/atomic_file.hpp"
 #include "voxmatch/io/camera_yaml.hpp"
 #include "voxmatch/io/dataset.hpp"
@@ -105,12 +104,14 @@ int runCalibrate(const CalibrateArgs& args) {
                     dataset.sessions[*other].episode);
   }
   // A round takes from seconds to minutes: on a terminal, stderr says where it is.
-  const bool show_progress = ::isatty(STDERR_FILENO) != 0;
+  ProgressBar progress("calibrating", static_cast<std::size_t>(args.rounds), "round");
   const calib::CalibrationReport report =
       calib::calibrate(episodes, *miner, options, [&](int round, const std::string& what) {
-        if (show_progress)
-          std::cerr << "round " << round << "/" << args.rounds << ": " << what << std::endl;
+        progress.update(static_cast<std::size_t>(round - 1),
+                        "round " + std::to_string(round) + ": " + what);
       });
+  progress.update(static_cast<std::size_t>(report.rounds));
+  progress.finish();
   const calib::RefinementResult& result = report.refinement;
   calib::ReportContext context{args.dataset, mining_options.method, args.check, std::nullopt};
   if (args.out && result.ok()) {

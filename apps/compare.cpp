@@ -5,6 +5,8 @@
 // process's resident-memory peak reset before it; its pairs are then read back and evaluated
 // as `voxmatch evaluate` does.
 
+#include <unistd.h>
+
 #include <malloc.h>
 #include <sys/resource.h>
 
@@ -196,6 +198,7 @@ int runCompare(const CompareArgs& args) {
   std::vector<std::string> chart_files;
   try {
     std::size_t done = 0;
+    const bool terminal = ::isatty(STDERR_FILENO) != 0;
     for (std::size_t di = 0; di < study.datasets.size(); ++di) {
       const eval::StudyDataset& d = study.datasets[di];
       fs::path folder = d.path;
@@ -248,7 +251,9 @@ int runCompare(const CompareArgs& args) {
         ++done;
         std::cerr << "[" << done << "/" << total << "] " << setting.dataset << ": "
                   << setting.variant() << ", max depth " << io::formatDouble(setting.max_depth_m)
-                  << " m ... " << std::flush;
+                  << " m ... " << (terminal ? "\n" : "") << std::flush;
+        // On a terminal the run's own bar shows its episodes; elsewhere the line above is all.
+        job.progress = terminal;
         resetPeakResident();
         const auto start = std::chrono::steady_clock::now();
         const std::string log = mineToFolder(job);

@@ -1,14 +1,14 @@
 // voxmatch mine DATASET --out DIR --method polygon: mine positive pairs.
 
-#include <unistd.h>
-
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <iostream>
 #include <map>
 #include <memory>
+#include <optional>
 #include <sstream>
+#include <unordered_map>
 
 #include <octomap/OcTree.h>
 
@@ -17,6 +17,9 @@
 #include "mine_job.hpp"
 #include "option_flags.hpp"
 #include "voxmatch/core/error.hpp"
+#include "voxmatch/core/in_order.hpp"
+#include "voxmatch/core/progress.hpp"
+#include "voxmatch/core/threads.hpp"
 #include "voxmatch/io/atomic_file.hpp"
 #include "voxmatch/io/dataset.hpp"
 #include "voxmatch/io/session.hpp"
@@ -29,6 +32,31 @@
 
 namespace voxmatch::cli {
 
+namespace {
+
+// What a worker hands on for one episode: its rows of the three files, and its counts.
+struct MinedEpisode {
+  mining::EpisodeFilesText text;
+  mining::MiningStatistics statistics;
+  std::size_t pairs = 0;
+  std::vector<std::size_t> positives;  ///< per detection
+};
+
+// The median of a multiset given as value → count.
+double median(const std::map<std::size_t, std::size_t>& histogram, std::size_t n) {
+  if (n == 0) return 0.0;
+  const auto at = [&](std::size_t rank) {
+    for (const auto& [value, count] : histogram) {
+      if (rank < count) return static_cast<double>(value);
+      rank -= count;
+    }
+    return 0.0;
+  };
+  return n % 2 == 1 ? at(n / 2) : 0.5 * (at(n / 2 - 1) + at(n / 2));
+}
+
+}  // namespace
+
 std::string mineToFolder(const MineJob& job) {
   if (job.threads < 0) {
     throw OptionError("--threads", "must be >= 0 (0: every core)", std::to_string(job.threads));
@@ -39,101 +67,109 @@ std::string mineToFolder(const MineJob& job) {
   const bool maps = voxel && job.maps;
   io::requireOutputApart("--out", job.out,
                          {{"the dataset", job.dataset}, {"the crop root", job.crops.value_or("")}});
+  io::ReadOptions read = job.read;
+  read.validate();
   io::StagedFolder staged(job.out, job.force);
   const auto start = std::chrono::steady_clock::now();
-  io::ReadOptions read = job.read;
-  read.threads = job.threads;
-  const io::Dataset dataset = io::loadDataset(job.dataset, read);
-  const std::vector<Episode>& episodes = dataset.episodes;
-  // Simulated homes carry scene.json: the bird's-eye picture then shows the true objects.
-  // Read them all before mining so that a malformed one fails before any work is done.
-  std::map<std::string, sim::Scene> scenes;
-  mining::MiningRun run;
-  run.threads = job.threads;
-  run.max_memory_bytes = job.max_memory_bytes;
-  if (maps) {
-    for (const io::SessionReport& r : dataset.sessions) {
-      const auto file = r.folder / "scene.json";
-      if (std::filesystem::exists(file)) scenes.emplace(r.episode, sim::readSceneJson(file));
-    }
-    std::filesystem::create_directories(staged.path() / "maps");
-    run.request.with_map = true;
-    run.each = [&](std::size_t e, mining::EpisodeMining& result) {
-      const auto folder = staged.path() / "maps" / episodes[e].id();
-      std::filesystem::create_directories(folder);
-      const auto scene = scenes.find(episodes[e].id());
-      mining::writeVoxelMap(folder, episodes[e], result.pairs, *result.map, *result.tree,
-                            options.voxel.voxel_size_m,
-                            scene == scenes.end() ? nullptr : &scene->second);
-    };
-  }
-  if (job.progress) {
-    run.progress = [](std::size_t done, std::size_t total) {
-      std::cerr << "\rmining episodes: " << done << "/" << total << std::flush;
-    };
-  }
-  const auto mining_start = std::chrono::steady_clock::now();
-  const mining::DatasetMining mined = [&] {
-    try {
-      return mining::mineDataset(*miner, episodes, run);
-    } catch (const DataError& e) {
-      // The miners name an episode whose poses they cannot use: name its trajectory instead.
-      for (const io::SessionReport& r : dataset.sessions) {
-        if (e.file() == r.episode) {
-          throw DataError(r.folder / "trajectory.txt", 0, e.message(), e.value());
+  // Streaming: each worker reads, mines and formats one episode at a time, and the episodes'
+  // rows are appended in dataset order, so that memory is bounded by the episodes in flight.
+  const std::vector<std::filesystem::path> sessions = io::listSessions(job.dataset);
+  const std::size_t at_once =
+      std::min(sessions.size(), static_cast<std::size_t>(workerThreads(job.threads)));
+  if (maps) std::filesystem::create_directories(staged.path() / "maps");
+  mining::MiningFilesWriter writer(staged.path(), miner->extraColumn());
+  std::size_t detections = 0;
+  std::size_t pair_count = 0;
+  std::map<std::size_t, std::size_t> positives_histogram;
+  mining::MiningStatistics statistics;
+  const auto produce = [&](std::size_t i) {
+    const std::filesystem::path& folder = sessions[i];
+    const Episode episode = io::readSession(folder, read);
+    mining::EpisodeMining result = [&] {
+      try {
+        mining::MineRequest request;
+        request.with_map = maps;
+        request.max_bytes =
+            mining::checkEpisodeBudget(*miner, episode, job.max_memory_bytes, at_once);
+        return miner->mine(episode, request);
+      } catch (const DataError& e) {
+        // The miners name an episode whose poses they cannot use: name its trajectory instead.
+        if (e.file() == episode.id()) {
+          throw DataError(folder / "trajectory.txt", 0, e.message(), e.value());
         }
+        throw;
       }
-      throw;
+    }();
+    mining::PairSet set;
+    set.method = miner->name();
+    set.extra_column = miner->extraColumn();
+    set.episodes = {episode.id()};
+    set.pairs = std::move(result.pairs);
+    set.normalize();
+    if (maps) {
+      // Simulated homes carry scene.json: the bird's-eye picture then shows the true objects.
+      const auto scene_file = folder / "scene.json";
+      const std::optional<sim::Scene> scene = std::filesystem::exists(scene_file)
+                                                  ? std::optional(sim::readSceneJson(scene_file))
+                                                  : std::nullopt;
+      const auto map_folder = staged.path() / "maps" / episode.id();
+      std::filesystem::create_directories(map_folder);
+      mining::writeVoxelMap(map_folder, episode, set.pairs, *result.map, *result.tree,
+                            options.voxel.voxel_size_m, scene ? &*scene : nullptr);
     }
-  }();
-  if (job.progress) std::cerr << "\n";
-  const mining::PairSet& pairs = mined.pairs;
+    const std::filesystem::path crop_folder = job.crops ? *job.crops / episode.id() : folder;
+    const io::CropIndex crops = io::CropIndex::scan({&episode, 1}, {&crop_folder, 1});
+    MinedEpisode mined;
+    mined.text = mining::formatEpisodeFiles(episode, set, &crops);
+    mined.statistics = result.statistics;
+    mined.pairs = set.pairs.size();
+    std::unordered_map<DetectionId, std::size_t> count;
+    for (const mining::Pair& p : set.pairs) {
+      ++count[p.anchor];
+      ++count[p.positive];
+    }
+    for (const Detection& d : episode.detections()) {
+      const auto it = count.find(d.id);
+      mined.positives.push_back(it == count.end() ? 0 : it->second);
+    }
+    return mined;
+  };
+  ProgressBar progress("mining", sessions.size(), "episode",
+                       job.progress ? ProgressStyle::kAuto : ProgressStyle::kSilent);
+  const auto consume = [&](std::size_t, MinedEpisode& mined) {
+    writer.append(mined.text);
+    statistics += mined.statistics;
+    pair_count += mined.pairs;
+    detections += mined.positives.size();
+    for (const std::size_t n : mined.positives) ++positives_histogram[n];
+    progress.advance();
+  };
+  const auto mining_start = std::chrono::steady_clock::now();
+  forEachInOrder(sessions.size(), job.threads, produce, consume);
+  progress.finish();
+  writer.close();
   const double mining_seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - mining_start).count();
-  std::vector<std::filesystem::path> crop_folders;
-  for (const io::SessionReport& r : dataset.sessions) {
-    crop_folders.push_back(job.crops ? *job.crops / r.episode : r.folder);
-  }
-  const io::CropIndex crops = io::CropIndex::scan(episodes, crop_folders);
-  mining::writeMiningFiles(staged.path(), episodes, pairs, &crops);
   io::writeFileAtomically(staged.path() / "run.yaml", mining::miningManifest(options));
   staged.commit();
   const double seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 
-  std::size_t detections = 0;
-  std::vector<std::size_t> positives;
-  for (std::size_t e = 0; e < episodes.size(); ++e) {
-    std::unordered_map<DetectionId, std::size_t> count;
-    for (const auto& p : mining::pairsOfEpisode(pairs, e)) {
-      ++count[p.anchor];
-      ++count[p.positive];
-    }
-    for (const Detection& d : episodes[e].detections()) {
-      ++detections;
-      const auto it = count.find(d.id);
-      positives.push_back(it == count.end() ? 0 : it->second);
-    }
-  }
-  const std::size_t with_positive = static_cast<std::size_t>(
-      std::count_if(positives.begin(), positives.end(), [](std::size_t n) { return n > 0; }));
-  std::sort(positives.begin(), positives.end());
-  const double median = positives.empty() ? 0.0
-                        : positives.size() % 2 == 1
-                            ? static_cast<double>(positives[positives.size() / 2])
-                            : 0.5 * static_cast<double>(positives[positives.size() / 2 - 1] +
-                                                        positives[positives.size() / 2]);
+  const std::size_t without = positives_histogram.count(0) ? positives_histogram.at(0) : 0;
+  const std::size_t with_positive = detections - without;
+  const std::size_t episodes = sessions.size();
   std::ostringstream out;
   out.setf(std::ios::fixed);
   out.precision(1);
-  out << "mined " << episodes.size() << " episode" << (episodes.size() == 1 ? "" : "s") << " with "
+  out << "mined " << episodes << " episode" << (episodes == 1 ? "" : "s") << " with "
       << options.method << " matching (max depth " << options.maxDepth() << " m): " << detections
-      << " detections, " << pairs.pairs.size() << " pairs, " << with_positive
+      << " detections, " << pair_count << " pairs, " << with_positive
       << " detections with >= 1 positive ("
       << (detections > 0
               ? 100.0 * static_cast<double>(with_positive) / static_cast<double>(detections)
               : 0.0)
-      << " %), median " << median << " positives per detection, in " << seconds << " s\n";
+      << " %), median " << median(positives_histogram, detections)
+      << " positives per detection, in " << seconds << " s\n";
   if (voxel) {
     const auto count = [](double n) {
       char text[32];
@@ -146,11 +182,11 @@ std::string mineToFolder(const MineJob& job) {
       }
       return std::string(text);
     };
-    const auto incidences = static_cast<double>(mined.statistics.incidences);
+    const auto incidences = static_cast<double>(statistics.incidences);
     out << "voxels: " << count(incidences) << " incidences ("
         << count(mining_seconds > 0 ? incidences / mining_seconds : 0.0) << "/s while mining), "
-        << count(static_cast<double>(mined.statistics.voxels)) << " distinct voxels, "
-        << count(static_cast<double>(mined.statistics.carved_voxels))
+        << count(static_cast<double>(statistics.voxels)) << " distinct voxels, "
+        << count(static_cast<double>(statistics.carved_voxels))
         << " carved or below the threshold\n";
   }
   out << "wrote " << (job.report_as.value_or(job.out) / "pairs.csv").string()
@@ -179,7 +215,7 @@ int runMine(const MineArgs& args) {
   table.validateNamingTheFile([&] { job.options.validate(); });
   job.max_memory_bytes = memoryBudget(args.max_memory);
   job.maps = !args.no_maps;
-  job.progress = ::isatty(STDERR_FILENO) != 0;
+  job.progress = true;
   std::cout << mineToFolder(job);
   return kExitOk;
 }

@@ -20,7 +20,7 @@ struct MineJob {
   double max_memory_bytes = 0.0;  ///< MiningRun::max_memory_bytes (0: no bound)
   bool force = false;             ///< replace an existing `out`
   io::ReadOptions read;
-  bool progress = false;  ///< episodes mined, on stderr
+  bool progress = false;  ///< episodes mined, on stderr (a bar on a terminal, else a summary)
   /// Where the crops are (CROP_ROOT/EPISODE/crops/ID.png, as `voxmatch crops` writes them);
   /// default: each session folder's own crops/ (simulate --appearance).
   std::optional<std::filesystem::path> crops;

@@ -1,7 +1,5 @@
 // voxmatch simulate --out DATASET: synthetic robot-vacuum homes with ground truth.
 
-#include <unistd.h>
-
 #include <chrono>
 #include <cstdlib>
 #include <iostream>
@@ -11,6 +9,7 @@
 #include "commands.hpp"
 #include "perturbation_options.hpp"
 #include "voxmatch/core/error.hpp"
+#include "voxmatch/core/progress.hpp"
 #include "voxmatch/io/atomic_file.hpp"
 #include "voxmatch/io/camera_yaml.hpp"
 #include "voxmatch/sim/simulator.hpp"
@@ -121,16 +120,14 @@ int runSimulate(const SimulateArgs& args) {
   io::requireOutputApart("--out", args.out,
                          {{"the --camera file", args.camera.value_or("")},
                           {"the ETH-80 root", options.appearance.root}});
-  const bool show_progress = ::isatty(STDERR_FILENO) != 0;
   const auto start = std::chrono::steady_clock::now();
-  const auto summary = sim::simulateDataset(
-      options, args.out, args.force, !args.no_plot, args.threads, [&](int done, int total) {
-        if (show_progress)
-          std::cerr << "\rsimulating homes: " << done << "/" << total << std::flush;
-      });
+  ProgressBar progress("simulating", static_cast<std::size_t>(options.homes), "home");
+  const auto summary =
+      sim::simulateDataset(options, args.out, args.force, !args.no_plot, args.threads,
+                           [&](int done, int) { progress.update(static_cast<std::size_t>(done)); });
+  progress.finish();
   const double seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  if (show_progress) std::cerr << "\n";
   std::ostringstream out;
   out << "simulated " << summary.homes << " home" << (summary.homes == 1 ? "" : "s") << " ("
       << args.preset << ", seed " << options.seed << ") into " << args.out.string() << ": "

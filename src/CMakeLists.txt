@@ -25,6 +25,8 @@ voxmatch_module(core
   core/episode.cpp
   core/error.cpp
   core/image_border.cpp
+  core/in_order.cpp
+  core/progress.cpp
   core/summary.cpp
   core/threads.cpp
   core/trajectory.cpp

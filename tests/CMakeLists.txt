@@ -6,6 +6,8 @@ add_executable(voxmatch_tests
   core/episode_test.cpp
   core/error_test.cpp
   core/image_border_test.cpp
+  core/in_order_test.cpp
+  core/progress_test.cpp
   core/summary_test.cpp
   core/threads_test.cpp
   core/trajectory_test.cpp

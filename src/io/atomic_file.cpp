@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <atomic>
 #include <fstream>
+#include <stdexcept>
 #include <system_error>
 
 #include "voxmatch/core/error.hpp"
@@ -57,6 +58,33 @@ void writeFileAtomically(const std::filesystem::path& file, std::string_view con
     std::filesystem::remove(temporary, ignored);
     throw DataError(file, 0, "cannot move file into place", ec.message());
   }
+}
+
+StagedFileStream::StagedFileStream(std::filesystem::path file) : file_(std::move(file)) {
+  out_.open(file_, std::ios::binary | std::ios::trunc);
+  if (!out_) throw DataError(file_, 0, "cannot create file");
+}
+
+StagedFileStream::~StagedFileStream() {
+  if (closed_) return;
+  out_.close();
+  std::error_code ignored;
+  std::filesystem::remove(file_, ignored);
+}
+
+void StagedFileStream::append(std::string_view content) {
+  if (closed_) throw std::logic_error("StagedFileStream::append after close");
+  out_.write(content.data(), static_cast<std::streamsize>(content.size()));
+  if (!out_) throw DataError(file_, 0, "cannot write file");
+}
+
+void StagedFileStream::close() {
+  if (closed_) return;
+  out_.flush();
+  const bool written = static_cast<bool>(out_);
+  out_.close();
+  if (!written || out_.fail()) throw DataError(file_, 0, "cannot write file");
+  closed_ = true;
 }
 
 bool pathsOverlap(const std::filesystem::path& a, const std::filesystem::path& b) {

@@ -34,7 +34,30 @@ std::string formatBytes(double bytes) {
   return text;
 }
 
+std::string budgetAdvice() {
+  return "change the options that make the work grow (voxel_size_m, max_depth_m, floor_contact, "
+         "floor_slab), use fewer threads, or raise the budget";
+}
+
 }  // namespace
+
+double checkEpisodeBudget(const Miner& miner, const Episode& episode, double budget_bytes,
+                          std::size_t at_once) {
+  if (!(budget_bytes > 0.0)) return 0.0;
+  at_once = std::max<std::size_t>(at_once, 1);
+  const double share = budget_bytes / static_cast<double>(at_once);
+  const double bytes = miner.estimateBytes(episode);
+  if (bytes > share) {
+    throw OptionError("max_memory",
+                      "mining " + std::to_string(at_once) + " episode" + (at_once == 1 ? "" : "s") +
+                          " at a time would take about " +
+                          formatBytes(bytes * static_cast<double>(at_once)) + " (episode " +
+                          episode.id() + " alone " + formatBytes(bytes) +
+                          "), more than the budget; " + budgetAdvice(),
+                      formatBytes(budget_bytes));
+  }
+  return share;
+}
 
 DatasetMining mineDataset(const Miner& miner, std::span<const Episode> episodes,
                           const MiningRun& run) {
@@ -64,15 +87,13 @@ DatasetMining mineDataset(const Miner& miner, std::span<const Episode> episodes,
     for (std::size_t r = 0; r < largest_at_once; ++r) peak += bytes[order[r]];
     if (peak > run.max_memory_bytes) {
       const std::size_t worst = order.front();
-      throw OptionError(
-          "max_memory",
-          "mining " + std::to_string(largest_at_once) + " episode" +
-              (largest_at_once == 1 ? "" : "s") + " at a time would take about " +
-              formatBytes(peak) + " (episode " + episodes[worst].id() + " alone " +
-              formatBytes(bytes[worst]) + "), more than the budget; change the options that " +
-              "make the work grow (voxel_size_m, max_depth_m, floor_contact, floor_slab), use "
-              "fewer threads, or raise the budget",
-          formatBytes(run.max_memory_bytes));
+      throw OptionError("max_memory",
+                        "mining " + std::to_string(largest_at_once) + " episode" +
+                            (largest_at_once == 1 ? "" : "s") + " at a time would take about " +
+                            formatBytes(peak) + " (episode " + episodes[worst].id() + " alone " +
+                            formatBytes(bytes[worst]) + "), more than the budget; " +
+                            budgetAdvice(),
+                        formatBytes(run.max_memory_bytes));
     }
     request.max_bytes = run.max_memory_bytes / static_cast<double>(largest_at_once);
   }

@@ -4,6 +4,7 @@
 #include <map>
 #include <nlohmann/json.hpp>
 #include <sstream>
+#include <stdexcept>
 #include <unordered_map>
 
 #include "voxmatch/core/error.hpp"
@@ -21,13 +22,13 @@ json boxJson(const Box& b) { return json::array({b.x_min, b.y_min, b.x_max, b.y_
 
 json imageJson(const Frame& f) { return f.image ? json(f.image->generic_string()) : json(nullptr); }
 
-}  // namespace
+std::string pairsCsvHeader(const std::string& extra_column) {
+  std::string header = "episode,anchor,positive,anchor_frame,positive_frame,score,method";
+  if (!extra_column.empty()) header += ',' + extra_column;
+  return header + '\n';
+}
 
-std::string formatPairsCsv(const PairSet& set) {
-  std::ostringstream out;
-  out << "episode,anchor,positive,anchor_frame,positive_frame,score,method";
-  if (!set.extra_column.empty()) out << ',' << set.extra_column;
-  out << '\n';
+void appendPairsRows(std::ostream& out, const PairSet& set) {
   for (const Pair& p : set.pairs) {
     out << io::csvField(set.episodes[p.episode]) << ',' << p.anchor.value() << ','
         << p.positive.value() << ',' << p.anchor_frame.value() << ',' << p.positive_frame.value()
@@ -35,20 +36,77 @@ std::string formatPairsCsv(const PairSet& set) {
     if (!set.extra_column.empty()) out << ',' << formatDouble(p.extra);
     out << '\n';
   }
+}
+
+// groups.csv rows of episode `e` of `set`.
+void appendGroupsRows(std::ostream& out, const Episode& episode, const PairSet& set,
+                      std::size_t e) {
+  const auto groups = groupDetections(episode, pairsOfEpisode(set, e));
+  const auto& detections = episode.detections();
+  for (std::size_t i = 0; i < detections.size(); ++i) {
+    out << io::csvField(episode.id()) << ',' << detections[i].id.value() << ',' << groups[i]
+        << '\n';
+  }
+}
+
+// positives.jsonl lines of episode `e` of `set` (and of `crops`).
+void appendPositives(std::ostream& out, const Episode& episode, const PairSet& set, std::size_t e,
+                     const io::CropIndex* crops) {
+  const auto cropJson = [&](DetectionId id) {
+    const auto path = crops ? crops->path(e, id) : std::nullopt;
+    return path ? json(*path) : json(nullptr);
+  };
+  std::unordered_map<DetectionId, const Detection*> by_id;
+  for (const Detection& d : episode.detections()) by_id.emplace(d.id, &d);
+  std::unordered_map<DetectionId, std::vector<std::pair<double, DetectionId>>> positives;
+  for (const Pair& p : pairsOfEpisode(set, e)) {
+    positives[p.anchor].emplace_back(p.score, p.positive);
+    positives[p.positive].emplace_back(p.score, p.anchor);
+  }
+  for (const Detection& d : episode.detections()) {
+    json line = {{"episode", episode.id()},
+                 {"detection", d.id.value()},
+                 {"frame", d.frame_id.value()},
+                 {"image", imageJson(episode.frame(d.frame_id))},
+                 {"crop", cropJson(d.id)},
+                 {"box", boxJson(d.box_px)},
+                 {"label", d.label},
+                 {"positives", json::array()}};
+    auto it = positives.find(d.id);
+    if (it != positives.end()) {
+      auto& list = it->second;
+      std::sort(list.begin(), list.end(), [](const auto& a, const auto& b) {
+        return a.first != b.first ? a.first > b.first : a.second < b.second;
+      });
+      for (const auto& [score, id] : list) {
+        const Detection& other = *by_id.at(id);
+        line["positives"].push_back({{"detection", id.value()},
+                                     {"frame", other.frame_id.value()},
+                                     {"image", imageJson(episode.frame(other.frame_id))},
+                                     {"crop", cropJson(id)},
+                                     {"box", boxJson(other.box_px)},
+                                     {"score", score}});
+      }
+    }
+    out << line.dump() << '\n';
+  }
+}
+
+const char* const kGroupsCsvHeader = "episode,detection,group\n";
+
+}  // namespace
+
+std::string formatPairsCsv(const PairSet& set) {
+  std::ostringstream out;
+  out << pairsCsvHeader(set.extra_column);
+  appendPairsRows(out, set);
   return out.str();
 }
 
 std::string formatGroupsCsv(std::span<const Episode> episodes, const PairSet& set) {
   std::ostringstream out;
-  out << "episode,detection,group\n";
-  for (std::size_t e = 0; e < episodes.size(); ++e) {
-    const auto groups = groupDetections(episodes[e], pairsOfEpisode(set, e));
-    const auto& detections = episodes[e].detections();
-    for (std::size_t i = 0; i < detections.size(); ++i) {
-      out << io::csvField(episodes[e].id()) << ',' << detections[i].id.value() << ',' << groups[i]
-          << '\n';
-    }
-  }
+  out << kGroupsCsvHeader;
+  for (std::size_t e = 0; e < episodes.size(); ++e) appendGroupsRows(out, episodes[e], set, e);
   return out.str();
 }
 
@@ -56,47 +114,42 @@ std::string formatPositivesJsonl(std::span<const Episode> episodes, const PairSe
                                  const io::CropIndex* crops) {
   std::ostringstream out;
   for (std::size_t e = 0; e < episodes.size(); ++e) {
-    const auto cropJson = [&](DetectionId id) {
-      const auto path = crops ? crops->path(e, id) : std::nullopt;
-      return path ? json(*path) : json(nullptr);
-    };
-    const Episode& episode = episodes[e];
-    std::unordered_map<DetectionId, const Detection*> by_id;
-    for (const Detection& d : episode.detections()) by_id.emplace(d.id, &d);
-    std::unordered_map<DetectionId, std::vector<std::pair<double, DetectionId>>> positives;
-    for (const Pair& p : pairsOfEpisode(set, e)) {
-      positives[p.anchor].emplace_back(p.score, p.positive);
-      positives[p.positive].emplace_back(p.score, p.anchor);
-    }
-    for (const Detection& d : episode.detections()) {
-      json line = {{"episode", episode.id()},
-                   {"detection", d.id.value()},
-                   {"frame", d.frame_id.value()},
-                   {"image", imageJson(episode.frame(d.frame_id))},
-                   {"crop", cropJson(d.id)},
-                   {"box", boxJson(d.box_px)},
-                   {"label", d.label},
-                   {"positives", json::array()}};
-      auto it = positives.find(d.id);
-      if (it != positives.end()) {
-        auto& list = it->second;
-        std::sort(list.begin(), list.end(), [](const auto& a, const auto& b) {
-          return a.first != b.first ? a.first > b.first : a.second < b.second;
-        });
-        for (const auto& [score, id] : list) {
-          const Detection& other = *by_id.at(id);
-          line["positives"].push_back({{"detection", id.value()},
-                                       {"frame", other.frame_id.value()},
-                                       {"image", imageJson(episode.frame(other.frame_id))},
-                                       {"crop", cropJson(id)},
-                                       {"box", boxJson(other.box_px)},
-                                       {"score", score}});
-        }
-      }
-      out << line.dump() << '\n';
-    }
+    appendPositives(out, episodes[e], set, e, crops);
   }
   return out.str();
+}
+
+EpisodeFilesText formatEpisodeFiles(const Episode& episode, const PairSet& set,
+                                    const io::CropIndex* crops) {
+  if (set.episodes.size() != 1 || set.episodes.front() != episode.id()) {
+    throw std::invalid_argument("formatEpisodeFiles: the set must hold this episode alone");
+  }
+  std::ostringstream pairs, positives, groups;
+  appendPairsRows(pairs, set);
+  appendPositives(positives, episode, set, 0, crops);
+  appendGroupsRows(groups, episode, set, 0);
+  return {pairs.str(), positives.str(), groups.str()};
+}
+
+MiningFilesWriter::MiningFilesWriter(const std::filesystem::path& folder,
+                                     const std::string& extra_column)
+    : pairs_(folder / "pairs.csv"),
+      positives_(folder / "positives.jsonl"),
+      groups_(folder / "groups.csv") {
+  pairs_.append(pairsCsvHeader(extra_column));
+  groups_.append(kGroupsCsvHeader);
+}
+
+void MiningFilesWriter::append(const EpisodeFilesText& text) {
+  pairs_.append(text.pairs_csv);
+  positives_.append(text.positives_jsonl);
+  groups_.append(text.groups_csv);
+}
+
+void MiningFilesWriter::close() {
+  pairs_.close();
+  positives_.close();
+  groups_.close();
 }
 
 void writeMiningFiles(const std::filesystem::path& folder, std::span<const Episode> episodes,

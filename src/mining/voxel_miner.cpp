@@ -4,6 +4,7 @@
 #include <octomap/OcTree.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <limits>
@@ -41,8 +42,8 @@ VoxelIndex unpackKey(std::uint64_t key) {
           static_cast<int>(key & 0xffffu) - kKeyOffset};
 }
 
-// Carving buckets (25 cm cells in x, y), packed 21 bits per axis so that any world extent a
-// double position can reach within reason (±260 km) packs without overlap.
+// Carving buckets (cells of a few voxels in x, y), packed 21 bits per axis: far more than the
+// 2¹⁶ voxels of OctoMap's key range, so voxels never share a clamped cell.
 constexpr int kCellBits = 21;
 constexpr std::int64_t kCellOffset = std::int64_t{1} << (kCellBits - 1);
 
@@ -278,12 +279,39 @@ VoxelIncidences enumerateIncidences(const Episode& episode, const VoxelMinerOpti
   return out;
 }
 
+namespace {
+
+// A carving bucket: the pairable voxels of one cell (kCarveBucketVoxels voxels in x and y), their
+// range in the bucket-sorted voxel list and the bounding box of their centres.
+struct CarveBucket {
+  std::uint64_t cell = 0;
+  std::uint32_t begin = 0, end = 0;
+  Eigen::Vector3d low, high;
+};
+
+// Small buckets are culled more often; each costs a box test per frame in reach.
+constexpr double kCarveBucketVoxels = 3.0;
+// Slack (m) by which a whole bucket must fail a test before its voxels are skipped unseen: far
+// above the rounding of the voxel-wise test, so that skipping never changes a count.
+constexpr double kCullSlackM = 1e-9;
+
+// min over the bucket's box of u · (camera_from_world · p), an affine function of p, from the
+// box's low corner and its three edges in the camera frame.
+double boxMinimum(const Eigen::Vector3d& u, const Eigen::Vector3d& low_in_camera,
+                  const Eigen::Matrix3d& edges_in_camera) {
+  double m = u.dot(low_in_camera);
+  for (int a = 0; a < 3; ++a) m += std::min(0.0, u.dot(edges_in_camera.col(a)));
+  return m;
+}
+
+}  // namespace
+
 std::vector<std::uint32_t> carveMisses(const Episode& episode, const VoxelIncidences& table,
                                        const VoxelMinerOptions& o) {
   const std::size_t m = table.voxels.size();
   std::vector<std::uint32_t> misses(m, 0);
   if (!o.carve) return misses;
-  const double bucket = 0.25;
+  const double bucket = kCarveBucketVoxels * o.voxel_size_m;
   std::vector<std::pair<std::uint64_t, std::uint32_t>> by_bucket;  // (bucket key, voxel)
   std::vector<Eigen::Vector3d> centre(m);
   for (std::size_t v = 0; v < m; ++v) {
@@ -294,13 +322,33 @@ std::vector<std::uint32_t> carveMisses(const Episode& episode, const VoxelIncide
                            static_cast<std::uint32_t>(v));
   }
   std::sort(by_bucket.begin(), by_bucket.end());
+  std::vector<CarveBucket> buckets;
+  for (std::size_t r = 0; r < by_bucket.size(); ++r) {
+    const Eigen::Vector3d& c = centre[by_bucket[r].second];
+    if (r == 0 || by_bucket[r].first != by_bucket[r - 1].first) {
+      buckets.push_back(
+          {by_bucket[r].first, static_cast<std::uint32_t>(r), static_cast<std::uint32_t>(r), c, c});
+    }
+    CarveBucket& b = buckets.back();
+    b.end = static_cast<std::uint32_t>(r + 1);
+    b.low = b.low.cwiseMin(c);
+    b.high = b.high.cwiseMax(c);
+  }
   const Camera& camera = episode.camera();
+  const Intrinsics intrinsics = camera.intrinsics();
   // A cheap test before projecting: the normalised image coordinates of anything in the
   // image lie within twice the pinhole half-extents (generous for any plausible distortion).
   const double max_x =
       2.0 * std::max(camera.K(0, 2), camera.width_px - camera.K(0, 2)) / camera.K(0, 0);
   const double max_y =
       2.0 * std::max(camera.K(1, 2), camera.height_px - camera.K(1, 2)) / camera.K(1, 1);
+  // The half-spaces of camera-frame points that test outside: z <= 0, and x > max_x z, -x >
+  // max_x z, y > max_y z, -y > max_y z (u · p > 0 for the u below).
+  const std::array<Eigen::Vector3d, 4> beside = {
+      Eigen::Vector3d(1.0, 0.0, -max_x), Eigen::Vector3d(-1.0, 0.0, -max_x),
+      Eigen::Vector3d(0.0, 1.0, -max_y), Eigen::Vector3d(0.0, -1.0, -max_y)};
+  const double near2 = o.near_m * o.near_m;
+  const double far2 = o.max_depth_m * o.max_depth_m;
   for (std::size_t f = 0; f < episode.frames().size(); ++f) {
     const Eigen::Isometry3d world_from_camera = episode.worldFromCamera(episode.frames()[f]);
     const Eigen::Isometry3d camera_from_world = world_from_camera.inverse();
@@ -314,27 +362,56 @@ std::vector<std::uint32_t> carveMisses(const Episode& episode, const VoxelIncide
     const std::int64_t bx0 = cell(eye.x() - o.max_depth_m), bx1 = cell(eye.x() + o.max_depth_m);
     const std::int64_t by0 = cell(eye.y() - o.max_depth_m), by1 = cell(eye.y() + o.max_depth_m);
     for (std::int64_t bx = bx0; bx <= bx1; ++bx) {
-      const auto lo = std::lower_bound(by_bucket.begin(), by_bucket.end(),
-                                       std::make_pair(packCell(bx, by0), std::uint32_t{0}));
-      const auto hi = std::upper_bound(lo, by_bucket.end(),
-                                       std::make_pair(packCell(bx, by1), ~std::uint32_t{0}));
-      for (auto it = lo; it != hi; ++it) {
-        const std::uint32_t v = it->second;
-        const Eigen::Vector3d& c = centre[v];
-        const double d2 = (c - eye).head<2>().squaredNorm();
-        if (d2 < o.near_m * o.near_m || d2 > o.max_depth_m * o.max_depth_m) continue;
-        const Eigen::Vector3d p_in_camera = camera_from_world * c;
-        if (!(p_in_camera.z() > 0.0) || std::abs(p_in_camera.x()) > max_x * p_in_camera.z() ||
-            std::abs(p_in_camera.y()) > max_y * p_in_camera.z()) {
-          continue;
+      const auto lo =
+          std::lower_bound(buckets.begin(), buckets.end(), packCell(bx, by0),
+                           [](const CarveBucket& b, std::uint64_t key) { return b.cell < key; });
+      for (auto b = lo; b != buckets.end() && b->cell <= packCell(bx, by1); ++b) {
+        // Whole buckets beyond the depth bounds or outside the cheap field-of-view test.
+        const Eigen::Vector2d gap = (b->low.head<2>() - eye.head<2>())
+                                        .cwiseMax(eye.head<2>() - b->high.head<2>())
+                                        .cwiseMax(0.0);
+        if (gap.squaredNorm() > far2 + kCullSlackM) continue;
+        const Eigen::Vector2d reach = (b->low.head<2>() - eye.head<2>())
+                                          .cwiseAbs()
+                                          .cwiseMax((b->high.head<2>() - eye.head<2>()).cwiseAbs());
+        if (reach.squaredNorm() < near2 - kCullSlackM) continue;
+        const Eigen::Vector3d low_in_camera = camera_from_world * b->low;
+        const Eigen::Matrix3d edges_in_camera =
+            camera_from_world.linear() * (b->high - b->low).asDiagonal();
+        if (-boxMinimum(Eigen::Vector3d(0.0, 0.0, -1.0), low_in_camera, edges_in_camera) <
+            -kCullSlackM) {
+          continue;  // every corner at z <= -slack: behind the camera
         }
-        const auto pixel = camera.project(p_in_camera);
-        if (!pixel || !camera.contains(*pixel)) continue;  // outside the field of view
-        bool seen_in_a_box = false;
-        for (std::uint32_t r = table.start[v]; r < table.start[v + 1] && !seen_in_a_box; ++r) {
-          seen_in_a_box = table.frame_of[table.detection[r]] == f;
+        bool outside = false;
+        for (const Eigen::Vector3d& u : beside) {
+          if (boxMinimum(u, low_in_camera, edges_in_camera) > kCullSlackM) {
+            outside = true;
+            break;
+          }
         }
-        if (!seen_in_a_box) ++misses[v];
+        if (outside) continue;
+        for (std::uint32_t r = b->begin; r < b->end; ++r) {
+          const std::uint32_t v = by_bucket[r].second;
+          const Eigen::Vector3d& c = centre[v];
+          const double d2 = (c - eye).head<2>().squaredNorm();
+          if (d2 < near2 || d2 > far2) continue;
+          const Eigen::Vector3d p_in_camera = camera_from_world * c;
+          if (!(p_in_camera.z() > 0.0) || std::abs(p_in_camera.x()) > max_x * p_in_camera.z() ||
+              std::abs(p_in_camera.y()) > max_y * p_in_camera.z()) {
+            continue;
+          }
+          // Camera::project and Camera::contains, inlined.
+          const Eigen::Vector2d pixel = projectIntrinsics(intrinsics, p_in_camera);
+          if (!(pixel.x() >= 0.0 && pixel.x() <= camera.width_px && pixel.y() >= 0.0 &&
+                pixel.y() <= camera.height_px)) {
+            continue;  // outside the field of view
+          }
+          bool seen_in_a_box = false;
+          for (std::uint32_t i = table.start[v]; i < table.start[v + 1] && !seen_in_a_box; ++i) {
+            seen_in_a_box = table.frame_of[table.detection[i]] == f;
+          }
+          if (!seen_in_a_box) ++misses[v];
+        }
       }
     }
   }

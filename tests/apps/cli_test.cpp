@@ -551,7 +551,9 @@ TEST(Cli, MoreThreadsThanCoresAddNoWarning) {
                              " --out " + (dir / method).string(),
                          dir);
     EXPECT_EQ(r.exit_code, 0) << r.err;
-    EXPECT_EQ(r.err, "") << method;
+    // Off a terminal, stderr holds the progress summary alone.
+    EXPECT_THAT(r.err, ::testing::MatchesRegex("mining: 1 episode in [0-9.]+ s \\([0-9.]+/s\\)\n"))
+        << method;
     ASSERT_EQ(run("mine " + data.string() + " --threads 1 --no-maps --method " + method +
                       " --out " + (dir / (method + "1")).string(),
                   dir)
@@ -717,7 +719,9 @@ TEST(Cli, CalibratesASimulatedHomeAndChecksIt) {
   // (Calibrate.AlternatesMiningWithTheCurrentEstimateUntilItSettlesAndFindsTheBump).
   Result r = run("calibrate --rounds 1 " + data.string() + " --out " + camera.string(), dir);
   ASSERT_EQ(r.exit_code, 0) << r.err;
-  EXPECT_EQ(r.err, "");
+  // Off a terminal, stderr holds the progress summary alone.
+  EXPECT_THAT(r.err,
+              ::testing::MatchesRegex("calibrating: 1 round in [0-9.]+ s \\([0-9.]+/s\\)\n"));
   EXPECT_THAT(r.out, ::testing::HasSubstr("residual RMS"));
   EXPECT_THAT(r.out, ::testing::ContainsRegex("pitch +\\+[0-9.]+ deg"));
   EXPECT_THAT(r.out, ::testing::HasSubstr("wrote " + camera.string()));

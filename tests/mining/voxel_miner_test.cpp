@@ -12,6 +12,7 @@
 #include "test_util.hpp"
 #include "voxmatch/core/error.hpp"
 #include "voxmatch/core/transform.hpp"
+#include "voxmatch/sim/simulator.hpp"
 
 namespace voxmatch::mining {
 namespace {
@@ -391,6 +392,59 @@ TEST(VoxelMinerOptions, ValidateRejectsBadValues) {
   rejects([](VoxelMinerOptions& o) { o.track_support = 0; }, "track_support");
   rejects([](VoxelMinerOptions& o) { o.track_support = 1.01; }, "track_support");
   rejects([](VoxelMinerOptions& o) { o.tracker.min_iou = -1; }, "track_min_iou");
+}
+
+// carveMisses counts, for each pairable voxel, the frames that see it (depth bounds, the
+// generous normalised-coordinate test, projection inside the image) with none of their boxes
+// over it. Its buckets and whole-bucket culling must give exactly the counts of the plain loop
+// over every frame and voxel.
+std::vector<std::uint32_t> referenceMisses(const Episode& episode, const VoxelIncidences& table,
+                                           const VoxelMinerOptions& o) {
+  const Camera& camera = episode.camera();
+  const double max_x =
+      2.0 * std::max(camera.K(0, 2), camera.width_px - camera.K(0, 2)) / camera.K(0, 0);
+  const double max_y =
+      2.0 * std::max(camera.K(1, 2), camera.height_px - camera.K(1, 2)) / camera.K(1, 1);
+  std::vector<std::uint32_t> misses(table.voxels.size(), 0);
+  for (std::size_t f = 0; f < episode.frames().size(); ++f) {
+    const Eigen::Isometry3d world_from_camera = episode.worldFromCamera(episode.frames()[f]);
+    const Eigen::Isometry3d camera_from_world = world_from_camera.inverse();
+    const Eigen::Vector3d eye = world_from_camera.translation();
+    for (std::size_t v = 0; v < table.voxels.size(); ++v) {
+      if (!table.pairable[v]) continue;
+      const Eigen::Vector3d c = voxelCenter(table.voxel(v), o.voxel_size_m);
+      const double d2 = (c - eye).head<2>().squaredNorm();
+      if (d2 < o.near_m * o.near_m || d2 > o.max_depth_m * o.max_depth_m) continue;
+      const Eigen::Vector3d p = camera_from_world * c;
+      if (!(p.z() > 0.0) || std::abs(p.x()) > max_x * p.z() || std::abs(p.y()) > max_y * p.z()) {
+        continue;
+      }
+      const auto pixel = camera.project(p);
+      if (!pixel || !camera.contains(*pixel)) continue;
+      bool seen = false;
+      for (std::uint32_t r = table.start[v]; r < table.start[v + 1]; ++r) {
+        seen = seen || table.frame_of[table.detection[r]] == f;
+      }
+      if (!seen) ++misses[v];
+    }
+  }
+  return misses;
+}
+
+TEST(VoxelMiner, CarvingCountsEqualThePlainLoopOverFramesAndVoxels) {
+  sim::SimulatorOptions sim_options = sim::SimulatorOptions::preset(sim::Preset::kTiny);
+  for (const int home : {0, 1}) {
+    const Episode episode = sim::simulateHome(sim_options, home).episode;
+    for (const double voxel_size : {0.02, 0.05}) {
+      VoxelMinerOptions o;
+      o.voxel_size_m = voxel_size;
+      const VoxelIncidences table = enumerateIncidences(episode, o);
+      const std::vector<std::uint32_t> misses = carveMisses(episode, table, o);
+      EXPECT_EQ(misses, referenceMisses(episode, table, o)) << home << " " << voxel_size;
+      EXPECT_GT(std::count_if(misses.begin(), misses.end(), [](std::uint32_t n) { return n > 0; }),
+                0);
+    }
+  }
 }
 
 }  // namespace

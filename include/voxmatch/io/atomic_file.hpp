@@ -3,6 +3,7 @@
 // name beside the target and are renamed into place; folders are staged the same way.
 
 #include <filesystem>
+#include <fstream>
 #include <string_view>
 #include <vector>
 
@@ -18,6 +19,25 @@ void writeFileAtomically(const std::filesystem::path& file, std::string_view con
 /// file is needed. Throws DataError when the file cannot be written; a partly written file is
 /// removed.
 void writeStagedFile(const std::filesystem::path& file, std::string_view content);
+
+/// A file written piece by piece into a folder that a StagedFolder moves into place whole
+/// (streaming outputs). Throws DataError naming the file when it cannot be created or a write
+/// fails; a file not closed is removed by the destructor, so that a failure leaves nothing.
+class StagedFileStream {
+ public:
+  explicit StagedFileStream(std::filesystem::path file);
+  StagedFileStream(const StagedFileStream&) = delete;
+  StagedFileStream& operator=(const StagedFileStream&) = delete;
+  ~StagedFileStream();
+  void append(std::string_view content);
+  /// Flushes and closes; throws when any write has failed.
+  void close();
+
+ private:
+  std::filesystem::path file_;
+  std::ofstream out_;
+  bool closed_ = false;
+};
 
 /// Whether `a` and `b`, made absolute and resolved (symbolic links, `.` and `..`), are the same
 /// path or one lies inside the other. Paths that do not exist are resolved as far as they do.

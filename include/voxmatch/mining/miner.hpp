@@ -99,6 +99,13 @@ struct MiningRun {
 [[nodiscard]] DatasetMining mineDataset(const Miner& miner, std::span<const Episode> episodes,
                                         const MiningRun& run);
 
+/// For streaming runs, which see one episode at a time: the share of `budget_bytes` (> 0) that
+/// each of `at_once` episodes mined together may take (passed on as MineRequest::max_bytes).
+/// Throws OptionError("max_memory") when Miner::estimateBytes(episode) exceeds it, saying what
+/// would be needed. Returns 0, checking nothing, when the budget is 0 (no bound).
+double checkEpisodeBudget(const Miner& miner, const Episode& episode, double budget_bytes,
+                          std::size_t at_once);
+
 /// The pairs alone: mineDataset(miner, episodes, {threads, {}, progress}).pairs.
 [[nodiscard]] PairSet mineDataset(
     const Miner& miner, std::span<const Episode> episodes, int threads = 0,

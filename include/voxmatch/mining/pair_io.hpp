@@ -17,6 +17,7 @@
 #include <vector>
 
 #include "voxmatch/core/episode.hpp"
+#include "voxmatch/io/atomic_file.hpp"
 #include "voxmatch/io/crops.hpp"
 #include "voxmatch/mining/pair_set.hpp"
 
@@ -28,6 +29,39 @@ namespace voxmatch::mining {
 [[nodiscard]] std::string formatPositivesJsonl(std::span<const Episode> episodes,
                                                const PairSet& set,
                                                const io::CropIndex* crops = nullptr);
+
+/// One episode's share of the three files: what writeMiningFiles writes for it, headers aside.
+struct EpisodeFilesText {
+  std::string pairs_csv;
+  std::string positives_jsonl;
+  std::string groups_csv;
+};
+
+/// The rows of the three files for `episode`, from a normalised `set` that holds its pairs
+/// alone (set.episodes == {episode.id()}, Pair::episode 0) and a `crops` index (may be null)
+/// scanned for it alone. Appending these, episode after episode, to the headers gives the bytes
+/// writeMiningFiles writes for the whole dataset. Throws std::invalid_argument when the set
+/// holds another or more than one episode.
+[[nodiscard]] EpisodeFilesText formatEpisodeFiles(const Episode& episode, const PairSet& set,
+                                                  const io::CropIndex* crops = nullptr);
+
+/// pairs.csv, positives.jsonl and groups.csv written episode by episode (streaming): the
+/// constructor creates the files in an existing folder (meant to be a StagedFolder's) with
+/// their headers, for a method whose pairs carry `extra_column` (PairSet::extra_column).
+/// Throws DataError naming the file when one cannot be created or written.
+class MiningFilesWriter {
+ public:
+  MiningFilesWriter(const std::filesystem::path& folder, const std::string& extra_column);
+  /// Appends one episode's rows; episodes must come in dataset order.
+  void append(const EpisodeFilesText& text);
+  /// Flushes and closes the files; a write error surfaces here at the latest.
+  void close();
+
+ private:
+  io::StagedFileStream pairs_;
+  io::StagedFileStream positives_;
+  io::StagedFileStream groups_;
+};
 
 /// Writes pairs.csv, positives.jsonl and groups.csv into an existing folder.
 void writeMiningFiles(const std::filesystem::path& folder, std::span<const Episode> episodes,
