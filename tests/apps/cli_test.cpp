@@ -541,6 +541,38 @@ TEST(Cli, OutputsNeverReplaceOrEnterTheirInputs) {
   EXPECT_EQ(run("mine " + data.string() + " --out " + (dir / "m").string(), dir).exit_code, 0);
 }
 
+// Mining streams episodes into the staged output: a bad later episode fails the run with its
+// file:line, leaves no partial folder, and an earlier output stays as it was.
+TEST(Cli, MineFailingOnALaterEpisodeLeavesTheEarlierOutputUntouched) {
+  TempDir dir;
+  const auto data = dir / "sim";
+  ASSERT_EQ(run("simulate --preset tiny --homes 3 --no-plot --out " + data.string(), dir).exit_code,
+            0);
+  const auto out = dir / "mined";
+  ASSERT_EQ(run("mine " + data.string() + " --no-maps --out " + out.string(), dir).exit_code, 0);
+  const std::string pairs = test::readText(out / "pairs.csv");
+  const std::string positives = test::readText(out / "positives.jsonl");
+  const auto detections = data / "home_0003" / "detections.csv";
+  const std::string text = test::readText(detections);
+  const auto lines_before = static_cast<std::size_t>(std::count(text.begin(), text.end(), '\n'));
+  test::writeText(detections, text + "999999,0,1,1,0,5,0.5,toy,1\n");
+  for (const std::string threads : {"1", "2"}) {
+    const Result r = run("mine " + data.string() + " --threads " + threads +
+                             " --method voxel --no-maps --force --out " + out.string(),
+                         dir);
+    EXPECT_EQ(r.exit_code, 1) << threads;
+    EXPECT_EQ(lines(r.err), 1u) << r.err;
+    EXPECT_THAT(
+        r.err, ::testing::HasSubstr("home_0003/detections.csv:" + std::to_string(lines_before + 1) +
+                                    ": box has x_max <= x_min"));
+    EXPECT_EQ(test::readText(out / "pairs.csv"), pairs);
+    EXPECT_EQ(test::readText(out / "positives.jsonl"), positives);
+    for (const auto& entry : std::filesystem::directory_iterator(dir.path())) {
+      EXPECT_EQ(entry.path().filename().string().find(".tmp-"), std::string::npos) << entry.path();
+    }
+  }
+}
+
 // More threads than cores change nothing, and print nothing beyond the usual lines.
 TEST(Cli, MoreThreadsThanCoresAddNoWarning) {
   TempDir dir;

@@ -159,5 +159,55 @@ TEST(MiningOutputs, WrittenTogetherOrNotAtAll) {
   EXPECT_NO_THROW(writeMiningOutputs(dir / "out", episodes, pairs(), true));
 }
 
+// Episode by episode, the streaming writer gives the bytes writeMiningFiles writes at once.
+TEST(MiningFilesWriter, EpisodeByEpisodeGivesTheWholeDatasetsFiles) {
+  TempDir dir;
+  const Episode first = episode();
+  const Episode second("ep2", first.camera(), first.frames(), first.detections());
+  const std::vector<Episode> episodes = {first, second};
+  PairSet whole = pairs();
+  whole.episodes = {"ep", "ep2"};
+  for (Pair p : pairs().pairs) {
+    p.episode = 1;
+    p.score = 0.75;
+    whole.pairs.push_back(p);
+  }
+  whole.normalize();
+  std::filesystem::create_directories(dir / "whole");
+  writeMiningFiles(dir / "whole", episodes, whole);
+  std::filesystem::create_directories(dir / "streamed");
+  MiningFilesWriter writer(dir / "streamed", whole.extra_column);
+  for (std::size_t e = 0; e < episodes.size(); ++e) {
+    PairSet one;
+    one.method = whole.method;
+    one.extra_column = whole.extra_column;
+    one.episodes = {episodes[e].id()};
+    for (Pair p : pairsOfEpisode(whole, e)) {
+      p.episode = 0;
+      one.pairs.push_back(p);
+    }
+    writer.append(formatEpisodeFiles(episodes[e], one));
+  }
+  writer.close();
+  for (const char* file : {"pairs.csv", "positives.jsonl", "groups.csv"}) {
+    EXPECT_EQ(test::readText(dir / "streamed" / file), test::readText(dir / "whole" / file))
+        << file;
+  }
+  EXPECT_THROW((void)formatEpisodeFiles(second, pairs()), std::invalid_argument);
+}
+
+TEST(MiningFilesWriter, FilesNotClosedAreRemoved) {
+  TempDir dir;
+  {
+    MiningFilesWriter writer(dir.path(), "overlap_area");
+    writer.append({"ep,1,2,0,1,0.5,polygon,0.1\n", "{}\n", "ep,1,0\n"});
+  }  // destroyed unclosed, as when a later episode fails
+  EXPECT_FALSE(std::filesystem::exists(dir / "pairs.csv"));
+  EXPECT_FALSE(std::filesystem::exists(dir / "positives.jsonl"));
+  EXPECT_FALSE(std::filesystem::exists(dir / "groups.csv"));
+  EXPECT_DATA_ERROR(MiningFilesWriter(dir / "missing", ""), "missing/pairs.csv",
+                    "cannot create file");
+}
+
 }  // namespace
 }  // namespace voxmatch::mining
