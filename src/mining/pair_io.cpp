@@ -18,10 +18,6 @@ namespace {
 using io::formatDouble;
 using nlohmann::json;
 
-json boxJson(const Box& b) { return json::array({b.x_min, b.y_min, b.x_max, b.y_max}); }
-
-json imageJson(const Frame& f) { return f.image ? json(f.image->generic_string()) : json(nullptr); }
-
 std::string pairsCsvHeader(const std::string& extra_column) {
   std::string header = "episode,anchor,positive,anchor_frame,positive_frame,score,method";
   if (!extra_column.empty()) header += ',' + extra_column;
@@ -49,12 +45,32 @@ void appendGroupsRows(std::ostream& out, const Episode& episode, const PairSet& 
   }
 }
 
-// positives.jsonl lines of episode `e` of `set` (and of `crops`).
+// JSON values as nlohmann::json's dump() writes them (its serializer, through operator<<),
+// without building the objects around them.
+void writeBox(std::ostream& out, const Box& b) {
+  out << '[' << json(b.x_min) << ',' << json(b.y_min) << ',' << json(b.x_max) << ','
+      << json(b.y_max) << ']';
+}
+
+void writeImage(std::ostream& out, const Frame& f) {
+  if (f.image) {
+    out << json(f.image->generic_string());
+  } else {
+    out << "null";
+  }
+}
+
+// positives.jsonl lines of episode `e` of `set` (and of `crops`): the bytes dump() gives for the
+// objects of pair_io.hpp, whose keys it writes in sorted order.
 void appendPositives(std::ostream& out, const Episode& episode, const PairSet& set, std::size_t e,
                      const io::CropIndex* crops) {
-  const auto cropJson = [&](DetectionId id) {
+  const auto writeCrop = [&](DetectionId id) {
     const auto path = crops ? crops->path(e, id) : std::nullopt;
-    return path ? json(*path) : json(nullptr);
+    if (path) {
+      out << json(*path);
+    } else {
+      out << "null";
+    }
   };
   std::unordered_map<DetectionId, const Detection*> by_id;
   for (const Detection& d : episode.detections()) by_id.emplace(d.id, &d);
@@ -63,32 +79,37 @@ void appendPositives(std::ostream& out, const Episode& episode, const PairSet& s
     positives[p.anchor].emplace_back(p.score, p.positive);
     positives[p.positive].emplace_back(p.score, p.anchor);
   }
+  const json episode_id = episode.id();
   for (const Detection& d : episode.detections()) {
-    json line = {{"episode", episode.id()},
-                 {"detection", d.id.value()},
-                 {"frame", d.frame_id.value()},
-                 {"image", imageJson(episode.frame(d.frame_id))},
-                 {"crop", cropJson(d.id)},
-                 {"box", boxJson(d.box_px)},
-                 {"label", d.label},
-                 {"positives", json::array()}};
+    out << "{\"box\":";
+    writeBox(out, d.box_px);
+    out << ",\"crop\":";
+    writeCrop(d.id);
+    out << ",\"detection\":" << d.id.value() << ",\"episode\":" << episode_id
+        << ",\"frame\":" << d.frame_id.value() << ",\"image\":";
+    writeImage(out, episode.frame(d.frame_id));
+    out << ",\"label\":" << json(d.label) << ",\"positives\":[";
     auto it = positives.find(d.id);
     if (it != positives.end()) {
       auto& list = it->second;
       std::sort(list.begin(), list.end(), [](const auto& a, const auto& b) {
         return a.first != b.first ? a.first > b.first : a.second < b.second;
       });
+      bool first = true;
       for (const auto& [score, id] : list) {
         const Detection& other = *by_id.at(id);
-        line["positives"].push_back({{"detection", id.value()},
-                                     {"frame", other.frame_id.value()},
-                                     {"image", imageJson(episode.frame(other.frame_id))},
-                                     {"crop", cropJson(id)},
-                                     {"box", boxJson(other.box_px)},
-                                     {"score", score}});
+        out << (first ? "" : ",") << "{\"box\":";
+        first = false;
+        writeBox(out, other.box_px);
+        out << ",\"crop\":";
+        writeCrop(id);
+        out << ",\"detection\":" << id.value() << ",\"frame\":" << other.frame_id.value()
+            << ",\"image\":";
+        writeImage(out, episode.frame(other.frame_id));
+        out << ",\"score\":" << json(score) << '}';
       }
     }
-    out << line.dump() << '\n';
+    out << "]}\n";
   }
 }
 

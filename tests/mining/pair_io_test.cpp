@@ -147,6 +147,58 @@ TEST(PositivesJsonl, CropPathsWhereTheIndexHasThem) {
   EXPECT_TRUE(nlohmann::json::parse(first)["crop"].is_null());
 }
 
+// The lines are the bytes nlohmann::json's dump() gives for the objects pair_io.hpp describes,
+// for awkward numbers and strings too.
+TEST(PositivesJsonl, TheBytesOfTheJsonObjectsDumped) {
+  using nlohmann::json;
+  const Episode base = episode();
+  std::vector<Frame> frames = base.frames();
+  frames[1].image = "images/\"quoted\"\\back slash\u00e9.png";
+  frames[2].image.reset();
+  std::vector<Detection> dets = base.detections();
+  dets[0].box_px = {1e-5, 0.1, 123456789.125, 1e21};
+  dets[1].label = "sock \u00e9\t\"tab\"";
+  dets[2].box_px = {-0.0, 2.5e-300, 3.0, 4.0};
+  const std::vector<Episode> episodes = {Episode("e\"p", base.camera(), frames, dets)};
+  PairSet set = pairs();
+  set.episodes = {"e\"p"};
+  set.pairs[0].score = 1.0 / 3.0;
+  set.pairs[1].score = 1e-7;
+  const auto box = [](const Box& b) { return json::array({b.x_min, b.y_min, b.x_max, b.y_max}); };
+  const auto image = [&](FrameId f) {
+    const Frame& frame = episodes[0].frame(f);
+    return frame.image ? json(frame.image->generic_string()) : json(nullptr);
+  };
+  std::string expected;
+  for (const Detection& d : dets) {
+    json line = {
+        {"episode", "e\"p"},          {"detection", d.id.value()}, {"frame", d.frame_id.value()},
+        {"image", image(d.frame_id)}, {"crop", nullptr},           {"box", box(d.box_px)},
+        {"label", d.label},           {"positives", json::array()}};
+    std::vector<std::pair<double, const Detection*>> positives;
+    for (const Pair& p : set.pairs) {
+      if (p.anchor == d.id || p.positive == d.id) {
+        const DetectionId other = p.anchor == d.id ? p.positive : p.anchor;
+        for (const Detection& o : dets) {
+          if (o.id == other) positives.emplace_back(p.score, &o);
+        }
+      }
+    }
+    std::sort(positives.begin(), positives.end(),
+              [](const auto& a, const auto& b) { return a.first > b.first; });
+    for (const auto& [score, o] : positives) {
+      line["positives"].push_back({{"detection", o->id.value()},
+                                   {"frame", o->frame_id.value()},
+                                   {"image", image(o->frame_id)},
+                                   {"crop", nullptr},
+                                   {"box", box(o->box_px)},
+                                   {"score", score}});
+    }
+    expected += line.dump() + "\n";
+  }
+  EXPECT_EQ(formatPositivesJsonl(episodes, set), expected);
+}
+
 TEST(MiningOutputs, WrittenTogetherOrNotAtAll) {
   TempDir dir;
   const std::vector<Episode> episodes = {episode()};
