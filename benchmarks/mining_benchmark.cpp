@@ -1,11 +1,14 @@
 // Mining kernels on a simulated demo home: inverse perspective mapping, polygon overlap and
 // polygon matching; frustum enumeration, the voxel miner's stages (incidences, carving,
 // fusion, pair scoring) and the whole voxel miner, with OctoMap's per-incidence
-// OcTree::updateNode as the reference for fusion. End-to-end figures (reading, mining, writing
-// the `paper` preset) come from `voxmatch mine` (see docs/benchmarks.md).
+// OcTree::updateNode as the reference for fusion and a streaming sum and copy over as many
+// records as the home has incidences as the memory reference. End-to-end figures (reading,
+// mining, writing the `paper` preset) come from `voxmatch mine` (see docs/benchmarks.md).
 
 #include <benchmark/benchmark.h>
 #include <octomap/OcTree.h>
+
+#include <algorithm>
 
 #include "voxmatch/mining/detail/floor_polygon.hpp"
 #include "voxmatch/mining/detail/voxel_stages.hpp"
@@ -130,6 +133,53 @@ void BM_Carving(benchmark::State& state) {
                           static_cast<std::int64_t>(demoIncidences().detection.size()));
 }
 BENCHMARK(BM_Carving)->Unit(benchmark::kMillisecond);
+
+// What the machine allows: streaming over as many 16-byte records (the size of one (voxel key,
+// detection) pair as stage 1 sorts it) as the demo home has incidences, read and summed
+// (BM_StreamSumIncidenceRecords) or copied (BM_StreamCopyIncidenceRecords). Items: records,
+// so the rates compare with the stages' incidences/s; bytes/s is the memory bandwidth.
+struct IncidenceRecord {
+  std::uint64_t key = 0;
+  std::uint64_t detection = 0;
+};
+
+std::vector<IncidenceRecord>& incidenceRecords() {
+  static std::vector<IncidenceRecord> records = [] {
+    std::vector<IncidenceRecord> r(demoIncidences().detection.size());
+    for (std::size_t i = 0; i < r.size(); ++i) r[i] = {i * 2654435761u, i};
+    return r;
+  }();
+  return records;
+}
+
+void BM_StreamSumIncidenceRecords(benchmark::State& state) {
+  const std::vector<IncidenceRecord>& records = incidenceRecords();
+  for (auto _ : state) {
+    std::uint64_t sum = 0;
+    for (const IncidenceRecord& r : records) sum += r.key ^ r.detection;
+    benchmark::DoNotOptimize(sum);
+  }
+  const auto n = static_cast<std::int64_t>(records.size());
+  state.SetItemsProcessed(state.iterations() * n);
+  state.SetBytesProcessed(state.iterations() * n *
+                          static_cast<std::int64_t>(sizeof(IncidenceRecord)));
+}
+BENCHMARK(BM_StreamSumIncidenceRecords)->Unit(benchmark::kMillisecond);
+
+void BM_StreamCopyIncidenceRecords(benchmark::State& state) {
+  const std::vector<IncidenceRecord>& records = incidenceRecords();
+  std::vector<IncidenceRecord> copy(records.size());
+  for (auto _ : state) {
+    std::copy(records.begin(), records.end(), copy.begin());
+    benchmark::DoNotOptimize(copy.data());
+    benchmark::ClobberMemory();
+  }
+  const auto n = static_cast<std::int64_t>(records.size());
+  state.SetItemsProcessed(state.iterations() * n);
+  state.SetBytesProcessed(state.iterations() * n * 2 *
+                          static_cast<std::int64_t>(sizeof(IncidenceRecord)));
+}
+BENCHMARK(BM_StreamCopyIncidenceRecords)->Unit(benchmark::kMillisecond);
 
 // Stage 3: one log-odds update per distinct voxel into a fresh OcTree. Items: incidences (and
 // misses) folded in, so the rate compares with the per-incidence reference below.

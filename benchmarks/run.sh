@@ -28,7 +28,7 @@ echo "- $(. /etc/os-release && echo "$PRETTY_NAME"), $(g++ --version | head -1),
 echo
 
 # --- Kernels ------------------------------------------------------------------------------
-kernels='BM_FloorPolygon|BM_PolygonOverlap|BM_FrustumEnumeration|BM_VoxelIncidences|BM_Carving|BM_FuseIntoOctree|BM_OctreeUpdateNodePerIncidence|BM_ScoreVoxelPairs'
+kernels='BM_FloorPolygon|BM_PolygonOverlap|BM_FrustumEnumeration|BM_VoxelIncidences|BM_Carving|BM_FuseIntoOctree|BM_OctreeUpdateNodePerIncidence|BM_ScoreVoxelPairs|BM_StreamSumIncidenceRecords|BM_StreamCopyIncidenceRecords'
 "$build/benchmarks/voxmatch_benchmarks" --benchmark_filter="^($kernels)\$" \
   --benchmark_out="$work/kernels.json" --benchmark_out_format=json > /dev/null 2> "$work/kernels.log"
 echo "## Kernels (Google Benchmark)"
@@ -49,8 +49,14 @@ awk '
     printf "| `%s` | %.3g %s | %s |\n", name, t, unit, rate
     if (name == "BM_FuseIntoOctree") fuse = items
     if (name == "BM_OctreeUpdateNodePerIncidence") ref = items
+    if (name == "BM_VoxelIncidences") enumerate = items
+    if (name == "BM_Carving") carve = items
+    if (name == "BM_StreamSumIncidenceRecords") stream = items
   }
   END {
+    if (stream > 0 && enumerate > 0 && carve > 0) {
+      printf "\nAgainst the memory reference (the same number of 16-byte records summed, `BM_StreamSumIncidenceRecords`, %.0f M records/s): enumeration runs at **%.1f %%** of it, carving at **%.1f %%** (incidences/s over records/s).\n", stream / 1e6, 100 * enumerate / stream, 100 * carve / stream
+    }
     if (fuse > 0 && ref > 0) {
       printf "\nOctoMap fusion, once per unique voxel with hits and misses summed (`BM_FuseIntoOctree`), against one `OcTree::updateNode` per incidence (`BM_OctreeUpdateNodePerIncidence`), same voxels: **%.1f×** the updates per second.\n", fuse / ref
     }
