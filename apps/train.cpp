@@ -1,13 +1,14 @@
 // voxmatch train DATASET --out MODEL_DIR: self-supervised training on a dataset's crops.
 
-#include <unistd.h>
-
+#include <cstdio>
 #include <iostream>
 #include <memory>
+#include <optional>
 #include <sstream>
 
 #include "commands.hpp"
 #include "voxmatch/core/error.hpp"
+#include "voxmatch/core/progress.hpp"
 #include "voxmatch/io/atomic_file.hpp"
 #include "voxmatch/io/dataset.hpp"
 #include "voxmatch/ssl/train.hpp"
@@ -54,17 +55,26 @@ int runTrain(TrainArgs args) {
     with_positive += !positives.empty() && !positives[static_cast<std::size_t>(i)].empty();
   }
   io::StagedFolder staged(args.out, args.force);
-  const bool tty = ::isatty(STDERR_FILENO) != 0;
   ssl::SslNet net = ssl::makeNet(args.options);
-  const auto log = ssl::train(net, crops, positives, args.options,
-                              [&](int epoch, int step, int steps, double running, double rate) {
-                                if (!tty) return;
-                                std::cerr << "\repoch " << epoch << "/" << args.options.epochs
-                                          << " step " << step << "/" << steps << " loss " << running
-                                          << " " << static_cast<int>(rate) << " images/s   "
-                                          << std::flush;
-                              });
-  if (tty) std::cerr << "\n";
+  // The steps per epoch are known from the first report on.
+  std::optional<ProgressBar> progress;
+  const auto log = ssl::train(
+      net, crops, positives, args.options,
+      [&](int epoch, int step, int steps, double running, double rate) {
+        if (!progress) {
+          progress.emplace(
+              "training",
+              static_cast<std::size_t>(args.options.epochs) * static_cast<std::size_t>(steps),
+              "step");
+        }
+        char status[96];
+        std::snprintf(status, sizeof(status), "epoch %d/%d, loss %.4f, %.0f images/s", epoch,
+                      args.options.epochs, running, rate);
+        progress->update(static_cast<std::size_t>(epoch - 1) * static_cast<std::size_t>(steps) +
+                             static_cast<std::size_t>(step),
+                         status);
+      });
+  if (progress) progress->finish();
   ssl::writeModel(staged.path(), net, {args.options, args.positives, crops.classes, log});
   staged.commit();
   double rate = 0.0;

@@ -121,7 +121,7 @@ void ProgressBar::update(std::size_t done, std::string status) {
   if (finished_) return;
   done_ = done;
   status_ = std::move(status);
-  draw(true);
+  draw(done_ >= total_);
 }
 
 void ProgressBar::finish() {

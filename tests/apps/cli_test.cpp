@@ -231,6 +231,7 @@ TEST(Cli, TrainsAndEvaluatesARepresentationOnCrops) {
           dir);
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_THAT(r.out, ::testing::HasSubstr("trained simsiam (ResNet-18 x0.062, 12 px)"));
+  EXPECT_THAT(r.err, ::testing::MatchesRegex("training: [0-9]+ steps? in [0-9.]+ s.*\n"));
   for (const char* f : {"model.pt", "model.json", "loss.csv", "loss.png"}) {
     EXPECT_TRUE(std::filesystem::exists(dir / "model" / f)) << f;
   }
