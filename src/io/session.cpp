@@ -1,8 +1,5 @@
 #include "voxmatch/io/session.hpp"
 
-#include <tbb/parallel_for.h>
-#include <tbb/task_arena.h>
-
 #include <algorithm>
 #include <atomic>
 #include <cmath>
@@ -12,7 +9,7 @@
 #include <unordered_set>
 
 #include "voxmatch/core/error.hpp"
-#include "voxmatch/core/threads.hpp"
+#include "voxmatch/core/in_order.hpp"
 #include "voxmatch/io/atomic_file.hpp"
 #include "voxmatch/io/camera_yaml.hpp"
 #include "voxmatch/io/coco_json.hpp"
@@ -257,34 +254,20 @@ std::vector<Episode> readDataset(const fs::path& path, const ReadOptions& option
                                  std::vector<SessionReport>* reports) {
   options.validate();
   const std::vector<fs::path> sessions = listSessions(path);
-  const std::size_t n = sessions.size();
-  std::vector<std::optional<Episode>> episodes(n);
-  std::vector<SessionReport> read_reports(n);
-  std::vector<std::exception_ptr> errors(n);
-  // Sessions after a failed one are skipped; the error reported is the first in order.
-  std::atomic<std::size_t> first_error{n};
-  tbb::task_arena arena(workerThreads(options.threads));
-  arena.execute([&] {
-    tbb::parallel_for(std::size_t{0}, n, [&](std::size_t i) {
-      if (i > first_error.load()) return;
-      try {
-        episodes[i] = readSession(sessions[i], options, &read_reports[i]);
-      } catch (...) {
-        errors[i] = std::current_exception();
-        std::size_t seen = first_error.load();
-        while (i < seen && !first_error.compare_exchange_weak(seen, i)) {
-        }
-      }
-    });
-  });
-  for (const std::exception_ptr& e : errors) {
-    if (e) std::rethrow_exception(e);
-  }
-  std::vector<Episode> out;
-  out.reserve(n);
-  for (auto& e : episodes) out.push_back(std::move(*e));
-  if (reports) reports->insert(reports->end(), read_reports.begin(), read_reports.end());
-  return out;
+  std::vector<Episode> episodes;
+  episodes.reserve(sessions.size());
+  forEachInOrder(
+      sessions.size(), options.threads,
+      [&](std::size_t i) {
+        SessionReport report;
+        Episode episode = readSession(sessions[i], options, &report);
+        return std::make_pair(std::move(episode), std::move(report));
+      },
+      [&](std::size_t, std::pair<Episode, SessionReport>& read) {
+        episodes.push_back(std::move(read.first));
+        if (reports) reports->push_back(std::move(read.second));
+      });
+  return episodes;
 }
 
 std::string formatFramesCsv(const Episode& episode) {
