@@ -29,6 +29,11 @@ void forEachInOrder(std::size_t n, int threads, std::size_t max_in_flight,
   };
   // Items after the first that failed are not produced: the run ends at that one anyway.
   std::atomic<std::size_t> first_failed{n};
+  // Set once an error reaches the consuming stage; nothing is consumed after it. The error is
+  // rethrown after the pipeline has drained, not inside it: a pipeline cancelled by an
+  // exception leaves the items in flight undestroyed (LeakSanitizer reports them).
+  std::atomic<bool> stopped{false};
+  std::exception_ptr error;
   std::size_t next = 0;
   tbb::task_arena arena(workerThreads(threads));
   arena.execute([&] {
@@ -36,13 +41,13 @@ void forEachInOrder(std::size_t n, int threads, std::size_t max_in_flight,
         max_in_flight,
         tbb::make_filter<void, Item>(tbb::filter_mode::serial_in_order, [&](tbb::flow_control&
                                                                                 control) {
-          if (next == n || next > first_failed.load()) {
+          if (next == n || next > first_failed.load() || stopped.load()) {
             control.stop();
             return Item{};
           }
           return Item{next++, nullptr, nullptr};
         }) & tbb::make_filter<Item, Item>(tbb::filter_mode::parallel, [&](Item item) {
-          if (item.index > first_failed.load()) return item;
+          if (item.index > first_failed.load() || stopped.load()) return item;
           try {
             item.result = produce(item.index);
           } catch (...) {
@@ -53,11 +58,22 @@ void forEachInOrder(std::size_t n, int threads, std::size_t max_in_flight,
           }
           return item;
         }) & tbb::make_filter<Item, void>(tbb::filter_mode::serial_in_order, [&](Item item) {
-          if (item.error) std::rethrow_exception(item.error);
-          if (!item.result) return;  // after a failed item, which has thrown already
-          consume(item.index, item.result.get());
+          if (stopped.load()) return;
+          if (item.error) {
+            error = item.error;
+            stopped = true;
+            return;
+          }
+          if (!item.result) return;  // skipped: an earlier item has failed
+          try {
+            consume(item.index, item.result.get());
+          } catch (...) {
+            error = std::current_exception();
+            stopped = true;
+          }
         }));
   });
+  if (error) std::rethrow_exception(error);
 }
 
 }  // namespace detail
