@@ -249,7 +249,10 @@ TEST_F(Session, ADatasetFailsOnItsFirstBadSession) {
 }
 
 TEST_F(Session, ParallelReadingGivesTheSameEpisodesAndTheFirstErrorInOrder) {
-  for (int i = 0; i < 9; ++i) write(good_, "s" + std::to_string(i));
+  // (Names spelt out: "s" + std::to_string(i) trips GCC 12's false -Wrestrict.)
+  for (const char* name : {"s0", "s1", "s2", "s3", "s4", "s5", "s6", "s7", "s8"}) {
+    write(good_, name);
+  }
   const auto serial = [&] {
     ReadOptions one;
     one.threads = 1;
