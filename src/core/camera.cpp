@@ -111,8 +111,4 @@ Eigen::Vector3d Camera::unproject(const Eigen::Vector2d& pixel) const {
   return ray.normalized();
 }
 
-bool Camera::contains(const Eigen::Vector2d& pixel) const {
-  return pixel.x() >= 0.0 && pixel.x() <= width_px && pixel.y() >= 0.0 && pixel.y() <= height_px;
-}
-
 }  // namespace voxmatch

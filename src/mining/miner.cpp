@@ -34,9 +34,18 @@ std::string formatBytes(double bytes) {
   return text;
 }
 
-std::string budgetAdvice() {
-  return "change the options that make the work grow (voxel_size_m, max_depth_m, floor_contact, "
-         "floor_slab), use fewer threads, or raise the budget";
+// The refusal of a run whose `at_once` episodes in flight would take `bytes`, `worst` (its
+// largest episode) alone `worst_bytes`.
+OptionError overBudget(std::size_t at_once, double bytes, const Episode& worst, double worst_bytes,
+                       double budget_bytes) {
+  return OptionError("max_memory",
+                     "mining " + std::to_string(at_once) + " episode" + (at_once == 1 ? "" : "s") +
+                         " at a time would take about " + formatBytes(bytes) + " (episode " +
+                         worst.id() + " alone " + formatBytes(worst_bytes) +
+                         "), more than the budget; change the options that make the work grow "
+                         "(voxel_size_m, max_depth_m, floor_contact, floor_slab), use fewer "
+                         "threads, or raise the budget",
+                     formatBytes(budget_bytes));
 }
 
 }  // namespace
@@ -48,13 +57,7 @@ double checkEpisodeBudget(const Miner& miner, const Episode& episode, double bud
   const double share = budget_bytes / static_cast<double>(at_once);
   const double bytes = miner.estimateBytes(episode);
   if (bytes > share) {
-    throw OptionError("max_memory",
-                      "mining " + std::to_string(at_once) + " episode" + (at_once == 1 ? "" : "s") +
-                          " at a time would take about " +
-                          formatBytes(bytes * static_cast<double>(at_once)) + " (episode " +
-                          episode.id() + " alone " + formatBytes(bytes) +
-                          "), more than the budget; " + budgetAdvice(),
-                      formatBytes(budget_bytes));
+    throw overBudget(at_once, bytes * static_cast<double>(at_once), episode, bytes, budget_bytes);
   }
   return share;
 }
@@ -67,7 +70,7 @@ DatasetMining mineDataset(const Miner& miner, std::span<const Episode> episodes,
   std::mutex mutex;
   const int threads = workerThreads(run.threads);
   tbb::task_arena arena(threads);
-  MineRequest request = run.request;
+  MineRequest request;  // pairs and statistics alone: maps are not kept
   if (run.max_memory_bytes > 0.0 && !episodes.empty()) {
     // The largest episodes that can be in flight together must fit, before any work.
     std::vector<double> bytes(episodes.size());
@@ -87,13 +90,7 @@ DatasetMining mineDataset(const Miner& miner, std::span<const Episode> episodes,
     for (std::size_t r = 0; r < largest_at_once; ++r) peak += bytes[order[r]];
     if (peak > run.max_memory_bytes) {
       const std::size_t worst = order.front();
-      throw OptionError("max_memory",
-                        "mining " + std::to_string(largest_at_once) + " episode" +
-                            (largest_at_once == 1 ? "" : "s") + " at a time would take about " +
-                            formatBytes(peak) + " (episode " + episodes[worst].id() + " alone " +
-                            formatBytes(bytes[worst]) + "), more than the budget; " +
-                            budgetAdvice(),
-                        formatBytes(run.max_memory_bytes));
+      throw overBudget(largest_at_once, peak, episodes[worst], bytes[worst], run.max_memory_bytes);
     }
     request.max_bytes = run.max_memory_bytes / static_cast<double>(largest_at_once);
   }
@@ -101,7 +98,6 @@ DatasetMining mineDataset(const Miner& miner, std::span<const Episode> episodes,
     tbb::parallel_for(std::size_t{0}, episodes.size(), [&](std::size_t i) {
       EpisodeMining result = miner.mine(episodes[i], request);
       for (Pair& p : result.pairs) p.episode = i;
-      if (run.each) run.each(i, result);
       const std::lock_guard<std::mutex> lock(mutex);
       per_episode[i] = std::move(result.pairs);
       statistics[i] = result.statistics;

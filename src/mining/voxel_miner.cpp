@@ -400,10 +400,8 @@ std::vector<std::uint32_t> carveMisses(const Episode& episode, const VoxelIncide
               std::abs(p_in_camera.y()) > max_y * p_in_camera.z()) {
             continue;
           }
-          // Camera::project and Camera::contains, inlined.
-          const Eigen::Vector2d pixel = projectIntrinsics(intrinsics, p_in_camera);
-          if (!(pixel.x() >= 0.0 && pixel.x() <= camera.width_px && pixel.y() >= 0.0 &&
-                pixel.y() <= camera.height_px)) {
+          // Camera::project without its depth test, which has just passed.
+          if (!camera.contains(projectIntrinsics(intrinsics, p_in_camera))) {
             continue;  // outside the field of view
           }
           bool seen_in_a_box = false;

@@ -92,7 +92,9 @@ struct Camera {
       const std::vector<Eigen::Vector2d>& pixels) const;
 
   /// Whether a pixel lies in the image area [0, width] × [0, height].
-  [[nodiscard]] bool contains(const Eigen::Vector2d& pixel) const;
+  [[nodiscard]] bool contains(const Eigen::Vector2d& pixel) const {
+    return pixel.x() >= 0.0 && pixel.x() <= width_px && pixel.y() >= 0.0 && pixel.y() <= height_px;
+  }
 
   [[nodiscard]] bool hasDistortion() const { return distortion_model != DistortionModel::kNone; }
   /// The intrinsics projectIntrinsics() uses.

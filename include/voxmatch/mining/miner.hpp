@@ -84,14 +84,8 @@ struct MiningRun {
   /// mining, the estimates (Miner::estimateBytes) of the largest episodes that can be in
   /// flight at once are checked against it; each worker then mines within its share.
   double max_memory_bytes = 0.0;
-  MineRequest request;
   /// Called (may be empty) with (episodes done, total), serialised.
   std::function<void(std::size_t, std::size_t)> progress;
-  /// Called (may be empty) with each episode's index and result as soon as it is mined, from
-  /// the worker that mined it (concurrently: it must be thread-safe), in any order — for
-  /// example to write its map; the map and tree are released after it returns, so that they
-  /// are never all held at once.
-  std::function<void(std::size_t, EpisodeMining&)> each;
 };
 
 /// Mines every episode in parallel (TBB). Throws OptionError("max_memory"), before mining,
