@@ -13,6 +13,6 @@ add_executable(voxmatch_ssl_cli ssl_main.cpp train.cpp linear_eval.cpp run_app.c
 set_target_properties(voxmatch_ssl_cli PROPERTIES OUTPUT_NAME voxmatch-ssl
                       RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
 target_compile_options(voxmatch_ssl_cli PRIVATE ${VOXMATCH_WARNINGS})
-target_link_libraries(voxmatch_ssl_cli PRIVATE voxmatch::ssl CLI11::CLI11 nlohmann_json::nlohmann_json)
+target_link_libraries(voxmatch_ssl_cli PRIVATE voxmatch::ssl voxmatch::dist CLI11::CLI11 nlohmann_json::nlohmann_json)
 add_dependencies(voxmatch_cli voxmatch_ssl_cli)
 install(TARGETS voxmatch_cli voxmatch_ssl_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -5,21 +5,24 @@
 #include <iostream>
 
 #include "voxmatch/core/error.hpp"
+#include "voxmatch/dist/cluster.hpp"
 
 namespace voxmatch::cli {
+namespace {
 
-int runApp(CLI::App& app, Runner& runner, int argc, char** argv) {
+// Prints what `error` says on one line and returns the exit code it means.
+int report(const std::exception_ptr& error) {
   try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    const int code = app.exit(e);
-    return code == 0 ? kExitOk : kExitUsage;
-  }
-  try {
-    return runner();
+    std::rethrow_exception(error);
   } catch (const DataError& e) {
     std::cerr << "error: " << e.what() << '\n';
   } catch (const OptionError& e) {
+    std::cerr << "error: " << e.what() << '\n';
+  } catch (const dist::ForwardedError& e) {
+    if (e.internal()) {
+      std::cerr << "internal error: " << e.what() << '\n';
+      return kExitInternal;
+    }
     std::cerr << "error: " << e.what() << '\n';
   } catch (const std::filesystem::filesystem_error& e) {
     // What the file system refuses (a symbolic link loop, no permission, a full disk) is the
@@ -31,6 +34,58 @@ int runApp(CLI::App& app, Runner& runner, int argc, char** argv) {
     return kExitInternal;
   }
   return kExitBadInput;
+}
+
+}  // namespace
+
+int runApp(CLI::App& app, Runner& runner, int argc, char** argv,
+           const std::set<std::string>& scale_out) {
+  dist::Cluster* cluster = nullptr;
+  try {
+    cluster = &dist::Cluster::world();
+  } catch (const std::exception& e) {
+    std::cerr << "error: " << e.what() << '\n';
+    return kExitBadInput;
+  }
+  if (!cluster->root()) {
+    // Rank 0 speaks for the run.
+    std::cout.rdbuf(nullptr);
+    std::cerr.rdbuf(nullptr);
+  }
+  int code = kExitOk;
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    code = app.exit(e) == 0 ? kExitOk : kExitUsage;
+    return cluster->finish(code);
+  }
+  std::exception_ptr error;
+  try {
+    if (cluster->distributed()) {
+      const auto chosen = app.get_subcommands();
+      const std::string name = chosen.empty() ? std::string() : chosen.front()->get_name();
+      if (!scale_out.count(name)) {
+        throw OptionError("mpirun",
+                          name +
+                              " runs in one process: start it without an MPI "
+                              "launcher (mine and evaluate scale out)",
+                          std::to_string(cluster->size()) + " ranks");
+      }
+    }
+    code = runner();
+  } catch (...) {
+    error = std::current_exception();
+  }
+  // Every rank learns whether any failed; the error of the lowest rank that did is reported.
+  try {
+    cluster->agree("exit", [&] {
+      if (error) std::rethrow_exception(error);
+    });
+  } catch (...) {
+    error = std::current_exception();
+  }
+  if (error) code = report(error);
+  return cluster->finish(code);
 }
 
 }  // namespace voxmatch::cli

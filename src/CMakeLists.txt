@@ -33,6 +33,17 @@ voxmatch_module(core
   core/transform.cpp
   PUBLIC Eigen3::Eigen
   PRIVATE opencv_core opencv_calib3d TBB::tbb)
+# Ranks of an MPI job (or this process alone) and how work is shared among them.
+voxmatch_module(dist
+  SOURCES
+  dist/assignment.cpp
+  dist/cluster.cpp
+  dist/spool.cpp
+  PUBLIC voxmatch_core)
+if(VOXMATCH_HAVE_MPI)
+  target_link_libraries(voxmatch_dist PRIVATE MPI::MPI_C)
+  target_compile_definitions(voxmatch_dist PRIVATE VOXMATCH_HAVE_MPI)
+endif()
 voxmatch_module(io
   SOURCES
   io/atomic_file.cpp
@@ -117,6 +128,6 @@ target_link_libraries(voxmatch_ssl PUBLIC voxmatch_eval voxmatch_sim torch
 
 add_library(voxmatch INTERFACE)
 add_library(voxmatch::voxmatch ALIAS voxmatch)
-target_link_libraries(voxmatch INTERFACE voxmatch_core voxmatch_io voxmatch_sim voxmatch_mining
+target_link_libraries(voxmatch INTERFACE voxmatch_core voxmatch_dist voxmatch_io voxmatch_sim voxmatch_mining
                                          voxmatch_calib voxmatch_eval)
 install(TARGETS voxmatch EXPORT voxmatchTargets)

@@ -4,6 +4,7 @@
 #include <atomic>
 #include <cmath>
 #include <exception>
+#include <map>
 #include <sstream>
 #include <unordered_map>
 #include <unordered_set>
@@ -229,9 +230,55 @@ Episode readSession(const fs::path& folder, const ReadOptions& options, SessionR
   return episode;
 }
 
+namespace {
+
+// The session folders a manifest lists, in its order; relative paths are taken from the
+// manifest's own folder.
+std::vector<fs::path> manifestSessions(const fs::path& manifest) {
+  std::vector<fs::path> sessions;
+  std::map<std::string, std::size_t> line_of_name;
+  for (const TextLine& line : readTextLines(manifest)) {
+    const std::string_view text = line.text;
+    const auto first = text.find_first_not_of(" \t");
+    const auto last = text.find_last_not_of(" \t");
+    const std::string entry(text.substr(first, last - first + 1));
+    fs::path folder(entry);
+    if (folder.is_relative()) folder = manifest.parent_path() / folder;
+    folder = folder.lexically_normal();
+    if (!folder.has_filename()) folder = folder.parent_path();
+    std::error_code ec;
+    if (!fs::is_directory(folder, ec)) {
+      throw DataError(manifest, line.number, "session folder not found", entry);
+    }
+    if (!isSessionFolder(folder)) {
+      throw DataError(manifest, line.number,
+                      "not a session folder (no camera.yaml, trajectory.txt or frames.csv)", entry);
+    }
+    // The folder name is the episode id, which must be unique in a dataset.
+    const auto [it, fresh] = line_of_name.emplace(folder.filename().string(), line.number);
+    if (!fresh) {
+      throw DataError(manifest, line.number,
+                      "a second session named " + folder.filename().string() +
+                          " (episode ids are folder names; the first is on line " +
+                          std::to_string(it->second) + ")",
+                      entry);
+    }
+    sessions.push_back(folder);
+  }
+  if (sessions.empty()) {
+    throw DataError(manifest, 0, "empty dataset manifest: no session folder listed");
+  }
+  return sessions;
+}
+
+}  // namespace
+
 std::vector<fs::path> listSessions(const fs::path& path) {
   if (!fs::exists(path)) throw DataError(path, 0, "dataset not found");
-  if (!fs::is_directory(path)) throw DataError(path, 0, "dataset must be a folder");
+  if (!fs::is_directory(path)) {
+    if (fs::is_regular_file(path)) return manifestSessions(path);
+    throw DataError(path, 0, "dataset must be a folder or a manifest file");
+  }
   std::vector<fs::path> sessions;
   const fs::path normalized = path.filename().empty() ? path.parent_path() : path;
   if (isSessionFolder(normalized)) {

@@ -67,12 +67,16 @@ void checkDetection(const DetectionRecord& record, const Camera& camera, const R
                                   const ReadOptions& options = {}, SessionReport* report = nullptr);
 
 /// The session folders of a dataset, in the order readDataset reads them: `path` itself when it
-/// is a session folder, else its session subfolders sorted by name. Throws DataError when the
-/// path is missing, is not a folder or holds no session.
+/// is a session folder; its session subfolders sorted by name when it is another folder; and,
+/// when it is a file, the folders that manifest lists, one per line in its order (paths
+/// relative to the manifest's folder or absolute; blank lines and lines starting with '#'
+/// skipped). Throws DataError when the path is missing or holds no session, and
+/// DataError(manifest, line, …) for a listed folder that is missing or not a session, or
+/// whose name (the episode id) an earlier line already gave.
 [[nodiscard]] std::vector<std::filesystem::path> listSessions(const std::filesystem::path& path);
 
-/// Reads a dataset: `path` is either one session folder or a folder whose session
-/// subfolders (sorted by name) are the episodes; other subfolders are ignored. Throws
+/// Reads a dataset: `path` is one session folder, a folder whose session subfolders (sorted
+/// by name) are the episodes (other subfolders are ignored), or a manifest (listSessions). Throws
 /// DataError when the path is missing or holds no session, or the first bad session's error
 /// (in the sessions' order), reading sessions in parallel (ReadOptions::threads).
 [[nodiscard]] std::vector<Episode> readDataset(const std::filesystem::path& path,
