@@ -12,6 +12,9 @@ add_executable(voxmatch_tests
   core/threads_test.cpp
   core/trajectory_test.cpp
   core/transform_test.cpp
+  dist/assignment_test.cpp
+  dist/cluster_test.cpp
+  dist/spool_test.cpp
   io/atomic_file_test.cpp
   io/camera_yaml_test.cpp
   io/coco_json_test.cpp
@@ -55,6 +58,7 @@ add_executable(voxmatch_tests
   sim/simulator_test.cpp
   apps/cli_test.cpp
   apps/map_output_test.cpp
+  apps/mpi_cli_test.cpp
   apps/option_flags_test.cpp
   ../apps/map_output.cpp
   ../apps/option_flags.cpp

@@ -236,8 +236,38 @@ TEST_F(Session, DatasetIsASessionOrAFolderOfSessions) {
 TEST_F(Session, EmptyDatasetIsAnError) {
   EXPECT_DATA_ERROR((void)readDataset(dir_.path()), dir_.path().string(), "empty dataset");
   EXPECT_DATA_ERROR((void)readDataset(dir_ / "none"), "none", "dataset not found");
+  // A file is a manifest: its lines must name session folders.
   test::writeText(dir_ / "file.txt", "x");
-  EXPECT_DATA_ERROR((void)readDataset(dir_ / "file.txt"), "file.txt", "must be a folder");
+  EXPECT_DATA_ERROR((void)readDataset(dir_ / "file.txt"), "file.txt:1", "session folder not found");
+  test::writeText(dir_ / "comments.txt", "# nothing listed\n\n");
+  EXPECT_DATA_ERROR((void)readDataset(dir_ / "comments.txt"), "comments.txt",
+                    "empty dataset manifest");
+}
+
+TEST_F(Session, AManifestListsSessionFoldersInItsOrder) {
+  write(good_, "b_second");
+  write(good_, "a_first");
+  std::filesystem::create_directories(dir_ / "other");
+  writeSessionFiles(dir_ / "other" / "c_third", good_);
+  // Relative to the manifest's folder, absolute, with blanks, comments and a trailing slash.
+  test::writeText(dir_ / "day.txt", "# robot 7, 2026-12-18\nb_second\n\n  " +
+                                        (dir_ / "other" / "c_third").string() + "/ \na_first\n");
+  const std::vector<std::filesystem::path> sessions = listSessions(dir_ / "day.txt");
+  ASSERT_EQ(sessions.size(), 3u);
+  EXPECT_EQ(sessions[0], (dir_ / "b_second").lexically_normal());
+  EXPECT_EQ(sessions[1].filename(), "c_third");
+  const auto episodes = readDataset(dir_ / "day.txt");
+  ASSERT_EQ(episodes.size(), 3u);
+  EXPECT_EQ(episodes[0].id(), "b_second");
+  EXPECT_EQ(episodes[1].id(), "c_third");
+  EXPECT_EQ(episodes[2].id(), "a_first");
+  // Each line is checked: a folder that is not a session, and a second episode of one name.
+  test::writeText(dir_ / "not.txt", "a_first\nother\n");
+  EXPECT_DATA_ERROR((void)listSessions(dir_ / "not.txt"), "not.txt:2", "not a session folder");
+  writeSessionFiles(dir_ / "other" / "a_first", good_);
+  test::writeText(dir_ / "twice.txt", "a_first\n\nother/a_first\n");
+  EXPECT_DATA_ERROR((void)listSessions(dir_ / "twice.txt"), "twice.txt:3",
+                    "a second session named a_first");
 }
 
 TEST_F(Session, ADatasetFailsOnItsFirstBadSession) {

@@ -1,0 +1,166 @@
+// voxmatch under an MPI launcher: `mpirun -np N voxmatch mine` writes what one process writes,
+// fails as one process fails, and commands that do not scale out refuse to start.
+
+#include <sys/wait.h>
+
+#include <cstdlib>
+#include <fstream>
+#include <sstream>
+
+#include "test_util.hpp"
+#include "voxmatch/dist/assignment.hpp"
+#include "voxmatch/io/session.hpp"
+
+namespace voxmatch {
+namespace {
+
+namespace fs = std::filesystem;
+using test::TempDir;
+
+struct Result {
+  int exit_code = -1;
+  std::string out;
+  std::string err;
+};
+
+// Runs `prefix voxmatch arguments` with stdout and stderr captured.
+Result run(const std::string& prefix, const std::string& arguments, const TempDir& scratch) {
+  const auto out = scratch / "stdout.txt";
+  const auto err = scratch / "stderr.txt";
+  const std::string command = prefix + test::voxmatchBinary().string() + " " + arguments + " >" +
+                              out.string() + " 2>" + err.string();
+  const int status = std::system(command.c_str());
+  Result r;
+  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  r.out = test::readText(out);
+  r.err = test::readText(err);
+  return r;
+}
+
+// mpirun for a test: as root too, more ranks than cores allowed, one thread per rank.
+std::string mpirun(int ranks) {
+  return "mpirun --allow-run-as-root --oversubscribe --bind-to none -np " + std::to_string(ranks) +
+         " ";
+}
+
+bool haveMpirun() { return std::system("command -v mpirun >/dev/null 2>&1") == 0; }
+
+// Every file under `a` and `b`, compared byte for byte.
+void expectSameTree(const fs::path& a, const fs::path& b) {
+  std::vector<fs::path> files_a, files_b;
+  for (const auto& e : fs::recursive_directory_iterator(a)) {
+    if (e.is_regular_file()) files_a.push_back(e.path().lexically_relative(a));
+  }
+  for (const auto& e : fs::recursive_directory_iterator(b)) {
+    if (e.is_regular_file()) files_b.push_back(e.path().lexically_relative(b));
+  }
+  std::sort(files_a.begin(), files_a.end());
+  std::sort(files_b.begin(), files_b.end());
+  ASSERT_EQ(files_a, files_b);
+  for (const fs::path& f : files_a) {
+    EXPECT_EQ(test::readText(a / f), test::readText(b / f)) << f;
+  }
+}
+
+class MpiCli : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    if (!haveMpirun()) GTEST_SKIP() << "mpirun not found (Debian: openmpi-bin)";
+    // Homes of different sizes, so that the assignment has something to balance.
+    ASSERT_EQ(run("", "simulate --preset tiny --homes 5 --seed 3 --out " + data().string(), dir_)
+                  .exit_code,
+              0);
+  }
+  fs::path data() const { return dir_ / "data"; }
+  TempDir dir_;
+};
+
+TEST_F(MpiCli, MineOnTwoRanksWritesTheBytesOfOneProcess) {
+  for (const std::string method : {"polygon", "voxel"}) {
+    const std::string common = "mine " + data().string() + " --method " + method + " --threads 1";
+    const Result plain = run("", common + " --out " + (dir_ / ("plain_" + method)).string(), dir_);
+    ASSERT_EQ(plain.exit_code, 0) << plain.err;
+    for (const int ranks : {1, 2, 3}) {
+      const fs::path out = dir_ / (method + "_np" + std::to_string(ranks));
+      const Result r = run(mpirun(ranks), common + " --out " + out.string(), dir_);
+      ASSERT_EQ(r.exit_code, 0) << r.err;
+      // Rank 0 alone prints the summary.
+      EXPECT_THAT(r.out, ::testing::HasSubstr("mined 5 episodes with " + method));
+      EXPECT_EQ(std::count(r.out.begin(), r.out.end(), '\n'),
+                std::count(plain.out.begin(), plain.out.end(), '\n'));
+      expectSameTree(dir_ / ("plain_" + method), out);
+    }
+  }
+  // The voxel runs wrote maps, from whichever rank mined each home.
+  EXPECT_TRUE(fs::exists(dir_ / "voxel_np2" / "maps" / "home_0005" / "map.bt"));
+}
+
+TEST_F(MpiCli, AManifestOnTwoRanksIsTheSameDatasetAsOneProcess) {
+  test::writeText(dir_ / "day.txt", "# two homes of the day\n" + (data() / "home_0004").string() +
+                                        "\ndata/home_0002\n");
+  const Result plain =
+      run("", "mine " + (dir_ / "day.txt").string() + " --out " + (dir_ / "p").string(), dir_);
+  ASSERT_EQ(plain.exit_code, 0) << plain.err;
+  EXPECT_THAT(plain.out, ::testing::HasSubstr("mined 2 episodes"));
+  // In the manifest's order, not the names'.
+  EXPECT_EQ(
+      test::readText(dir_ / "p" / "groups.csv").rfind("episode,detection,group\nhome_0004,", 0),
+      0u);
+  const Result r = run(
+      mpirun(2), "mine " + (dir_ / "day.txt").string() + " --out " + (dir_ / "m").string(), dir_);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  expectSameTree(dir_ / "p", dir_ / "m");
+}
+
+TEST_F(MpiCli, ABadSessionOnAnotherRankFailsTheRunWithItsErrorAndNoOutput) {
+  // Break a session that the assignment gives to rank 1, and a later one of rank 0: the error
+  // is the one a single process meets first.
+  const std::vector<fs::path> sessions = io::listSessions(data());
+  std::vector<double> costs;
+  for (const auto& s : sessions) costs.push_back(dist::sessionCost(s));
+  const std::vector<int> owner = dist::balancedAssignment(costs, 2);
+  std::size_t on_rank1 = sessions.size();
+  for (std::size_t i = 0; i < sessions.size() && on_rank1 == sessions.size(); ++i) {
+    if (owner[i] == 1) on_rank1 = i;
+  }
+  ASSERT_LT(on_rank1, sessions.size());
+  std::string text = test::readText(sessions[on_rank1] / "detections.csv");
+  const auto second_line = text.find('\n', text.find('\n') + 1);
+  text.insert(second_line + 1, "1,2,broken\n");
+  test::writeText(sessions[on_rank1] / "detections.csv", text);
+  for (std::size_t i = on_rank1 + 1; i < sessions.size(); ++i) {
+    if (owner[i] == 0) test::writeText(sessions[i] / "trajectory.txt", "not a trajectory\n");
+  }
+  const Result plain = run("", "mine " + data().string() + " --out " + (dir_ / "p").string(), dir_);
+  ASSERT_EQ(plain.exit_code, 1);
+  const Result r =
+      run(mpirun(2), "mine " + data().string() + " --out " + (dir_ / "m").string(), dir_);
+  EXPECT_NE(r.exit_code, 0);
+  const std::string first_line = plain.err.substr(0, plain.err.find('\n') + 1);
+  EXPECT_THAT(first_line, ::testing::HasSubstr("detections.csv:3"));
+  EXPECT_THAT(r.err, ::testing::HasSubstr(first_line));
+  EXPECT_TRUE(r.out.empty()) << r.out;
+  EXPECT_FALSE(fs::exists(dir_ / "m"));
+  for (const auto& e : fs::directory_iterator(dir_.path())) {
+    EXPECT_EQ(e.path().filename().string().find("m.tmp"), std::string::npos) << e.path();
+  }
+}
+
+TEST_F(MpiCli, BadOptionsAndCommandsThatDoNotScaleOutGiveOneLine) {
+  Result r = run(mpirun(2), "mine " + data().string() + " --out x --max-depth -1", dir_);
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_THAT(r.err, ::testing::HasSubstr("error: option --max-depth"));
+  // Only rank 0 speaks.
+  const std::string line = "must be in (0, 100]";
+  EXPECT_EQ(r.err.find(line), r.err.rfind(line));
+  r = run(mpirun(2), "simulate --preset tiny --out " + (dir_ / "s").string(), dir_);
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_THAT(r.err, ::testing::HasSubstr("simulate runs in one process"));
+  EXPECT_FALSE(fs::exists(dir_ / "s"));
+  r = run(mpirun(2), "mine " + data().string() + " --out " + data().string(), dir_);
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_THAT(r.err, ::testing::HasSubstr("--out"));
+}
+
+}  // namespace
+}  // namespace voxmatch
