@@ -13,7 +13,11 @@
 #include <sstream>
 
 #include "commands.hpp"
+#include "scale_out.hpp"
 #include "voxmatch/core/error.hpp"
+#include "voxmatch/core/in_order.hpp"
+#include "voxmatch/dist/assignment.hpp"
+#include "voxmatch/dist/cluster.hpp"
 #include "voxmatch/eval/explain.hpp"
 #include "voxmatch/eval/metrics.hpp"
 #include "voxmatch/eval/plot.hpp"
@@ -220,6 +224,168 @@ std::optional<double> manifestMaxDepth(const std::vector<std::filesystem::path>&
   return depth;
 }
 
+// What evaluate prints from: one Evaluation (and with --explain one breakdown) per pairs file.
+struct Scores {
+  std::vector<eval::Evaluation> evaluations;
+  std::vector<eval::FalsePairBreakdown> breakdowns;
+};
+
+Scores scoreInOneProcess(const EvaluateArgs& args, const eval::ExplainOptions& explain_options) {
+  const io::Dataset data = io::loadDataset(args.dataset, args.read, io::Objects::kRead);
+  data.requireGroundTruth("evaluate");
+  const std::vector<Episode>& episodes = data.episodes;
+  const auto& objects = data.objects;
+  // Read every pairs file before evaluating any, so a bad one fails before any output.
+  std::vector<mining::PairSet> pair_sets;
+  for (const auto& file : args.pairs) pair_sets.push_back(mining::readPairsCsv(file, episodes));
+  Scores scores;
+  for (const auto& pairs : pair_sets) {
+    scores.evaluations.push_back(eval::evaluate(episodes, pairs, objects, args.options));
+    if (args.explain) {
+      scores.breakdowns.push_back(
+          eval::explainFalsePairs(episodes, pairs, objects, explain_options));
+    }
+  }
+  return scores;
+}
+
+// scoreInOneProcess over the ranks of an MPI job: each rank reads its share of the sessions
+// and every pairs file's rows of them, tallies its episodes, and rank 0 combines the tallies
+// in dataset order, which gives the figures of one process. Errors come in the order one
+// process meets them: reading sessions, then objects.csv, then ground truth, then the pairs
+// files line by line.
+Scores scoreAcrossRanks(const EvaluateArgs& args, const eval::ExplainOptions& explain_options,
+                        dist::Cluster& cluster) {
+  const SessionPlan plan = planSessions(cluster, args.dataset);
+  const std::uint64_t n = plan.sessions.size();
+  const std::vector<std::size_t> mine = dist::itemsOf(plan.owner, cluster.rank());
+  io::Dataset local;
+  local.episodes.resize(mine.size());
+  local.sessions.resize(mine.size());
+  local.objects.resize(mine.size());
+  cluster.agree("evaluate: read the sessions", [&](std::uint64_t& failure_key) {
+    struct Read {
+      std::optional<Episode> episode;
+      io::SessionReport report;
+      std::exception_ptr error;
+    };
+    forEachInOrder(
+        mine.size(), args.read.threads,
+        [&](std::size_t k) {
+          Read r;
+          try {
+            r.episode = io::readSession(plan.sessions[mine[k]], args.read, &r.report);
+          } catch (...) {
+            r.error = std::current_exception();
+          }
+          return r;
+        },
+        [&](std::size_t k, Read& r) {
+          if (r.error) {
+            failure_key = mine[k];
+            std::rethrow_exception(r.error);
+          }
+          local.episodes[k] = std::move(*r.episode);
+          local.sessions[k] = std::move(r.report);
+        });
+  });
+  cluster.agree("evaluate: read the objects", [&](std::uint64_t& failure_key) {
+    for (std::size_t k = 0; k < mine.size(); ++k) {
+      failure_key = n + mine[k];
+      local.objects[k] = io::readSessionObjects(local.sessions[k].folder, local.episodes[k]);
+    }
+  });
+  cluster.agree("evaluate: ground truth", [&](std::uint64_t& failure_key) {
+    for (std::size_t k = 0; k < mine.size(); ++k) {
+      if (!local.episodes[k].hasGroundTruth()) failure_key = 2 * n + mine[k];
+    }
+    local.requireGroundTruth("evaluate");
+  });
+  // Every episode's id, for the rows of other ranks' episodes.
+  std::set<std::string> elsewhere;
+  {
+    dist::Packer ids;
+    for (const Episode& e : local.episodes) ids.str(e.id());
+    dist::Packer all;
+    for (const std::string& part : cluster.gather(ids.take())) all.str(part);
+    const std::string bytes = cluster.broadcast(all.take());
+    dist::Unpacker parts(bytes);
+    for (int r = 0; r < cluster.size(); ++r) {
+      const std::string part = parts.str();
+      dist::Unpacker u(part);
+      while (!u.done()) elsewhere.insert(u.str());
+    }
+    for (const Episode& e : local.episodes) elsewhere.erase(e.id());
+  }
+  std::vector<mining::PairSet> pair_sets;
+  cluster.agree("evaluate: read the pairs", [&](std::uint64_t& failure_key) {
+    for (std::size_t f = 0; f < args.pairs.size(); ++f) {
+      try {
+        pair_sets.push_back(mining::readPairsCsv(args.pairs[f], local.episodes, elsewhere));
+      } catch (const DataError& e) {
+        failure_key = (static_cast<std::uint64_t>(f) << 40) + e.line();
+        throw;
+      }
+    }
+  });
+  // This rank's tallies (and breakdowns), each file's in its episodes' order.
+  std::string tallies;
+  cluster.agree("evaluate: tally", [&] {
+    dist::Packer p;
+    for (const mining::PairSet& set : pair_sets) {
+      for (std::size_t k = 0; k < mine.size(); ++k) {
+        p.str(eval::packTally(eval::tallyEpisode(local.episodes[k], mining::pairsOfEpisode(set, k),
+                                                 local.objects[k], args.options)));
+      }
+      if (args.explain) {
+        const eval::FalsePairBreakdown b =
+            eval::explainFalsePairs(local.episodes, set, local.objects, explain_options);
+        p.u64(b.pairs);
+        p.u64(b.wrong_pairs);
+        for (const eval::FalsePairCause& c : b.causes) {
+          p.str(c.cause);
+          p.u64(c.pairs);
+        }
+      }
+    }
+    tallies = p.take();
+  });
+  const std::vector<std::string> parts = cluster.gather(tallies);
+  Scores scores;
+  cluster.agree("evaluate: combine", [&] {
+    if (!cluster.root()) return;
+    std::vector<std::vector<eval::EvaluationTally>> per_file(args.pairs.size(),
+                                                             std::vector<eval::EvaluationTally>(n));
+    std::vector<std::vector<eval::FalsePairBreakdown>> breakdowns(args.pairs.size());
+    const std::size_t causes = eval::combineBreakdowns({}).causes.size();
+    for (int r = 0; r < cluster.size(); ++r) {
+      const std::vector<std::size_t> items = dist::itemsOf(plan.owner, r);
+      dist::Unpacker u(parts[static_cast<std::size_t>(r)]);
+      for (std::size_t f = 0; f < args.pairs.size(); ++f) {
+        for (const std::size_t i : items) per_file[f][i] = eval::unpackTally(u.str());
+        if (!args.explain) continue;
+        eval::FalsePairBreakdown b;
+        b.pairs = u.u64();
+        b.wrong_pairs = u.u64();
+        for (std::size_t c = 0; c < causes; ++c) {
+          eval::FalsePairCause cause;
+          cause.cause = u.str();
+          cause.pairs = u.u64();
+          b.causes.push_back(cause);
+        }
+        breakdowns[f].push_back(b);
+      }
+    }
+    for (std::size_t f = 0; f < args.pairs.size(); ++f) {
+      // Every rank read the same method from the file's first row.
+      scores.evaluations.push_back(
+          eval::combineTallies(per_file[f], pair_sets[f].method, args.options));
+      if (args.explain) scores.breakdowns.push_back(eval::combineBreakdowns(breakdowns[f]));
+    }
+  });
+  return scores;
+}
+
 int runEvaluate(const EvaluateArgs& args_in) {
   EvaluateArgs args = args_in;
   if (args.json && args.csv) throw OptionError("--json/--csv", "choose one output format");
@@ -238,26 +404,17 @@ int runEvaluate(const EvaluateArgs& args_in) {
     for (const auto& file : args.pairs) inputs.push_back({"the --pairs input", file});
     io::requireOutputApart("--pr-png", *args.pr_png, inputs);
   }
-  const io::Dataset data = io::loadDataset(args.dataset, args.read, io::Objects::kRead);
-  data.requireGroundTruth("evaluate");
-  const std::vector<Episode>& episodes = data.episodes;
-  const auto& objects = data.objects;
-  // Read every pairs file before evaluating any, so a bad one fails before any output.
-  std::vector<mining::PairSet> pair_sets;
-  for (const auto& file : args.pairs) pair_sets.push_back(mining::readPairsCsv(file, episodes));
   if (args.explain && args.csv) throw OptionError("--explain", "not with --csv", "--csv");
   eval::ExplainOptions explain_options;
   explain_options.same_place_m = args.same_place_m;
   explain_options.max_depth_m = args.options.max_depth_m;
   if (args.explain) explain_options.validate();
-  std::vector<eval::Evaluation> evaluations;
-  std::vector<eval::FalsePairBreakdown> breakdowns;
-  for (const auto& pairs : pair_sets) {
-    evaluations.push_back(eval::evaluate(episodes, pairs, objects, args.options));
-    if (args.explain) {
-      breakdowns.push_back(eval::explainFalsePairs(episodes, pairs, objects, explain_options));
-    }
-  }
+  dist::Cluster& cluster = dist::Cluster::world();
+  Scores scores = cluster.distributed() ? scoreAcrossRanks(args, explain_options, cluster)
+                                        : scoreInOneProcess(args, explain_options);
+  if (!cluster.root()) return kExitOk;
+  const std::vector<eval::Evaluation>& evaluations = scores.evaluations;
+  const std::vector<eval::FalsePairBreakdown>& breakdowns = scores.breakdowns;
   const std::vector<std::string> names = columnNames(evaluations, args.pairs);
   if (args.pr_png) {
     std::vector<eval::Series> curves;

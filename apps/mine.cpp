@@ -16,6 +16,7 @@
 #include "map_output.hpp"
 #include "mine_job.hpp"
 #include "option_flags.hpp"
+#include "scale_out.hpp"
 #include "voxmatch/core/error.hpp"
 #include "voxmatch/core/in_order.hpp"
 #include "voxmatch/core/progress.hpp"
@@ -225,42 +226,18 @@ std::string mineAcrossRanks(const MineJob& job, const mining::Miner& miner,
   const bool maps = job.options.method == "voxel" && job.maps;
   const auto start = std::chrono::steady_clock::now();
   std::optional<io::StagedFolder> staged;
-  std::vector<fs::path> sessions;
-  std::vector<int> owner;
-  fs::path out;
-  cluster.agree("mine: list the sessions", [&] {
+  cluster.agree("mine: stage the output", [&] {
     if (!cluster.root()) return;
     io::requireOutputApart(
         "--out", job.out,
         {{"the dataset", job.dataset}, {"the crop root", job.crops.value_or("")}});
     staged.emplace(job.out, job.force);
     if (maps) fs::create_directories(staged->path() / "maps");
-    sessions = io::listSessions(job.dataset);
-    std::vector<double> costs;
-    for (const fs::path& folder : sessions) costs.push_back(dist::sessionCost(folder));
-    owner = dist::balancedAssignment(costs, cluster.size());
   });
-  {
-    dist::Packer plan;
-    if (cluster.root()) {
-      plan.str(staged->path().string());
-      plan.u64(sessions.size());
-      for (std::size_t i = 0; i < sessions.size(); ++i) {
-        plan.str(sessions[i].string());
-        plan.u64(static_cast<std::uint64_t>(owner[i]));
-      }
-    }
-    const std::string bytes = cluster.broadcast(plan.take());
-    dist::Unpacker u(bytes);
-    out = u.str();
-    if (!cluster.root()) {
-      const std::uint64_t n = u.u64();
-      for (std::uint64_t i = 0; i < n; ++i) {
-        sessions.emplace_back(u.str());
-        owner.push_back(static_cast<int>(u.u64()));
-      }
-    }
-  }
+  const fs::path out = cluster.broadcast(cluster.root() ? staged->path().string() : "");
+  const SessionPlan plan = planSessions(cluster, job.dataset);
+  const std::vector<fs::path>& sessions = plan.sessions;
+  const std::vector<int>& owner = plan.owner;
   cluster.agree("mine: see the output folder", [&] {
     if (maps && !fs::is_directory(out / "maps")) {
       throw DataError(job.out, 0,

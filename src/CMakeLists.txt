@@ -112,7 +112,7 @@ voxmatch_module(eval
   eval/explain.cpp
   eval/metrics.cpp
   eval/plot.cpp
-  PUBLIC voxmatch_mining voxmatch_sim
+  PUBLIC voxmatch_mining voxmatch_sim voxmatch_dist
   PRIVATE PkgConfig::PLPLOTCXX yaml-cpp nlohmann_json::nlohmann_json)
 
 # Self-supervised learning on crops (libtorch). Its own target, outside voxmatch::voxmatch, so

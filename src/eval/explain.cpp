@@ -104,4 +104,28 @@ FalsePairBreakdown explainFalsePairs(std::span<const Episode> episodes,
   return out;
 }
 
+FalsePairBreakdown combineBreakdowns(std::span<const FalsePairBreakdown> parts) {
+  FalsePairBreakdown out;
+  for (std::size_t c = 0; c < kCauses; ++c) out.causes.push_back({kNames[c], 0, 0.0});
+  for (const FalsePairBreakdown& part : parts) {
+    if (part.causes.size() != kCauses) {
+      throw std::invalid_argument("combineBreakdowns: a part without every cause");
+    }
+    out.pairs += part.pairs;
+    out.wrong_pairs += part.wrong_pairs;
+    for (std::size_t c = 0; c < kCauses; ++c) {
+      if (part.causes[c].cause != kNames[c]) {
+        throw std::invalid_argument("combineBreakdowns: causes out of order");
+      }
+      out.causes[c].pairs += part.causes[c].pairs;
+    }
+  }
+  for (FalsePairCause& cause : out.causes) {
+    cause.share = out.wrong_pairs > 0
+                      ? static_cast<double>(cause.pairs) / static_cast<double>(out.wrong_pairs)
+                      : 0.0;
+  }
+  return out;
+}
+
 }  // namespace voxmatch::eval

@@ -7,6 +7,7 @@
 #include <unordered_map>
 
 #include "voxmatch/core/error.hpp"
+#include "voxmatch/dist/cluster.hpp"
 #include "voxmatch/io/text.hpp"
 #include "voxmatch/mining/miner.hpp"
 
@@ -60,16 +61,125 @@ void EvaluationOptions::validate() const {
   }
 }
 
-Evaluation evaluate(std::span<const Episode> episodes, const mining::PairSet& pairs,
-                    std::span<const std::map<ObjectId, io::ObjectTruth>> objects,
-                    const EvaluationOptions& options) {
+EvaluationTally tallyEpisode(const Episode& episode, std::span<const mining::Pair> pairs,
+                             const std::map<ObjectId, io::ObjectTruth>& objects,
+                             const EvaluationOptions& options) {
+  if (!episode.hasGroundTruth()) {
+    throw std::invalid_argument("episode " + episode.id() + " has no ground truth (object_id)");
+  }
+  EvaluationTally t;
+  t.has_objects = !objects.empty();
+  const auto& dets = episode.detections();
+  const std::size_t n = dets.size();
+  t.detections = n;
+  std::unordered_map<DetectionId, std::size_t> index;
+  std::vector<std::int64_t> object(n);
+  std::vector<std::size_t> frame(n);
+  std::vector<Eigen::Vector3d> eye(n);
+  for (std::size_t k = 0; k < n; ++k) {
+    index.emplace(dets[k].id, k);
+    object[k] = dets[k].object_id->value();
+    frame[k] = *episode.frameIndex(dets[k].frame_id);
+    eye[k] = episode.worldFromCamera(episode.frames()[frame[k]]).translation();
+  }
+  const std::vector<bool> all(n, true);
+  t.truth_pairs = crossFramePairs(object, frame, all);
+  std::vector<bool> reachable(n, false);
+  if (t.has_objects) {
+    for (std::size_t k = 0; k < n; ++k) {
+      const auto it = objects.find(ObjectId(object[k]));
+      reachable[k] = object[k] >= 0 && it != objects.end() &&
+                     (it->second.center - eye[k]).head<2>().norm() <= options.max_depth_m;
+    }
+    t.reachable_truth = crossFramePairs(object, frame, reachable);
+  }
+  // True positives per detection, for per-class recall: same object, other frames.
+  std::map<std::int64_t, std::size_t> per_object;
+  std::map<std::pair<std::int64_t, std::size_t>, std::size_t> per_object_frame;
+  for (std::size_t k = 0; k < n; ++k) {
+    if (object[k] < 0) continue;
+    ++per_object[object[k]];
+    ++per_object_frame[{object[k], frame[k]}];
+  }
+  for (std::size_t k = 0; k < n; ++k) {
+    ClassMetrics& c = t.classes[dets[k].label];
+    c.label = dets[k].label;
+    if (object[k] >= 0) c.truth += per_object[object[k]] - per_object_frame[{object[k], frame[k]}];
+  }
+  // Predictions.
+  std::vector<std::size_t> count(n, 0), right_count(n, 0);
+  for (const mining::Pair& p : pairs) {
+    const auto ia = index.find(p.anchor);
+    const auto ib = index.find(p.positive);
+    if (ia == index.end() || ib == index.end()) {
+      throw std::invalid_argument("pair names a detection not in episode " + episode.id());
+    }
+    const std::size_t a = ia->second;
+    const std::size_t b = ib->second;
+    const bool right = object[a] >= 0 && object[a] == object[b];
+    ++t.pairs;
+    t.ranked.emplace_back(p.score, right);
+    ++count[a];
+    ++count[b];
+    if (dets[a].label == dets[b].label) ++t.pure;
+    for (const std::size_t k : {a, b}) {
+      ClassMetrics& c = t.classes[dets[k].label];
+      ++c.predicted;
+      if (right) ++c.right;
+    }
+    if (!right) continue;
+    ++t.right_pairs;
+    ++right_count[a];
+    ++right_count[b];
+    if (reachable[a] && reachable[b]) ++t.reachable_right;
+    t.gaps.push_back(
+        static_cast<double>(frame[a] > frame[b] ? frame[a] - frame[b] : frame[b] - frame[a]));
+    if (t.has_objects) {
+      const auto it = objects.find(ObjectId(object[a]));
+      if (it != objects.end()) {
+        const Eigen::Vector3d da = (it->second.center - eye[a]).normalized();
+        const Eigen::Vector3d db = (it->second.center - eye[b]).normalized();
+        t.angles.push_back(std::acos(std::clamp(da.dot(db), -1.0, 1.0)) * 180.0 / std::numbers::pi);
+      }
+    }
+  }
+  for (std::size_t k = 0; k < n; ++k) {
+    if (count[k] == 0) continue;
+    ++t.anchors;
+    t.anchor_precision_sum += static_cast<double>(right_count[k]) / static_cast<double>(count[k]);
+    if (right_count[k] > 0) ++t.covered_right;
+  }
+  // Groups against objects (false positives, and unlabelled, each alone).
+  const auto group = mining::groupDetections(episode, pairs);
+  std::map<std::size_t, std::size_t> group_size;
+  std::map<std::int64_t, std::size_t> truth_size;
+  std::map<std::pair<std::size_t, std::int64_t>, std::size_t> both;
+  std::vector<std::int64_t> truth_key(n);
+  for (std::size_t k = 0; k < n; ++k) {
+    truth_key[k] = object[k] >= 0 ? object[k] : -static_cast<std::int64_t>(k) - 1;
+    ++group_size[group[k]];
+    ++truth_size[truth_key[k]];
+    ++both[{group[k], truth_key[k]}];
+  }
+  for (std::size_t k = 0; k < n; ++k) {
+    const double shared = static_cast<double>(both[{group[k], truth_key[k]}]);
+    t.bcubed_p += shared / static_cast<double>(group_size[group[k]]);
+    t.bcubed_r += shared / static_cast<double>(truth_size[truth_key[k]]);
+  }
+  for (const auto& [key, c] : both) t.fm_tp += choose2(c);
+  for (const auto& [key, c] : group_size) t.fm_p += choose2(c);
+  for (const auto& [key, c] : truth_size) t.fm_q += choose2(c);
+  return t;
+}
+
+Evaluation combineTallies(std::span<const EvaluationTally> tallies, const std::string& method,
+                          const EvaluationOptions& options) {
   options.validate();
   Evaluation ev;
-  ev.method = pairs.method;
-  ev.episodes = episodes.size();
+  ev.method = method;
+  ev.episodes = tallies.size();
   const bool have_objects =
-      objects.size() == episodes.size() &&
-      std::all_of(objects.begin(), objects.end(), [](const auto& m) { return !m.empty(); });
+      std::all_of(tallies.begin(), tallies.end(), [](const auto& t) { return t.has_objects; });
   std::map<std::string, ClassMetrics> classes;
   std::vector<std::pair<double, bool>> ranked;
   std::vector<double> angles;
@@ -82,114 +192,32 @@ Evaluation evaluate(std::span<const Episode> episodes, const mining::PairSet& pa
   std::size_t anchors = 0, covered_right = 0;
   double bcubed_p = 0.0, bcubed_r = 0.0;
   double fm_tp = 0.0, fm_p = 0.0, fm_q = 0.0;
-
-  for (std::size_t e = 0; e < episodes.size(); ++e) {
-    const Episode& episode = episodes[e];
-    if (!episode.hasGroundTruth()) {
-      throw std::invalid_argument("episode " + episode.id() + " has no ground truth (object_id)");
+  for (const EvaluationTally& t : tallies) {
+    ev.detections += t.detections;
+    ev.pairs += t.pairs;
+    ev.right_pairs += t.right_pairs;
+    truth_pairs += t.truth_pairs;
+    reachable_truth += t.reachable_truth;
+    reachable_right += t.reachable_right;
+    pure += t.pure;
+    anchor_precision_sum += t.anchor_precision_sum;
+    anchors += t.anchors;
+    covered_right += t.covered_right;
+    bcubed_p += t.bcubed_p;
+    bcubed_r += t.bcubed_r;
+    fm_tp += t.fm_tp;
+    fm_p += t.fm_p;
+    fm_q += t.fm_q;
+    for (const auto& [label, c] : t.classes) {
+      ClassMetrics& sum = classes[label];
+      sum.label = label;
+      sum.predicted += c.predicted;
+      sum.right += c.right;
+      sum.truth += c.truth;
     }
-    const auto& dets = episode.detections();
-    const std::size_t n = dets.size();
-    ev.detections += n;
-    std::unordered_map<DetectionId, std::size_t> index;
-    std::vector<std::int64_t> object(n);
-    std::vector<std::size_t> frame(n);
-    std::vector<Eigen::Vector3d> eye(n);
-    for (std::size_t k = 0; k < n; ++k) {
-      index.emplace(dets[k].id, k);
-      object[k] = dets[k].object_id->value();
-      frame[k] = *episode.frameIndex(dets[k].frame_id);
-      eye[k] = episode.worldFromCamera(episode.frames()[frame[k]]).translation();
-    }
-    const std::vector<bool> all(n, true);
-    truth_pairs += crossFramePairs(object, frame, all);
-    std::vector<bool> reachable(n, false);
-    if (have_objects) {
-      for (std::size_t k = 0; k < n; ++k) {
-        const auto it = objects[e].find(ObjectId(object[k]));
-        reachable[k] = object[k] >= 0 && it != objects[e].end() &&
-                       (it->second.center - eye[k]).head<2>().norm() <= options.max_depth_m;
-      }
-      reachable_truth += crossFramePairs(object, frame, reachable);
-    }
-    // True positives per detection, for per-class recall: same object, other frames.
-    std::map<std::int64_t, std::size_t> per_object;
-    std::map<std::pair<std::int64_t, std::size_t>, std::size_t> per_object_frame;
-    for (std::size_t k = 0; k < n; ++k) {
-      if (object[k] < 0) continue;
-      ++per_object[object[k]];
-      ++per_object_frame[{object[k], frame[k]}];
-    }
-    for (std::size_t k = 0; k < n; ++k) {
-      ClassMetrics& c = classes[dets[k].label];
-      c.label = dets[k].label;
-      if (object[k] >= 0)
-        c.truth += per_object[object[k]] - per_object_frame[{object[k], frame[k]}];
-    }
-    // Predictions.
-    std::vector<std::size_t> count(n, 0), right_count(n, 0);
-    const auto episode_pairs = mining::pairsOfEpisode(pairs, e);
-    for (const mining::Pair& p : episode_pairs) {
-      const auto ia = index.find(p.anchor);
-      const auto ib = index.find(p.positive);
-      if (ia == index.end() || ib == index.end()) {
-        throw std::invalid_argument("pair names a detection not in episode " + episode.id());
-      }
-      const std::size_t a = ia->second;
-      const std::size_t b = ib->second;
-      const bool right = object[a] >= 0 && object[a] == object[b];
-      ++ev.pairs;
-      ranked.emplace_back(p.score, right);
-      ++count[a];
-      ++count[b];
-      if (dets[a].label == dets[b].label) ++pure;
-      for (const std::size_t k : {a, b}) {
-        ClassMetrics& c = classes[dets[k].label];
-        ++c.predicted;
-        if (right) ++c.right;
-      }
-      if (!right) continue;
-      ++ev.right_pairs;
-      ++right_count[a];
-      ++right_count[b];
-      if (reachable[a] && reachable[b]) ++reachable_right;
-      gaps.push_back(
-          static_cast<double>(frame[a] > frame[b] ? frame[a] - frame[b] : frame[b] - frame[a]));
-      if (have_objects) {
-        const auto it = objects[e].find(ObjectId(object[a]));
-        if (it != objects[e].end()) {
-          const Eigen::Vector3d da = (it->second.center - eye[a]).normalized();
-          const Eigen::Vector3d db = (it->second.center - eye[b]).normalized();
-          angles.push_back(std::acos(std::clamp(da.dot(db), -1.0, 1.0)) * 180.0 / std::numbers::pi);
-        }
-      }
-    }
-    for (std::size_t k = 0; k < n; ++k) {
-      if (count[k] == 0) continue;
-      ++anchors;
-      anchor_precision_sum += static_cast<double>(right_count[k]) / static_cast<double>(count[k]);
-      if (right_count[k] > 0) ++covered_right;
-    }
-    // Groups against objects (false positives, and unlabelled, each alone).
-    const auto group = mining::groupDetections(episode, episode_pairs);
-    std::map<std::size_t, std::size_t> group_size;
-    std::map<std::int64_t, std::size_t> truth_size;
-    std::map<std::pair<std::size_t, std::int64_t>, std::size_t> both;
-    std::vector<std::int64_t> truth_key(n);
-    for (std::size_t k = 0; k < n; ++k) {
-      truth_key[k] = object[k] >= 0 ? object[k] : -static_cast<std::int64_t>(k) - 1;
-      ++group_size[group[k]];
-      ++truth_size[truth_key[k]];
-      ++both[{group[k], truth_key[k]}];
-    }
-    for (std::size_t k = 0; k < n; ++k) {
-      const double shared = static_cast<double>(both[{group[k], truth_key[k]}]);
-      bcubed_p += shared / static_cast<double>(group_size[group[k]]);
-      bcubed_r += shared / static_cast<double>(truth_size[truth_key[k]]);
-    }
-    for (const auto& [key, c] : both) fm_tp += choose2(c);
-    for (const auto& [key, c] : group_size) fm_p += choose2(c);
-    for (const auto& [key, c] : truth_size) fm_q += choose2(c);
+    ranked.insert(ranked.end(), t.ranked.begin(), t.ranked.end());
+    gaps.insert(gaps.end(), t.gaps.begin(), t.gaps.end());
+    if (have_objects) angles.insert(angles.end(), t.angles.begin(), t.angles.end());
   }
 
   ev.truth_pairs = static_cast<std::size_t>(truth_pairs);
@@ -255,6 +283,86 @@ Evaluation evaluate(std::span<const Episode> episodes, const mining::PairSet& pa
   if (!gaps.empty()) ev.median_frame_gap = median(gaps);
   if (!angles.empty()) ev.median_view_angle_deg = median(angles);
   return ev;
+}
+
+Evaluation evaluate(std::span<const Episode> episodes, const mining::PairSet& pairs,
+                    std::span<const std::map<ObjectId, io::ObjectTruth>> objects,
+                    const EvaluationOptions& options) {
+  options.validate();
+  static const std::map<ObjectId, io::ObjectTruth> kNone;
+  const bool have_objects =
+      objects.size() == episodes.size() &&
+      std::all_of(objects.begin(), objects.end(), [](const auto& m) { return !m.empty(); });
+  std::vector<EvaluationTally> tallies;
+  tallies.reserve(episodes.size());
+  for (std::size_t e = 0; e < episodes.size(); ++e) {
+    tallies.push_back(tallyEpisode(episodes[e], mining::pairsOfEpisode(pairs, e),
+                                   have_objects ? objects[e] : kNone, options));
+  }
+  return combineTallies(tallies, pairs.method, options);
+}
+
+std::string packTally(const EvaluationTally& t) {
+  dist::Packer p;
+  for (const std::size_t v : {t.detections, t.pairs, t.right_pairs, t.reachable_right, t.pure,
+                              t.anchors, t.covered_right}) {
+    p.u64(v);
+  }
+  p.u64(t.has_objects ? 1 : 0);
+  for (const double v : {t.truth_pairs, t.reachable_truth, t.anchor_precision_sum, t.bcubed_p,
+                         t.bcubed_r, t.fm_tp, t.fm_p, t.fm_q}) {
+    p.f64(v);
+  }
+  p.u64(t.classes.size());
+  for (const auto& [label, c] : t.classes) {
+    p.str(label);
+    p.u64(c.predicted);
+    p.u64(c.right);
+    p.u64(c.truth);
+  }
+  p.u64(t.ranked.size());
+  for (const auto& [score, right] : t.ranked) {
+    p.f64(score);
+    p.u64(right ? 1 : 0);
+  }
+  for (const std::vector<double>* v : {&t.gaps, &t.angles}) {
+    p.u64(v->size());
+    for (const double x : *v) p.f64(x);
+  }
+  return p.take();
+}
+
+EvaluationTally unpackTally(std::string_view bytes) {
+  dist::Unpacker u(bytes);
+  EvaluationTally t;
+  for (std::size_t* v : {&t.detections, &t.pairs, &t.right_pairs, &t.reachable_right, &t.pure,
+                         &t.anchors, &t.covered_right}) {
+    *v = u.u64();
+  }
+  t.has_objects = u.u64() != 0;
+  for (double* v : {&t.truth_pairs, &t.reachable_truth, &t.anchor_precision_sum, &t.bcubed_p,
+                    &t.bcubed_r, &t.fm_tp, &t.fm_p, &t.fm_q}) {
+    *v = u.f64();
+  }
+  const std::uint64_t classes = u.u64();
+  for (std::uint64_t k = 0; k < classes; ++k) {
+    ClassMetrics c;
+    c.label = u.str();
+    c.predicted = u.u64();
+    c.right = u.u64();
+    c.truth = u.u64();
+    t.classes.emplace(c.label, c);
+  }
+  const std::uint64_t ranked = u.u64();
+  for (std::uint64_t k = 0; k < ranked; ++k) {
+    const double score = u.f64();
+    t.ranked.emplace_back(score, u.u64() != 0);
+  }
+  for (std::vector<double>* v : {&t.gaps, &t.angles}) {
+    const std::uint64_t n = u.u64();
+    for (std::uint64_t k = 0; k < n; ++k) v->push_back(u.f64());
+  }
+  return t;
 }
 
 std::vector<std::pair<std::string, double>> scalarMetrics(const Evaluation& e) {

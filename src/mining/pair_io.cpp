@@ -188,6 +188,11 @@ void writeMiningOutputs(const std::filesystem::path& folder, std::span<const Epi
 }
 
 PairSet readPairsCsv(const std::filesystem::path& file, std::span<const Episode> episodes) {
+  return readPairsCsv(file, episodes, {});
+}
+
+PairSet readPairsCsv(const std::filesystem::path& file, std::span<const Episode> episodes,
+                     const std::set<std::string>& elsewhere) {
   const io::CsvTable table = io::CsvTable::read(file);
   const std::size_t c_episode = table.column("episode");
   const std::size_t c_anchor = table.column("anchor");
@@ -220,11 +225,11 @@ PairSet readPairsCsv(const std::filesystem::path& file, std::span<const Episode>
       throw DataError(file, row.line, message, value);
     };
     const auto e = episode_index.find(row.fields[c_episode]);
-    if (e == episode_index.end())
+    const bool here = e != episode_index.end();
+    if (!here && elsewhere.count(row.fields[c_episode]) == 0)
       fail("unknown episode (not in the dataset)", row.fields[c_episode]);
-    const Episode& episode = episodes[e->second];
     Pair p;
-    p.episode = e->second;
+    p.episode = here ? e->second : 0;
     p.anchor = DetectionId(io::parseInt(row.fields[c_anchor], file, row.line, "anchor"));
     p.positive = DetectionId(io::parseInt(row.fields[c_positive], file, row.line, "positive"));
     p.anchor_frame =
@@ -237,6 +242,8 @@ PairSet readPairsCsv(const std::filesystem::path& file, std::span<const Episode>
     if (set.method.empty()) set.method = row.fields[c_method];
     if (row.fields[c_method] != set.method)
       fail("mixed methods in one file (first was " + set.method + ")", row.fields[c_method]);
+    if (!here) continue;  // the rest needs the episode's detections: its reader checks it
+    const Episode& episode = episodes[e->second];
     for (const auto& [id, frame, name] : {std::tuple{p.anchor, p.anchor_frame, "anchor"},
                                           std::tuple{p.positive, p.positive_frame, "positive"}}) {
       const auto it = detection_of[p.episode].find(id);

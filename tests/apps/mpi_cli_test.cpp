@@ -146,6 +146,72 @@ TEST_F(MpiCli, ABadSessionOnAnotherRankFailsTheRunWithItsErrorAndNoOutput) {
   }
 }
 
+TEST_F(MpiCli, EvaluateOnSeveralRanksPrintsWhatOneProcessPrints) {
+  for (const std::string method : {"polygon", "voxel"}) {
+    ASSERT_EQ(run("",
+                  "mine " + data().string() + " --no-maps --method " + method + " --out " +
+                      (dir_ / method).string(),
+                  dir_)
+                  .exit_code,
+              0);
+  }
+  const std::string pairs = " --pairs " + (dir_ / "voxel" / "pairs.csv").string() + " --pairs " +
+                            (dir_ / "polygon" / "pairs.csv").string();
+  for (const std::string format : {"", " --json --explain", " --csv", " --explain"}) {
+    const Result plain = run("", "evaluate " + data().string() + pairs + format, dir_);
+    ASSERT_EQ(plain.exit_code, 0) << plain.err;
+    for (const int ranks : {2, 3}) {
+      const Result r = run(mpirun(ranks), "evaluate " + data().string() + pairs + format, dir_);
+      ASSERT_EQ(r.exit_code, 0) << r.err;
+      EXPECT_EQ(r.out, plain.out) << format << " on " << ranks << " ranks";
+    }
+  }
+  // One file, the text table.
+  const std::string one =
+      "evaluate " + data().string() + " --pairs " + (dir_ / "voxel" / "pairs.csv").string();
+  EXPECT_EQ(run(mpirun(2), one, dir_).out, run("", one, dir_).out);
+}
+
+TEST_F(MpiCli, EvaluateFailsAtTheLineOneProcessFailsAt) {
+  ASSERT_EQ(run("",
+                "mine " + data().string() + " --method voxel --no-maps --out " +
+                    (dir_ / "mined").string(),
+                dir_)
+                .exit_code,
+            0);
+  // A pair of the last home names a detection it does not have; a later row of another home
+  // is malformed. One process reports the first; so must two ranks, whichever reads which.
+  std::string text = test::readText(dir_ / "mined" / "pairs.csv");
+  text += "home_0005,999999,999998,0,1,0.5,voxel,1\nhome_0001,x,1,0,1,0.5,voxel,1\n";
+  test::writeText(dir_ / "bad.csv", text);
+  const std::string command =
+      "evaluate " + data().string() + " --pairs " + (dir_ / "bad.csv").string();
+  const Result plain = run("", command, dir_);
+  ASSERT_EQ(plain.exit_code, 1);
+  EXPECT_THAT(plain.err, ::testing::HasSubstr("anchor: unknown detection in episode home_0005"));
+  for (const int ranks : {2, 3}) {
+    const Result r = run(mpirun(ranks), command, dir_);
+    EXPECT_NE(r.exit_code, 0);
+    EXPECT_THAT(r.err, ::testing::HasSubstr(plain.err)) << ranks << " ranks";
+    EXPECT_TRUE(r.out.empty());
+  }
+  // A session without ground truth, on whichever rank.
+  const std::string detections = test::readText(data() / "home_0002" / "detections.csv");
+  const std::size_t row_start = detections.find('\n') + 1;
+  const std::string row =
+      detections.substr(row_start, detections.find('\n', row_start) - row_start);
+  test::writeText(data() / "home_0002" / "detections.csv",
+                  "detection_id,frame_id,x_min,y_min,x_max,y_max,score,label\n" +
+                      row.substr(0, row.rfind(',')) + "\n");
+  const std::string truthless =
+      "evaluate " + data().string() + " --pairs " + (dir_ / "mined" / "pairs.csv").string();
+  const Result plain_truth = run("", truthless, dir_);
+  ASSERT_EQ(plain_truth.exit_code, 1);
+  const Result r = run(mpirun(2), truthless, dir_);
+  EXPECT_NE(r.exit_code, 0);
+  EXPECT_THAT(r.err, ::testing::HasSubstr(plain_truth.err));
+}
+
 TEST_F(MpiCli, BadOptionsAndCommandsThatDoNotScaleOutGiveOneLine) {
   Result r = run(mpirun(2), "mine " + data().string() + " --out x --max-depth -1", dir_);
   EXPECT_EQ(r.exit_code, 1);

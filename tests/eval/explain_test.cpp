@@ -98,7 +98,21 @@ TEST(ExplainFalsePairs, EachWrongPairGoesToItsCause) {
   EXPECT_EQ(near.causes[4].pairs, 2u);
   // Without objects.csv every located cause becomes unlocated.
   const std::vector<std::map<ObjectId, io::ObjectTruth>> none = {{}};
-  EXPECT_EQ(explainFalsePairs(episodes, pairs, none, options).causes[1].pairs, 4u);
+  const FalsePairBreakdown unlocated = explainFalsePairs(episodes, pairs, none, options);
+  EXPECT_EQ(unlocated.causes[1].pairs, 4u);
+  // Parts of a dataset add up: the two runs as if they were two episodes.
+  const std::vector<FalsePairBreakdown> parts = {near, unlocated};
+  const FalsePairBreakdown sum = combineBreakdowns(parts);
+  EXPECT_EQ(sum.pairs, 12u);
+  EXPECT_EQ(sum.wrong_pairs, 10u);
+  EXPECT_EQ(sum.causes[1].pairs, 5u);  // 1 + 4
+  EXPECT_DOUBLE_EQ(sum.causes[1].share, 0.5);
+  EXPECT_EQ(combineBreakdowns({}).causes.size(), 5u);
+  EXPECT_EQ(combineBreakdowns({}).causes[4].share, 0.0);
+  FalsePairBreakdown broken = near;
+  broken.causes.pop_back();
+  EXPECT_THROW((void)combineBreakdowns(std::vector<FalsePairBreakdown>{broken}),
+               std::invalid_argument);
 }
 
 TEST(ExplainOptions, ValidateNamesTheField) {

@@ -184,5 +184,85 @@ TEST(Evaluate, RequiresGroundTruthAndValidOptions) {
   EXPECT_THROW(bad.validate(), OptionError);
 }
 
+// Two copies of the episode (the second with its ids and labels shifted, so its classes
+// differ), as a dataset of two.
+std::vector<Episode> twoEpisodes() {
+  const Episode a = episode();
+  std::vector<Detection> dets = a.detections();
+  for (Detection& d : dets) d.label += "_b";
+  return {a, Episode("ep_b", a.camera(), a.frames(), dets)};
+}
+
+mining::PairSet twoEpisodePairs() {
+  mining::PairSet s = pairs();
+  s.episodes = {"ep", "ep_b"};
+  const std::size_t n = s.pairs.size();
+  for (std::size_t i = 0; i + 1 < n; ++i) {  // the second episode lacks the last pair
+    mining::Pair p = s.pairs[i];
+    p.episode = 1;
+    p.score *= 0.5;
+    s.pairs.push_back(p);
+  }
+  s.normalize();
+  return s;
+}
+
+TEST(EvaluationTally, TalliesCombinedInOrderAreTheEvaluation) {
+  const std::vector<Episode> episodes = twoEpisodes();
+  const mining::PairSet set = twoEpisodePairs();
+  const std::vector<std::map<ObjectId, io::ObjectTruth>> truth = {objects(), objects()};
+  EvaluationOptions o;
+  o.max_depth_m = 1.5;
+  const Evaluation whole = evaluate(episodes, set, truth, o);
+  std::vector<EvaluationTally> tallies;
+  for (std::size_t e = 0; e < 2; ++e) {
+    // Through bytes, as between ranks.
+    tallies.push_back(unpackTally(
+        packTally(tallyEpisode(episodes[e], mining::pairsOfEpisode(set, e), truth[e], o))));
+  }
+  const Evaluation combined = combineTallies(tallies, set.method, o);
+  EXPECT_EQ(scalarMetrics(combined), scalarMetrics(whole));
+  ASSERT_EQ(combined.per_class.size(), whole.per_class.size());
+  EXPECT_EQ(combined.per_class.size(), 6u);  // three labels in each episode
+  for (std::size_t c = 0; c < whole.per_class.size(); ++c) {
+    EXPECT_EQ(combined.per_class[c].label, whole.per_class[c].label);
+    EXPECT_EQ(combined.per_class[c].right, whole.per_class[c].right);
+    EXPECT_EQ(combined.per_class[c].truth, whole.per_class[c].truth);
+  }
+  ASSERT_EQ(combined.pr_curve.size(), whole.pr_curve.size());
+  for (std::size_t k = 0; k < whole.pr_curve.size(); ++k) {
+    EXPECT_EQ(combined.pr_curve[k].threshold, whole.pr_curve[k].threshold);
+    EXPECT_EQ(combined.pr_curve[k].precision, whole.pr_curve[k].precision);
+  }
+  // By hand: 7 pairs, 2 + 2 right; truth 4 per episode.
+  EXPECT_EQ(whole.pairs, 7u);
+  EXPECT_EQ(whole.right_pairs, 4u);
+  EXPECT_DOUBLE_EQ(whole.recall, 0.5);
+  // A tally packs its fields exactly.
+  const EvaluationTally t = tallies[0];
+  const EvaluationTally back = unpackTally(packTally(t));
+  EXPECT_EQ(back.ranked, t.ranked);
+  EXPECT_EQ(back.gaps, t.gaps);
+  EXPECT_EQ(back.angles, t.angles);
+  EXPECT_EQ(back.bcubed_p, t.bcubed_p);
+  EXPECT_EQ(back.has_objects, t.has_objects);
+  EXPECT_THROW((void)unpackTally(packTally(t).substr(0, 20)), std::runtime_error);
+}
+
+TEST(EvaluationTally, ReachabilityOnlyWhenEveryEpisodeHasObjects) {
+  const std::vector<Episode> episodes = twoEpisodes();
+  const mining::PairSet set = twoEpisodePairs();
+  EvaluationOptions o;
+  o.max_depth_m = 1.5;
+  std::vector<EvaluationTally> tallies = {
+      tallyEpisode(episodes[0], mining::pairsOfEpisode(set, 0), objects(), o),
+      tallyEpisode(episodes[1], mining::pairsOfEpisode(set, 1), {}, o)};
+  const Evaluation e = combineTallies(tallies, "test", o);
+  EXPECT_FALSE(e.reachable_recall.has_value());
+  EXPECT_FALSE(e.median_view_angle_deg.has_value());
+  const std::vector<std::map<ObjectId, io::ObjectTruth>> partial = {objects(), {}};
+  EXPECT_EQ(scalarMetrics(e), scalarMetrics(evaluate(episodes, set, partial, o)));
+}
+
 }  // namespace
 }  // namespace voxmatch::eval

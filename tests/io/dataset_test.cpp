@@ -48,6 +48,24 @@ TEST(Dataset, ObjectsCsvMustListEveryObjectItsDetectionsShow) {
                     "object_id 4 of detection 2 is not listed");
 }
 
+TEST(Dataset, ObjectsOfOneSessionAsTheDatasetReadsThem) {
+  TempDir dir;
+  test::writeSessionFiles(dir / "s", test::validSessionFiles());
+  const Episode episode = readSession(dir / "s");
+  EXPECT_TRUE(readSessionObjects(dir / "s", episode).empty());
+  test::writeText(dir / "s" / "objects.csv",
+                  "object_id,label,x,y,z,height\n3,sock,1,2,0,0.1\n4,shoe,0,0,0,0.2\n");
+  const auto objects = readSessionObjects(dir / "s", episode);
+  EXPECT_EQ(objects.size(), 2u);
+  const auto loaded = loadDataset(dir / "s", {}, Objects::kRead).objects[0];
+  ASSERT_EQ(loaded.size(), 2u);
+  EXPECT_EQ(loaded.at(ObjectId(4)).label, objects.at(ObjectId(4)).label);
+  EXPECT_EQ(loaded.at(ObjectId(3)).center, objects.at(ObjectId(3)).center);
+  test::writeText(dir / "s" / "objects.csv", "object_id,label,x,y,z,height\n3,sock,1,2,0,0.1\n");
+  EXPECT_DATA_ERROR((void)readSessionObjects(dir / "s", episode), "s/objects.csv",
+                    "object_id 4 of detection 2 is not listed");
+}
+
 TEST(Dataset, AnEpisodeWithoutObjectIdsHasNoGroundTruth) {
   TempDir dir;
   test::SessionFiles files = test::validSessionFiles();

@@ -97,6 +97,34 @@ TEST(PairsCsv, RejectsBadFiles) {
                     "missing column (anchor_frame)");
 }
 
+TEST(PairsCsv, AShareOfTheDatasetSkipsTheRowsOfOtherEpisodes) {
+  TempDir dir;
+  const std::vector<Episode> episodes = {episode()};
+  const std::string header = "episode,anchor,positive,anchor_frame,positive_frame,score,method\n";
+  // Rows of "far" (read elsewhere) are left out; the file's method still comes from its first
+  // row, whichever episode holds it.
+  test::writeText(dir / "pairs.csv", header +
+                                         "far,1,2,0,1,0.9,polygon\n"
+                                         "ep,10,11,0,1,0.5,polygon\n"
+                                         "far,99,98,5,5,0.1,polygon\n");
+  const PairSet set = readPairsCsv(dir / "pairs.csv", episodes, {"far"});
+  EXPECT_EQ(set.method, "polygon");
+  EXPECT_EQ(set.episodes, (std::vector<std::string>{"ep"}));
+  ASSERT_EQ(set.pairs.size(), 1u);
+  EXPECT_EQ(set.pairs[0].anchor, DetectionId(10));
+  // What does not need the other episode's detections is still checked, at its line.
+  const auto expect = [&](const std::string& rows, const std::string& where,
+                          const std::string& what) {
+    test::writeText(dir / "pairs.csv", header + rows);
+    EXPECT_DATA_ERROR((void)readPairsCsv(dir / "pairs.csv", episodes, {"far"}), "pairs.csv" + where,
+                      what);
+  };
+  expect("far,1,2,0,1,1.5,polygon\n", ":2", "score outside [0, 1] (1.5)");
+  expect("ep,10,11,0,1,0.5,polygon\nfar,1,2,0,1,0.5,voxel\n", ":3", "mixed methods");
+  expect("other,1,2,0,1,0.5,polygon\n", ":2", "unknown episode (not in the dataset) (other)");
+  expect("far,x,2,0,1,0.5,polygon\n", ":2", "anchor: malformed integer (x)");
+}
+
 TEST(GroupsCsv, EveryDetectionWithItsGroup) {
   const std::vector<Episode> episodes = {episode()};
   EXPECT_EQ(formatGroupsCsv(episodes, pairs()),

@@ -55,4 +55,9 @@ struct FalsePairBreakdown {
     std::span<const Episode> episodes, const mining::PairSet& pairs,
     std::span<const std::map<ObjectId, io::ObjectTruth>> objects, const ExplainOptions& options);
 
+/// The breakdown of the union of disjoint parts of a dataset from the parts' breakdowns (as
+/// explainFalsePairs returns them): counts added, shares over the total. Throws
+/// std::invalid_argument when the parts' causes differ.
+[[nodiscard]] FalsePairBreakdown combineBreakdowns(std::span<const FalsePairBreakdown> parts);
+
 }  // namespace voxmatch::eval

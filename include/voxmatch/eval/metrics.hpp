@@ -97,6 +97,51 @@ struct Evaluation {
                                   std::span<const std::map<ObjectId, io::ObjectTruth>> objects,
                                   const EvaluationOptions& options);
 
+/// One episode's share of an Evaluation: its counts, its sums and its pairs' scores, which
+/// combineTallies adds up. Episodes tallied apart — on several threads or MPI ranks — and
+/// combined in dataset order give exactly what evaluate() gives for them together.
+struct EvaluationTally {
+  std::size_t detections = 0;
+  std::size_t pairs = 0;
+  std::size_t right_pairs = 0;
+  double truth_pairs = 0.0;
+  bool has_objects = false;  ///< the episode has objects.csv (reachability, view angles)
+  double reachable_truth = 0.0;
+  std::size_t reachable_right = 0;
+  std::size_t pure = 0;  ///< pairs within one label
+  double anchor_precision_sum = 0.0;
+  std::size_t anchors = 0;
+  std::size_t covered_right = 0;
+  double bcubed_p = 0.0;
+  double bcubed_r = 0.0;
+  double fm_tp = 0.0;
+  double fm_p = 0.0;
+  double fm_q = 0.0;
+  std::map<std::string, ClassMetrics> classes;  ///< counts only (precision, recall 0)
+  std::vector<std::pair<double, bool>> ranked;  ///< (score, right) per pair, in pair order
+  std::vector<double> gaps;                     ///< frame gaps of right pairs
+  std::vector<double> angles;                   ///< view angles of right pairs (with objects)
+};
+
+/// The tally of one episode and its pairs (`pairs` all of that episode; Pair::episode is
+/// ignored); `objects` its objects.csv, or empty. Throws std::invalid_argument when the
+/// episode has no ground truth or a pair names a detection it does not have.
+[[nodiscard]] EvaluationTally tallyEpisode(const Episode& episode,
+                                           std::span<const mining::Pair> pairs,
+                                           const std::map<ObjectId, io::ObjectTruth>& objects,
+                                           const EvaluationOptions& options);
+
+/// The Evaluation of episodes from their tallies, in dataset order (`method`: the pairs'
+/// method). Reachability and view angles are reported only when every episode has objects.
+[[nodiscard]] Evaluation combineTallies(std::span<const EvaluationTally> tallies,
+                                        const std::string& method,
+                                        const EvaluationOptions& options);
+
+/// A tally as bytes (to send between processes), and back: unpackTally(packTally(t)) equals
+/// t field for field. unpackTally throws std::runtime_error on bytes cut short.
+[[nodiscard]] std::string packTally(const EvaluationTally& tally);
+[[nodiscard]] EvaluationTally unpackTally(std::string_view bytes);
+
 /// (name, value) of every scalar metric of `e`, in print order (episodes, detections, pairs,
 /// right_pairs, truth_pairs, precision, recall, f1, [reachable_truth_pairs, reachable_recall,]
 /// anchor_precision, …, recall_at_precision[, median_view_angle_deg][, median_frame_gap]);

@@ -24,6 +24,12 @@ struct Dataset {
   void requireGroundTruth(const std::string& purpose) const;
 };
 
+/// The objects.csv of a session folder read for `episode` (read from that folder), or an
+/// empty map when there is none. Throws DataError as readObjectsCsv does, and for an
+/// objects.csv that leaves out an object a detection shows.
+[[nodiscard]] std::map<ObjectId, ObjectTruth> readSessionObjects(
+    const std::filesystem::path& folder, const Episode& episode);
+
 /// Whether loadDataset reads each session's objects.csv.
 enum class Objects { kSkip, kRead };
 

@@ -12,6 +12,7 @@
 //  - groups.csv: episode,detection,group — every detection, groups numbered per episode.
 
 #include <filesystem>
+#include <set>
 #include <span>
 #include <string>
 #include <vector>
@@ -80,5 +81,14 @@ void writeMiningOutputs(const std::filesystem::path& folder, std::span<const Epi
 /// a score outside [0, 1], mixed methods, or a duplicate pair.
 [[nodiscard]] PairSet readPairsCsv(const std::filesystem::path& file,
                                    std::span<const Episode> episodes);
+
+/// readPairsCsv for the part of a dataset that `episodes` holds (one rank's share): rows of
+/// the dataset's other episodes, named in `elsewhere`, are checked up to their detections
+/// (episode, numbers, score, method) and then left out, so that the error at the first bad
+/// line is the one the whole file gives, as long as the episodes holding the rows are read
+/// by someone.
+[[nodiscard]] PairSet readPairsCsv(const std::filesystem::path& file,
+                                   std::span<const Episode> episodes,
+                                   const std::set<std::string>& elsewhere);
 
 }  // namespace voxmatch::mining
