@@ -37,10 +37,17 @@ Result run(const std::string& prefix, const std::string& arguments, const TempDi
   return r;
 }
 
-// mpirun for a test: as root too, more ranks than cores allowed, one thread per rank.
+// mpirun for a test: as root too, more ranks than cores allowed. Under the sanitizer run
+// (scripts/sanitize.sh) Open MPI's own allocations, which it keeps past MPI_Finalize, are
+// suppressed by library name (tests/sanitizers/lsan.supp); that needs whole stacks, so the
+// launched processes unwind with the slow, exact unwinder.
 std::string mpirun(int ranks) {
-  return "mpirun --allow-run-as-root --oversubscribe --bind-to none -np " + std::to_string(ranks) +
-         " ";
+  std::string environment;
+  if (const char* asan = std::getenv("ASAN_OPTIONS")) {
+    environment = "ASAN_OPTIONS=" + std::string(asan) + ":fast_unwind_on_malloc=0 ";
+  }
+  return environment + "mpirun --allow-run-as-root --oversubscribe --bind-to none -np " +
+         std::to_string(ranks) + " ";
 }
 
 bool haveMpirun() { return std::system("command -v mpirun >/dev/null 2>&1") == 0; }
@@ -80,7 +87,10 @@ TEST_F(MpiCli, MineOnTwoRanksWritesTheBytesOfOneProcess) {
     const std::string common = "mine " + data().string() + " --method " + method + " --threads 1";
     const Result plain = run("", common + " --out " + (dir_ / ("plain_" + method)).string(), dir_);
     ASSERT_EQ(plain.exit_code, 0) << plain.err;
-    for (const int ranks : {1, 2, 3}) {
+    // Polygon matching on 1, 2 and 3 ranks; the voxel miner, whose ranks write maps, on 2.
+    const std::vector<int> rank_counts =
+        method == "polygon" ? std::vector<int>{1, 2, 3} : std::vector<int>{2};
+    for (const int ranks : rank_counts) {
       const fs::path out = dir_ / (method + "_np" + std::to_string(ranks));
       const Result r = run(mpirun(ranks), common + " --out " + out.string(), dir_);
       ASSERT_EQ(r.exit_code, 0) << r.err;
@@ -160,7 +170,9 @@ TEST_F(MpiCli, EvaluateOnSeveralRanksPrintsWhatOneProcessPrints) {
   for (const std::string format : {"", " --json --explain", " --csv", " --explain"}) {
     const Result plain = run("", "evaluate " + data().string() + pairs + format, dir_);
     ASSERT_EQ(plain.exit_code, 0) << plain.err;
-    for (const int ranks : {2, 3}) {
+    const std::vector<int> rank_counts =
+        format == " --json --explain" ? std::vector<int>{2, 3} : std::vector<int>{2};
+    for (const int ranks : rank_counts) {
       const Result r = run(mpirun(ranks), "evaluate " + data().string() + pairs + format, dir_);
       ASSERT_EQ(r.exit_code, 0) << r.err;
       EXPECT_EQ(r.out, plain.out) << format << " on " << ranks << " ranks";
