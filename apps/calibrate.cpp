@@ -5,15 +5,19 @@
 #include <cmath>
 #include <iostream>
 #include <memory>
+#include <optional>
 #include <set>
 #include <sstream>
 #include <string>
 
 #include "commands.hpp"
 #include "option_flags.hpp"
+#include "scale_out.hpp"
 #include "voxmatch/calib/calibrate.hpp"
 #include "voxmatch/core/error.hpp"
 #include "voxmatch/core/progress.hpp"
+#include "voxmatch/dist/assignment.hpp"
+#include "voxmatch/dist/cluster.hpp"
 #include "voxmatch/io/atomic_file.hpp"
 #include "voxmatch/io/camera_yaml.hpp"
 #include "voxmatch/io/dataset.hpp"
@@ -60,6 +64,82 @@ struct CalibrateArgs {
   io::ReadOptions read;
 };
 
+// The groups of episodes as bytes: per episode its detections' groups.
+std::string packGroups(const std::vector<std::vector<std::size_t>>& groups) {
+  dist::Packer p;
+  for (const auto& g : groups) {
+    p.u64(g.size());
+    for (const std::size_t v : g) p.u64(v);
+  }
+  return p.take();
+}
+
+// One round's mining across the ranks of an MPI job, as rank 0 drives it and the other ranks
+// serve it: rank 0 broadcasts "mine" and the mounting, every rank mines its own episodes, and
+// rank 0 gathers their groups into dataset order. Rank 0 broadcasts "stop" when it is done
+// (destructor), unless a round failed, which every rank then knows already.
+class RankRounds {
+ public:
+  RankRounds(dist::Cluster& cluster, const SessionPlan& plan, std::vector<Episode> own,
+             const mining::Miner& miner, const calib::CalibrationOptions& options)
+      : cluster_(cluster), plan_(plan), own_(std::move(own)), miner_(miner), options_(options) {}
+  RankRounds(const RankRounds&) = delete;
+  RankRounds& operator=(const RankRounds&) = delete;
+  ~RankRounds() {
+    if (cluster_.root() && listening_) (void)cluster_.broadcast(std::uint64_t{0});
+  }
+
+  // Rank 0: the groups of every episode for one round.
+  std::vector<std::vector<std::size_t>> operator()(const Eigen::Isometry3d& body_from_camera) {
+    (void)cluster_.broadcast(std::uint64_t{1});
+    dist::Packer mounting;
+    for (int k = 0; k < 16; ++k) mounting.f64(body_from_camera.matrix().data()[k]);
+    (void)cluster_.broadcast(mounting.take());
+    const std::vector<std::string> parts = mineOwn(body_from_camera);
+    std::vector<std::vector<std::size_t>> groups(plan_.sessions.size());
+    for (int r = 0; r < cluster_.size(); ++r) {
+      dist::Unpacker u(parts[static_cast<std::size_t>(r)]);
+      for (const std::size_t i : dist::itemsOf(plan_.owner, r)) {
+        const std::uint64_t n = u.u64();
+        for (std::uint64_t k = 0; k < n; ++k) groups[i].push_back(u.u64());
+      }
+    }
+    return groups;
+  }
+
+  // The other ranks: mine every round rank 0 asks for.
+  void serve() {
+    while (cluster_.broadcast(std::uint64_t{0}) == 1) {
+      const std::string bytes = cluster_.broadcast(std::string());
+      dist::Unpacker u(bytes);
+      Eigen::Isometry3d body_from_camera;
+      for (int k = 0; k < 16; ++k) body_from_camera.matrix().data()[k] = u.f64();
+      (void)mineOwn(body_from_camera);
+    }
+  }
+
+ private:
+  std::vector<std::string> mineOwn(const Eigen::Isometry3d& body_from_camera) {
+    std::string groups;
+    try {
+      cluster_.agree("calibrate: mine a round", [&] {
+        groups = packGroups(calib::mineGroups(own_, miner_, options_, body_from_camera));
+      });
+    } catch (...) {
+      listening_ = false;  // every rank left the rounds with this error
+      throw;
+    }
+    return cluster_.gather(groups);
+  }
+
+  dist::Cluster& cluster_;
+  const SessionPlan& plan_;
+  std::vector<Episode> own_;
+  const mining::Miner& miner_;
+  const calib::CalibrationOptions& options_;
+  bool listening_ = true;
+};
+
 int runCalibrate(const CalibrateArgs& args) {
   if (args.rounds < 1) throw OptionError("--rounds", "must be >= 1", std::to_string(args.rounds));
   calib::CheckOptions tolerances = args.tolerances;
@@ -96,20 +176,52 @@ int runCalibrate(const CalibrateArgs& args) {
   }
   const std::unique_ptr<mining::Miner> miner = mining_options.makeMiner();
 
-  const io::Dataset dataset = io::loadDataset(args.dataset, args.read);
-  const std::vector<Episode>& episodes = dataset.episodes;
-  if (const auto other = calib::firstCameraMismatch(episodes)) {
-    throw DataError(dataset.sessions[*other].folder / "camera.yaml", 0,
-                    "every episode must share one camera to be calibrated together",
-                    dataset.sessions[*other].episode);
+  // Under MPI each round's mining is shared among the ranks; rank 0 reads the whole dataset
+  // (the refinement needs every episode) and solves.
+  dist::Cluster& cluster = dist::Cluster::world();
+  std::optional<SessionPlan> plan;
+  if (cluster.distributed()) plan = planSessions(cluster, args.dataset);
+  io::Dataset dataset;
+  std::vector<Episode> own;  // this rank's share of the mining, under MPI
+  cluster.agree("calibrate: read the sessions", [&](std::uint64_t& failure_key) {
+    if (cluster.root()) {
+      dataset = io::loadDataset(args.dataset, args.read);
+      if (const auto other = calib::firstCameraMismatch(dataset.episodes)) {
+        throw DataError(dataset.sessions[*other].folder / "camera.yaml", 0,
+                        "every episode must share one camera to be calibrated together",
+                        dataset.sessions[*other].episode);
+      }
+      if (plan) {
+        for (const std::size_t i : dist::itemsOf(plan->owner, 0)) {
+          own.push_back(dataset.episodes[i]);
+        }
+      }
+      return;
+    }
+    failure_key = 1;  // rank 0 reads every session: its error comes first
+    for (const std::size_t i : dist::itemsOf(plan->owner, cluster.rank())) {
+      own.push_back(io::readSession(plan->sessions[i], args.read));
+    }
+  });
+  std::optional<RankRounds> ranks;
+  if (plan) ranks.emplace(cluster, *plan, std::move(own), *miner, options);
+  if (!cluster.root()) {
+    ranks->serve();
+    return kExitOk;
   }
+  const std::vector<Episode>& episodes = dataset.episodes;
   // A round takes from seconds to minutes: on a terminal, stderr says where it is.
   ProgressBar progress("calibrating", static_cast<std::size_t>(args.rounds), "round");
-  const calib::CalibrationReport report =
-      calib::calibrate(episodes, *miner, options, [&](int round, const std::string& what) {
+  calib::RoundGroups round_groups;
+  if (ranks) round_groups = [&](const Eigen::Isometry3d& m) { return (*ranks)(m); };
+  calib::CalibrationReport report = calib::calibrate(
+      episodes, *miner, options,
+      [&](int round, const std::string& what) {
         progress.update(static_cast<std::size_t>(round - 1),
                         "round " + std::to_string(round) + ": " + what);
-      });
+      },
+      round_groups);
+  ranks.reset();  // the other ranks stop serving
   progress.update(static_cast<std::size_t>(report.rounds));
   progress.finish();
   const calib::RefinementResult& result = report.refinement;

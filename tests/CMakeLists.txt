@@ -96,7 +96,7 @@ gtest_discover_tests(voxmatch_ssl_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS f
 # Two tiers: `ctest -L fast` (every test but the calibration solves, well under two minutes
 # on two cores) and `ctest -L slow` (the Ceres calibration scenes); plain `ctest` runs both.
 set(VOXMATCH_SLOW_TESTS
-  "ExtrinsicRefiner.*:Cli.CalibratesASimulatedHomeAndChecksIt:Cli.KittiCalibration*")
+  "ExtrinsicRefiner.*:Cli.CalibratesASimulatedHomeAndChecksIt:Cli.KittiCalibration*:MpiCli.Calibrate*")
 gtest_discover_tests(voxmatch_tests DISCOVERY_TIMEOUT 60 TEST_LIST voxmatch_fast_tests
                      TEST_FILTER "-${VOXMATCH_SLOW_TESTS}" PROPERTIES LABELS fast)
 gtest_discover_tests(voxmatch_tests DISCOVERY_TIMEOUT 60 TEST_LIST voxmatch_slow_tests

@@ -61,9 +61,25 @@ std::optional<std::size_t> firstCameraMismatch(std::span<const Episode> episodes
   return std::nullopt;
 }
 
+std::vector<std::vector<std::size_t>> mineGroups(std::span<const Episode> episodes,
+                                                 const mining::Miner& miner,
+                                                 const CalibrationOptions& options,
+                                                 const Eigen::Isometry3d& body_from_camera) {
+  const std::vector<Episode> mined_with = withMounting(episodes, body_from_camera);
+  mining::MiningRun run;
+  run.threads = options.threads;
+  run.max_memory_bytes = options.max_memory_bytes;
+  const mining::PairSet pairs = mining::mineDataset(miner, mined_with, run).pairs;
+  std::vector<std::vector<std::size_t>> groups;
+  for (std::size_t e = 0; e < episodes.size(); ++e) {
+    groups.push_back(mining::groupDetections(episodes[e], mining::pairsOfEpisode(pairs, e)));
+  }
+  return groups;
+}
+
 CalibrationReport calibrate(std::span<const Episode> episodes, const mining::Miner& miner,
-                            const CalibrationOptions& options,
-                            const CalibrationProgress& progress) {
+                            const CalibrationOptions& options, const CalibrationProgress& progress,
+                            const RoundGroups& round_groups) {
   options.validate();
   if (episodes.empty()) throw std::invalid_argument("calibrate: no episodes");
   if (const auto other = firstCameraMismatch(episodes)) {
@@ -79,16 +95,15 @@ CalibrationReport calibrate(std::span<const Episode> episodes, const mining::Min
   Eigen::Isometry3d current = camera.body_from_camera;
   for (int round = 0; round < options.rounds; ++round) {
     say(round, "mining");
-    const std::vector<Episode> mined_with = withMounting(episodes, current);
-    mining::MiningRun run;
-    run.threads = options.threads;
-    run.max_memory_bytes = options.max_memory_bytes;
-    const mining::PairSet pairs = mining::mineDataset(miner, mined_with, run).pairs;
+    std::vector<std::vector<std::size_t>> groups =
+        round_groups ? round_groups(current) : mineGroups(episodes, miner, options, current);
+    if (groups.size() != episodes.size()) {
+      throw std::invalid_argument("calibrate: the round's groups do not match the episodes");
+    }
     say(round, "refining");
     std::vector<Associations> associations;
     for (std::size_t e = 0; e < episodes.size(); ++e) {
-      associations.push_back(
-          {&episodes[e], mining::groupDetections(episodes[e], mining::pairsOfEpisode(pairs, e))});
+      associations.push_back({&episodes[e], std::move(groups[e])});
     }
     // From the previous round's estimate (the nominal stays the logged extrinsic).
     report.refinement =

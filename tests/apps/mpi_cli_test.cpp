@@ -1,5 +1,6 @@
-// voxmatch under an MPI launcher: `mpirun -np N voxmatch mine` writes what one process writes,
-// fails as one process fails, and commands that do not scale out refuse to start.
+// voxmatch under an MPI launcher: `mpirun -np N voxmatch mine|evaluate|calibrate` writes and
+// prints what one process does, fails as one process fails, and commands that do not scale out
+// refuse to start.
 
 #include <sys/wait.h>
 
@@ -222,6 +223,23 @@ TEST_F(MpiCli, EvaluateFailsAtTheLineOneProcessFailsAt) {
   const Result r = run(mpirun(2), truthless, dir_);
   EXPECT_NE(r.exit_code, 0);
   EXPECT_THAT(r.err, ::testing::HasSubstr(plain_truth.err));
+}
+
+TEST_F(MpiCli, CalibrateOnTwoRanksReportsWhatOneProcessReports) {
+  const std::string command = "calibrate " + data().string() + " --check --rounds 2 --json";
+  const Result plain = run("", command + " --out " + (dir_ / "plain.yaml").string(), dir_);
+  ASSERT_TRUE(plain.exit_code == 0 || plain.exit_code == 3 || plain.exit_code == 4) << plain.err;
+  const Result r = run(mpirun(2), command + " --out " + (dir_ / "mpi.yaml").string(), dir_);
+  EXPECT_EQ(r.exit_code, plain.exit_code) << r.err;
+  // The report names its --out file: the same apart from that name.
+  std::string out = r.out;
+  for (auto at = out.find("mpi.yaml"); at != std::string::npos; at = out.find("mpi.yaml", at)) {
+    out.replace(at, 8, "plain.yaml");
+  }
+  EXPECT_EQ(out, plain.out);
+  if (fs::exists(dir_ / "plain.yaml")) {
+    EXPECT_EQ(test::readText(dir_ / "mpi.yaml"), test::readText(dir_ / "plain.yaml"));
+  }
 }
 
 TEST_F(MpiCli, BadOptionsAndCommandsThatDoNotScaleOutGiveOneLine) {

@@ -54,14 +54,29 @@ using CalibrationProgress = std::function<void(int round, const std::string& wha
 /// episode's, or std::nullopt when they all share one.
 [[nodiscard]] std::optional<std::size_t> firstCameraMismatch(std::span<const Episode> episodes);
 
+/// The mining step of a round: for every episode, in order, the group of each of its
+/// detections (mining::groupDetections of its pairs) when the episodes' camera is mounted at
+/// `body_from_camera`.
+using RoundGroups =
+    std::function<std::vector<std::vector<std::size_t>>(const Eigen::Isometry3d& body_from_camera)>;
+
+/// The mining step in this process: mines withMounting(episodes, body_from_camera) with
+/// `miner` (options.threads, options.max_memory_bytes) and groups each episode's pairs.
+[[nodiscard]] std::vector<std::vector<std::size_t>> mineGroups(
+    std::span<const Episode> episodes, const mining::Miner& miner,
+    const CalibrationOptions& options, const Eigen::Isometry3d& body_from_camera);
+
 /// Calibrates the camera the episodes share (the first episode's is the logged extrinsic) with
 /// associations mined by `miner` (see the top of this file). Validates the options; throws
 /// DataError naming the episode when the episodes do not share one camera
 /// (firstCameraMismatch), std::invalid_argument for no episodes. `progress` may be empty.
+/// `round_groups`, when given, does each round's mining instead of mineGroups (elsewhere: on
+/// the ranks of an MPI job); it must give what mineGroups would, for the same result.
 [[nodiscard]] CalibrationReport calibrate(std::span<const Episode> episodes,
                                           const mining::Miner& miner,
                                           const CalibrationOptions& options,
-                                          const CalibrationProgress& progress = {});
+                                          const CalibrationProgress& progress = {},
+                                          const RoundGroups& round_groups = {});
 
 /// What the report's JSON and text say beside the figures.
 struct ReportContext {
