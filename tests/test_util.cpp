@@ -4,9 +4,11 @@
 
 #include "voxmatch/core/transform.hpp"
 
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include <atomic>
+#include <cstdlib>
 #include <sstream>
 
 namespace voxmatch::test {
@@ -167,5 +169,19 @@ void writeAppearanceFixture(const std::filesystem::path& root, int instances) {
 }
 
 std::filesystem::path voxmatchBinary() { return VOXMATCH_BINARY; }
+
+CliResult runVoxmatch(const std::string& arguments, const TempDir& scratch,
+                      const std::string& prefix) {
+  const auto out = scratch / "stdout.txt";
+  const auto err = scratch / "stderr.txt";
+  const std::string command = prefix + voxmatchBinary().string() + " " + arguments + " >" +
+                              out.string() + " 2>" + err.string();
+  const int status = std::system(command.c_str());
+  CliResult r;
+  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  r.out = readText(out);
+  r.err = readText(err);
+  return r;
+}
 
 }  // namespace voxmatch::test

@@ -80,6 +80,18 @@ void writeAppearanceFixture(const std::filesystem::path& root, int instances = 2
 /// The built voxmatch binary.
 [[nodiscard]] std::filesystem::path voxmatchBinary();
 
+/// What a run of the binary gave.
+struct CliResult {
+  int exit_code = -1;  ///< -1 when it did not exit normally
+  std::string out;
+  std::string err;
+};
+
+/// Runs `prefix voxmatch arguments` through the shell (prefix: a launcher such as mpirun, or
+/// empty), stdout and stderr captured in files under `scratch`.
+[[nodiscard]] CliResult runVoxmatch(const std::string& arguments, const TempDir& scratch,
+                                    const std::string& prefix = "");
+
 /// Expects `statement` to throw DataError whose what() contains `file_and_line` (for example
 /// "detections.csv:3") and `message`.
 #define EXPECT_DATA_ERROR(statement, file_and_line, message)          \

@@ -20,23 +20,10 @@ namespace {
 
 using test::TempDir;
 
-struct Result {
-  int exit_code = -1;
-  std::string out;
-  std::string err;
-};
+using Result = test::CliResult;
 
 Result run(const std::string& arguments, const TempDir& scratch) {
-  const auto out = scratch / "stdout.txt";
-  const auto err = scratch / "stderr.txt";
-  const std::string command = test::voxmatchBinary().string() + " " + arguments + " >" +
-                              out.string() + " 2>" + err.string();
-  const int status = std::system(command.c_str());
-  Result r;
-  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  r.out = test::readText(out);
-  r.err = test::readText(err);
-  return r;
+  return test::runVoxmatch(arguments, scratch);
 }
 
 std::size_t lines(const std::string& text) {
