@@ -1,15 +1,16 @@
 // voxmatch compare DATASET --out DIR: every miner on identical input, evaluated side by side,
 // optionally over a grid of settings; comparison.md/.csv/.json and PNG charts.
 //
-// Each run mines as `voxmatch mine` does (mineToFolder), in this process, timed and with the
-// process's resident-memory peak reset before it; its pairs are then read back and evaluated
-// as `voxmatch evaluate` does.
+// Each run mines as `voxmatch mine` does (mineToFolder), timed and with the resident-memory
+// peak reset before it; its pairs are then read back and scored as `voxmatch evaluate` does
+// (scoreShare). Under an MPI launcher both are shared among the ranks as in those commands.
 
 #include <unistd.h>
 
 #include <malloc.h>
 #include <sys/resource.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
@@ -17,12 +18,15 @@
 #include <iostream>
 #include <map>
 #include <memory>
+#include <optional>
 #include <sstream>
 
 #include "commands.hpp"
 #include "mine_job.hpp"
 #include "option_flags.hpp"
+#include "scoring.hpp"
 #include "voxmatch/core/error.hpp"
+#include "voxmatch/dist/cluster.hpp"
 #include "voxmatch/eval/comparison.hpp"
 #include "voxmatch/io/atomic_file.hpp"
 #include "voxmatch/io/dataset.hpp"
@@ -174,25 +178,46 @@ void resetPeakResident() {
   std::ofstream("/proc/self/clear_refs") << "5";
 }
 
+// The largest of every rank's peak resident memory since the last reset, MiB, on the root.
+double peakResidentMibOfRanks(const dist::Cluster& cluster) {
+  double peak = 0.0;
+  for (const std::string& part : cluster.gather(io::formatDouble(peakResidentMib()))) {
+    if (cluster.root()) peak = std::max(peak, std::strtod(part.c_str(), nullptr));
+  }
+  return peak;
+}
+
+// Under an MPI launcher every rank runs this with the same arguments: each run's mining and
+// scoring are shared among the ranks (mineToFolder, scoreShare), rank 0 alone simulates the
+// presets and writes the study, and the output is that of one process.
 int runCompare(const CompareArgs& args) {
-  const eval::StudyConfig study = buildStudy(args);
-  const double max_memory_bytes = memoryBudget(args.max_memory);
+  dist::Cluster& cluster = dist::Cluster::world();
+  eval::StudyConfig study;
+  double max_memory_bytes = 0.0;
+  cluster.agree("compare: read the study", [&] {
+    study = buildStudy(args);
+    max_memory_bytes = memoryBudget(args.max_memory);
+  });
   std::vector<std::vector<eval::RunSetting>> runs;
   std::size_t total = 0;
   for (const auto& d : study.datasets) {
     runs.push_back(study.grid.expand(d.name));
     total += runs.back().size();
   }
-  std::vector<io::InputPath> inputs = {{"the --config file", args.config.value_or("")},
-                                       {"the --mine-config file", args.mine_config.value_or("")}};
-  for (const auto& d : study.datasets) {
-    inputs.push_back({"the dataset", d.path});
-    inputs.push_back({"the mine config", d.mine_config.value_or("")});
-  }
-  io::requireOutputApart("--out", args.out, inputs);
-  io::StagedFolder staged(args.out, args.force);
-  const fs::path root = staged.path();
-  fs::create_directories(root / "runs");
+  std::optional<io::StagedFolder> staged;
+  cluster.agree("compare: stage the output", [&] {
+    if (!cluster.root()) return;
+    std::vector<io::InputPath> inputs = {{"the --config file", args.config.value_or("")},
+                                         {"the --mine-config file", args.mine_config.value_or("")}};
+    for (const auto& d : study.datasets) {
+      inputs.push_back({"the dataset", d.path});
+      inputs.push_back({"the mine config", d.mine_config.value_or("")});
+    }
+    io::requireOutputApart("--out", args.out, inputs);
+    staged.emplace(args.out, args.force);
+    fs::create_directories(staged->path() / "runs");
+  });
+  const fs::path root = cluster.broadcast(cluster.root() ? staged->path().string() : "");
   std::vector<eval::RunResult> results;
   std::string markdown;
   std::vector<std::string> chart_files;
@@ -203,29 +228,43 @@ int runCompare(const CompareArgs& args) {
       const eval::StudyDataset& d = study.datasets[di];
       fs::path folder = d.path;
       if (!d.preset.empty()) {
-        // Simulated as `voxmatch simulate` would, into DIR/data/NAME.
+        // Simulated as `voxmatch simulate` would, into DIR/data/NAME, by rank 0.
         folder = root / "data" / d.name;
-        fs::create_directories(root / "data");
-        sim::SimulatorOptions simulated =
-            sim::SimulatorOptions::preset(*sim::parsePreset(d.preset));
-        if (d.seed) simulated.seed = *d.seed;
-        if (d.homes) simulated.homes = *d.homes;
-        if (d.clutter) simulated.home.clutter = *sim::parseClutterLevel(*d.clutter);
-        std::cerr << "simulating " << d.name << " (" << d.preset << ")\n";
-        const sim::DatasetSummary summary =
-            sim::simulateDataset(simulated, folder, false, true, args.threads);
-        const std::string homes =
-            std::to_string(summary.homes) + (summary.homes == 1 ? " home" : " homes");
-        io::writeFileAtomically(
-            root / "data" / (d.name + ".log"),
-            "simulated " + homes + " (" + d.preset + ", seed " + std::to_string(simulated.seed) +
-                ") into " + (args.out / "data" / d.name).string() + ": " +
-                std::to_string(summary.frames) + " frames, " + std::to_string(summary.detections) +
-                " detections, " + std::to_string(summary.objects) + " objects\n");
+        cluster.agree("compare: simulate", [&] {
+          if (!cluster.root()) return;
+          fs::create_directories(root / "data");
+          sim::SimulatorOptions simulated =
+              sim::SimulatorOptions::preset(*sim::parsePreset(d.preset));
+          if (d.seed) simulated.seed = *d.seed;
+          if (d.homes) simulated.homes = *d.homes;
+          if (d.clutter) simulated.home.clutter = *sim::parseClutterLevel(*d.clutter);
+          std::cerr << "simulating " << d.name << " (" << d.preset << ")\n";
+          const sim::DatasetSummary summary =
+              sim::simulateDataset(simulated, folder, false, true, args.threads);
+          const std::string homes =
+              std::to_string(summary.homes) + (summary.homes == 1 ? " home" : " homes");
+          io::writeFileAtomically(root / "data" / (d.name + ".log"),
+                                  "simulated " + homes + " (" + d.preset + ", seed " +
+                                      std::to_string(simulated.seed) + ") into " +
+                                      (args.out / "data" / d.name).string() + ": " +
+                                      std::to_string(summary.frames) + " frames, " +
+                                      std::to_string(summary.detections) + " detections, " +
+                                      std::to_string(summary.objects) + " objects\n");
+        });
+        cluster.agree("compare: see the simulated dataset", [&] {
+          if (!fs::is_directory(folder)) {
+            throw DataError(args.out, 0,
+                            "rank " + std::to_string(cluster.rank()) +
+                                " cannot see the dataset simulated into the output: with a "
+                                "simulator preset, --out must be on a file system every rank "
+                                "shares (or simulate first and compare the folder)",
+                            folder.string());
+          }
+        });
       }
       // The ground truth is read first, so that a dataset that cannot be evaluated fails before
       // any mining, and again after the runs, so that it is not resident while they are measured.
-      io::loadDataset(folder, {}, io::Objects::kRead).requireGroundTruth("compare");
+      (void)readScoringShare(cluster, folder, {}, "compare");
       std::vector<eval::RunResult> mined;
       for (const eval::RunSetting& setting : runs[di]) {
         const std::string id = setting.id();
@@ -236,18 +275,20 @@ int runCompare(const CompareArgs& args) {
         job.threads = args.threads;
         job.max_memory_bytes = max_memory_bytes;
         job.maps = args.maps;
-        io::OptionTable table = mining::miningOptionTable(job.options);
-        if (d.mine_config) table.readYaml(*d.mine_config);
-        const auto set = [&](const std::string& key, const std::string& value) {
-          table.set(key, value, [&](const std::string& message, const std::string& text) {
-            throw OptionError(key, message, text);
-          });
-        };
-        set("method", setting.method);
-        set("max_depth_m", io::formatDouble(setting.max_depth_m));
-        if (setting.voxel_size_m) set("voxel_size_m", io::formatDouble(*setting.voxel_size_m));
-        if (setting.carve && !*setting.carve) set("carve", "false");
-        table.validateNamingTheFile([&] { job.options.validate(); });
+        cluster.agree("compare: settings of a run", [&] {
+          io::OptionTable table = mining::miningOptionTable(job.options);
+          if (d.mine_config) table.readYaml(*d.mine_config);
+          const auto set = [&](const std::string& key, const std::string& value) {
+            table.set(key, value, [&](const std::string& message, const std::string& text) {
+              throw OptionError(key, message, text);
+            });
+          };
+          set("method", setting.method);
+          set("max_depth_m", io::formatDouble(setting.max_depth_m));
+          if (setting.voxel_size_m) set("voxel_size_m", io::formatDouble(*setting.voxel_size_m));
+          if (setting.carve && !*setting.carve) set("carve", "false");
+          table.validateNamingTheFile([&] { job.options.validate(); });
+        });
         ++done;
         std::cerr << "[" << done << "/" << total << "] " << setting.dataset << ": "
                   << setting.variant() << ", max depth " << io::formatDouble(setting.max_depth_m)
@@ -260,21 +301,31 @@ int runCompare(const CompareArgs& args) {
         eval::RunResult r;
         r.setting = setting;
         r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-        r.peak_rss_mib = peakResidentMib();
-        io::writeFileAtomically(root / "runs" / (id + ".log"), log);
+        r.peak_rss_mib = peakResidentMibOfRanks(cluster);
+        cluster.agree("compare: write a run's log", [&] {
+          if (cluster.root()) io::writeFileAtomically(root / "runs" / (id + ".log"), log);
+        });
         r.pairs_file = fs::path("runs") / id / "pairs.csv";
         char line[80];
         std::snprintf(line, sizeof(line), "%.1f s, %.0f MiB\n", r.seconds, r.peak_rss_mib);
         std::cerr << line;
         mined.push_back(std::move(r));
       }
-      const io::Dataset data = io::loadDataset(folder, {}, io::Objects::kRead);
-      for (eval::RunResult& r : mined) {
-        const mining::PairSet pairs = mining::readPairsCsv(root / r.pairs_file, data.episodes);
-        eval::EvaluationOptions options;
-        options.max_depth_m = r.setting.max_depth_m;
-        options.target_precision = study.target_precision;
-        r.evaluation = eval::evaluate(data.episodes, pairs, data.objects, options);
+      const ScoringShare share = readScoringShare(cluster, folder, {}, "compare");
+      std::vector<fs::path> pairs_files;
+      std::vector<eval::EvaluationOptions> options;
+      for (const eval::RunResult& r : mined) {
+        pairs_files.push_back(root / r.pairs_file);
+        eval::EvaluationOptions o;
+        o.max_depth_m = r.setting.max_depth_m;
+        o.target_precision = study.target_precision;
+        options.push_back(o);
+      }
+      const Scores scores = scoreShare(cluster, share, pairs_files, options, nullptr);
+      if (!cluster.root()) continue;
+      for (std::size_t k = 0; k < mined.size(); ++k) {
+        eval::RunResult& r = mined[k];
+        r.evaluation = scores.evaluations[k];
         char line[160];
         std::snprintf(line, sizeof(line), "  %s: %s, max depth %s m: precision %.3f, recall %.3f\n",
                       r.setting.dataset.c_str(), r.setting.variant().c_str(),
@@ -284,15 +335,19 @@ int runCompare(const CompareArgs& args) {
         results.push_back(std::move(r));
       }
     }
-    markdown = eval::comparisonMarkdown(results, study.target_precision);
-    io::writeFileAtomically(root / "comparison.md", markdown);
-    io::writeFileAtomically(root / "comparison.csv", eval::comparisonCsv(results));
-    io::writeFileAtomically(root / "comparison.json",
-                            eval::comparisonJson(results, study.target_precision));
-    for (const auto& [name, chart] : eval::comparisonCharts(results)) {
-      eval::writeChartPng(root / name, chart);
-      chart_files.push_back(name);
-    }
+    cluster.agree("compare: write the study", [&] {
+      if (!cluster.root()) return;
+      markdown = eval::comparisonMarkdown(results, study.target_precision);
+      io::writeFileAtomically(root / "comparison.md", markdown);
+      io::writeFileAtomically(root / "comparison.csv", eval::comparisonCsv(results));
+      io::writeFileAtomically(root / "comparison.json",
+                              eval::comparisonJson(results, study.target_precision));
+      for (const auto& [name, chart] : eval::comparisonCharts(results)) {
+        eval::writeChartPng(root / name, chart);
+        chart_files.push_back(name);
+      }
+      staged->commit();
+    });
   } catch (const DataError& e) {
     // The staging folder is gone once the error is printed: name the file by its place in
     // the output instead.
@@ -301,7 +356,7 @@ int runCompare(const CompareArgs& args) {
     throw DataError(args.out / inside, e.line(), e.message() + " (in the output, not written)",
                     e.value());
   }
-  staged.commit();
+  if (!cluster.root()) return kExitOk;
   std::ostringstream out;
   out << markdown << "\nwrote " << (args.out / "comparison.md").string()
       << ", comparison.csv, comparison.json\ncharts:";

@@ -9,14 +9,11 @@
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <optional>
-#include <set>
 #include <sstream>
 
 #include "commands.hpp"
-#include "scale_out.hpp"
+#include "scoring.hpp"
 #include "voxmatch/core/error.hpp"
-#include "voxmatch/core/in_order.hpp"
-#include "voxmatch/dist/assignment.hpp"
 #include "voxmatch/dist/cluster.hpp"
 #include "voxmatch/eval/explain.hpp"
 #include "voxmatch/eval/metrics.hpp"
@@ -224,12 +221,6 @@ std::optional<double> manifestMaxDepth(const std::vector<std::filesystem::path>&
   return depth;
 }
 
-// What evaluate prints from: one Evaluation (and with --explain one breakdown) per pairs file.
-struct Scores {
-  std::vector<eval::Evaluation> evaluations;
-  std::vector<eval::FalsePairBreakdown> breakdowns;
-};
-
 Scores scoreInOneProcess(const EvaluateArgs& args, const eval::ExplainOptions& explain_options) {
   const io::Dataset data = io::loadDataset(args.dataset, args.read, io::Objects::kRead);
   data.requireGroundTruth("evaluate");
@@ -251,139 +242,13 @@ Scores scoreInOneProcess(const EvaluateArgs& args, const eval::ExplainOptions& e
 
 // scoreInOneProcess over the ranks of an MPI job: each rank reads its share of the sessions
 // and every pairs file's rows of them, tallies its episodes, and rank 0 combines the tallies
-// in dataset order, which gives the figures of one process. Errors come in the order one
-// process meets them: reading sessions, then objects.csv, then ground truth, then the pairs
-// files line by line.
+// in dataset order, which gives the figures of one process.
 Scores scoreAcrossRanks(const EvaluateArgs& args, const eval::ExplainOptions& explain_options,
                         dist::Cluster& cluster) {
-  const SessionPlan plan = planSessions(cluster, args.dataset);
-  const std::uint64_t n = plan.sessions.size();
-  const std::vector<std::size_t> mine = dist::itemsOf(plan.owner, cluster.rank());
-  io::Dataset local;
-  local.episodes.resize(mine.size());
-  local.sessions.resize(mine.size());
-  local.objects.resize(mine.size());
-  cluster.agree("evaluate: read the sessions", [&](std::uint64_t& failure_key) {
-    struct Read {
-      std::optional<Episode> episode;
-      io::SessionReport report;
-      std::exception_ptr error;
-    };
-    forEachInOrder(
-        mine.size(), args.read.threads,
-        [&](std::size_t k) {
-          Read r;
-          try {
-            r.episode = io::readSession(plan.sessions[mine[k]], args.read, &r.report);
-          } catch (...) {
-            r.error = std::current_exception();
-          }
-          return r;
-        },
-        [&](std::size_t k, Read& r) {
-          if (r.error) {
-            failure_key = mine[k];
-            std::rethrow_exception(r.error);
-          }
-          local.episodes[k] = std::move(*r.episode);
-          local.sessions[k] = std::move(r.report);
-        });
-  });
-  cluster.agree("evaluate: read the objects", [&](std::uint64_t& failure_key) {
-    for (std::size_t k = 0; k < mine.size(); ++k) {
-      failure_key = n + mine[k];
-      local.objects[k] = io::readSessionObjects(local.sessions[k].folder, local.episodes[k]);
-    }
-  });
-  cluster.agree("evaluate: ground truth", [&](std::uint64_t& failure_key) {
-    for (std::size_t k = 0; k < mine.size(); ++k) {
-      if (!local.episodes[k].hasGroundTruth()) failure_key = 2 * n + mine[k];
-    }
-    local.requireGroundTruth("evaluate");
-  });
-  // Every episode's id, for the rows of other ranks' episodes.
-  std::set<std::string> elsewhere;
-  {
-    dist::Packer ids;
-    for (const Episode& e : local.episodes) ids.str(e.id());
-    dist::Packer all;
-    for (const std::string& part : cluster.gather(ids.take())) all.str(part);
-    const std::string bytes = cluster.broadcast(all.take());
-    dist::Unpacker parts(bytes);
-    for (int r = 0; r < cluster.size(); ++r) {
-      const std::string part = parts.str();
-      dist::Unpacker u(part);
-      while (!u.done()) elsewhere.insert(u.str());
-    }
-    for (const Episode& e : local.episodes) elsewhere.erase(e.id());
-  }
-  std::vector<mining::PairSet> pair_sets;
-  cluster.agree("evaluate: read the pairs", [&](std::uint64_t& failure_key) {
-    for (std::size_t f = 0; f < args.pairs.size(); ++f) {
-      try {
-        pair_sets.push_back(mining::readPairsCsv(args.pairs[f], local.episodes, elsewhere));
-      } catch (const DataError& e) {
-        failure_key = (static_cast<std::uint64_t>(f) << 40) + e.line();
-        throw;
-      }
-    }
-  });
-  // This rank's tallies (and breakdowns), each file's in its episodes' order.
-  std::string tallies;
-  cluster.agree("evaluate: tally", [&] {
-    dist::Packer p;
-    for (const mining::PairSet& set : pair_sets) {
-      for (std::size_t k = 0; k < mine.size(); ++k) {
-        p.str(eval::packTally(eval::tallyEpisode(local.episodes[k], mining::pairsOfEpisode(set, k),
-                                                 local.objects[k], args.options)));
-      }
-      if (args.explain) {
-        const eval::FalsePairBreakdown b =
-            eval::explainFalsePairs(local.episodes, set, local.objects, explain_options);
-        p.u64(b.pairs);
-        p.u64(b.wrong_pairs);
-        for (const eval::FalsePairCause& c : b.causes) {
-          p.str(c.cause);
-          p.u64(c.pairs);
-        }
-      }
-    }
-    tallies = p.take();
-  });
-  const std::vector<std::string> parts = cluster.gather(tallies);
-  Scores scores;
-  cluster.agree("evaluate: combine", [&] {
-    if (!cluster.root()) return;
-    std::vector<std::vector<eval::EvaluationTally>> per_file(args.pairs.size(),
-                                                             std::vector<eval::EvaluationTally>(n));
-    std::vector<std::vector<eval::FalsePairBreakdown>> breakdowns(args.pairs.size());
-    const std::size_t causes = eval::combineBreakdowns({}).causes.size();
-    for (int r = 0; r < cluster.size(); ++r) {
-      const std::vector<std::size_t> items = dist::itemsOf(plan.owner, r);
-      dist::Unpacker u(parts[static_cast<std::size_t>(r)]);
-      for (std::size_t f = 0; f < args.pairs.size(); ++f) {
-        for (const std::size_t i : items) per_file[f][i] = eval::unpackTally(u.str());
-        if (!args.explain) continue;
-        eval::FalsePairBreakdown b;
-        b.pairs = u.u64();
-        b.wrong_pairs = u.u64();
-        for (std::size_t c = 0; c < causes; ++c) {
-          eval::FalsePairCause cause;
-          cause.cause = u.str();
-          cause.pairs = u.u64();
-          b.causes.push_back(cause);
-        }
-        breakdowns[f].push_back(b);
-      }
-    }
-    for (std::size_t f = 0; f < args.pairs.size(); ++f) {
-      // Every rank read the same method from the file's first row.
-      scores.evaluations.push_back(
-          eval::combineTallies(per_file[f], pair_sets[f].method, args.options));
-      if (args.explain) scores.breakdowns.push_back(eval::combineBreakdowns(breakdowns[f]));
-    }
-  });
-  return scores;
+  const ScoringShare share = readScoringShare(cluster, args.dataset, args.read, "evaluate");
+  return scoreShare(cluster, share, args.pairs,
+                    std::vector<eval::EvaluationOptions>(args.pairs.size(), args.options),
+                    args.explain ? &explain_options : nullptr);
 }
 
 int runEvaluate(const EvaluateArgs& args_in) {

@@ -55,5 +55,5 @@ int main(int argc, char** argv) {
   app.add_subcommand("train", "Self-supervised training on the crops of a dataset (libtorch)");
   app.add_subcommand("linear-eval",
                      "Linear evaluation of a trained model on a dataset's held-out sessions");
-  return cli::runApp(app, runner, argc, argv, {"mine", "evaluate", "calibrate"});
+  return cli::runApp(app, runner, argc, argv, {"mine", "evaluate", "compare", "calibrate"});
 }

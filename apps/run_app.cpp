@@ -68,7 +68,7 @@ int runApp(CLI::App& app, Runner& runner, int argc, char** argv,
         throw OptionError("mpirun",
                           name +
                               " runs in one process: start it without an MPI "
-                              "launcher (mine, evaluate and calibrate scale out)",
+                              "launcher (mine, evaluate, compare and calibrate scale out)",
                           std::to_string(cluster->size()) + " ranks");
       }
     }

@@ -1,5 +1,5 @@
-// voxmatch under an MPI launcher: `mpirun -np N voxmatch mine|evaluate|calibrate` writes and
-// prints what one process does, fails as one process fails, and commands that do not scale out
+// voxmatch under an MPI launcher: `mpirun -np N voxmatch mine|evaluate|compare|calibrate` writes
+// and prints what one process does, fails as one process fails, and commands that do not scale out
 // refuse to start.
 
 #include <sys/wait.h>
@@ -18,24 +18,11 @@ namespace {
 namespace fs = std::filesystem;
 using test::TempDir;
 
-struct Result {
-  int exit_code = -1;
-  std::string out;
-  std::string err;
-};
+using Result = test::CliResult;
 
-// Runs `prefix voxmatch arguments` with stdout and stderr captured.
+// Runs `prefix voxmatch arguments`.
 Result run(const std::string& prefix, const std::string& arguments, const TempDir& scratch) {
-  const auto out = scratch / "stdout.txt";
-  const auto err = scratch / "stderr.txt";
-  const std::string command = prefix + test::voxmatchBinary().string() + " " + arguments + " >" +
-                              out.string() + " 2>" + err.string();
-  const int status = std::system(command.c_str());
-  Result r;
-  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  r.out = test::readText(out);
-  r.err = test::readText(err);
-  return r;
+  return test::runVoxmatch(arguments, scratch, prefix);
 }
 
 // mpirun for a test: as root too, more ranks than cores allowed. Under the sanitizer run
@@ -155,6 +142,13 @@ TEST_F(MpiCli, ABadSessionOnAnotherRankFailsTheRunWithItsErrorAndNoOutput) {
   for (const auto& e : fs::directory_iterator(dir_.path())) {
     EXPECT_EQ(e.path().filename().string().find("m.tmp"), std::string::npos) << e.path();
   }
+  // compare reads the same sessions first, with the same error.
+  const Result c =
+      run(mpirun(2), "compare " + data().string() + " --out " + (dir_ / "c").string(), dir_);
+  EXPECT_NE(c.exit_code, 0);
+  EXPECT_THAT(c.err, ::testing::HasSubstr(first_line));
+  EXPECT_TRUE(c.out.empty()) << c.out;
+  EXPECT_FALSE(fs::exists(dir_ / "c"));
 }
 
 TEST_F(MpiCli, EvaluateOnSeveralRanksPrintsWhatOneProcessPrints) {
@@ -223,6 +217,59 @@ TEST_F(MpiCli, EvaluateFailsAtTheLineOneProcessFailsAt) {
   const Result r = run(mpirun(2), truthless, dir_);
   EXPECT_NE(r.exit_code, 0);
   EXPECT_THAT(r.err, ::testing::HasSubstr(plain_truth.err));
+}
+
+// comparison.csv without the columns that measure the run (time, memory, rate).
+std::string withoutMeasurements(const std::string& csv) {
+  std::istringstream in(csv);
+  std::string out;
+  std::vector<bool> keep;
+  for (std::string line; std::getline(in, line);) {
+    std::vector<std::string> fields;
+    std::stringstream row(line);
+    for (std::string field; std::getline(row, field, ',');) fields.push_back(field);
+    if (keep.empty()) {
+      for (const auto& name : fields) {
+        keep.push_back(name != "seconds" && name != "peak_rss_mib" && name != "detections_per_s");
+      }
+    }
+    for (std::size_t k = 0; k < fields.size(); ++k) {
+      if (k >= keep.size() || keep[k]) out += fields[k] + ",";
+    }
+    out += "\n";
+  }
+  return out;
+}
+
+// Every run's mined files (not its log, which gives its time) and the study without its
+// measurements.
+void expectSameStudy(const fs::path& a, const fs::path& b) {
+  for (const auto& run : fs::directory_iterator(a / "runs")) {
+    if (!run.is_directory()) continue;
+    expectSameTree(run.path(), b / "runs" / run.path().filename());
+  }
+  EXPECT_EQ(withoutMeasurements(test::readText(a / "comparison.csv")),
+            withoutMeasurements(test::readText(b / "comparison.csv")));
+}
+
+TEST_F(MpiCli, CompareOnTwoRanksWritesTheStudyOfOneProcess) {
+  const std::string common =
+      "compare " + data().string() + " --methods polygon,voxel --max-depths 0.5,0.7 --threads 1";
+  const Result plain = run("", common + " --out " + (dir_ / "plain").string(), dir_);
+  ASSERT_EQ(plain.exit_code, 0) << plain.err;
+  const Result r = run(mpirun(2), common + " --out " + (dir_ / "np2").string(), dir_);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(std::count(r.out.begin(), r.out.end(), '\n'),
+            std::count(plain.out.begin(), plain.out.end(), '\n'));
+  expectSameStudy(dir_ / "plain", dir_ / "np2");
+  // A preset, simulated by rank 0 into the output that both ranks see.
+  const std::string preset = "compare tiny --homes 2 --seed 5 --methods voxel --threads 1";
+  const Result plain_preset = run("", preset + " --out " + (dir_ / "plain_tiny").string(), dir_);
+  ASSERT_EQ(plain_preset.exit_code, 0) << plain_preset.err;
+  const Result r_preset = run(mpirun(2), preset + " --out " + (dir_ / "np2_tiny").string(), dir_);
+  ASSERT_EQ(r_preset.exit_code, 0) << r_preset.err;
+  expectSameStudy(dir_ / "plain_tiny", dir_ / "np2_tiny");
+  expectSameTree(dir_ / "plain_tiny" / "data" / "tiny", dir_ / "np2_tiny" / "data" / "tiny");
 }
 
 TEST_F(MpiCli, CalibrateOnTwoRanksReportsWhatOneProcessReports) {
