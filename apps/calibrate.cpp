@@ -10,6 +10,8 @@
 #include <sstream>
 #include <string>
 
+#include <nlohmann/json.hpp>
+
 #include "commands.hpp"
 #include "option_flags.hpp"
 #include "scale_out.hpp"
@@ -61,6 +63,7 @@ struct CalibrateArgs {
   int threads = 0;
   std::string max_memory;
   bool force = false;
+  bool per_robot = false;
   io::ReadOptions read;
 };
 
@@ -140,6 +143,183 @@ class RankRounds {
   bool listening_ = true;
 };
 
+// The exit code of one calibration: 4 without an estimate; with the check, its verdict.
+int exitCode(const calib::CalibrationReport& report, bool check) {
+  if (!report.refinement.ok()) return kExitInconclusive;
+  if (!check) return kExitOk;
+  switch (report.check.verdict) {
+    case calib::Verdict::kPass:
+      return kExitOk;
+    case calib::Verdict::kFail:
+      return kExitCheckFail;
+    case calib::Verdict::kInconclusive:
+      return kExitInconclusive;
+  }
+  return kExitInconclusive;
+}
+
+// What one robot's calibration hands to rank 0.
+struct RobotOutcome {
+  std::string report;  ///< reportText or reportJson
+  std::string camera;  ///< formatCamera of the refined camera; empty without an estimate
+  std::string verdict;
+  std::uint64_t exit_code = kExitOk;
+};
+
+// --per-robot: every robot of the dataset calibrated apart, the robots shared among the ranks
+// by size (each rank calibrates its robots whole, mining on its threads); rank 0 prints every
+// report in the robots' order, a summary table, and writes DIR/ROBOT.yaml for each estimate.
+int calibrateRobots(const CalibrateArgs& args, const calib::CalibrationOptions& options,
+                    const mining::MiningOptions& mining_options, const mining::Miner& miner) {
+  namespace fs = std::filesystem;
+  dist::Cluster& cluster = dist::Cluster::world();
+  std::vector<io::RobotSessions> robots;
+  std::vector<int> owner;
+  cluster.agree("calibrate: list the robots", [&] {
+    if (!cluster.root()) return;
+    robots = io::groupByRobot(io::listSessions(args.dataset), args.dataset);
+    std::vector<double> costs;
+    for (const io::RobotSessions& robot : robots) {
+      double cost = 0.0;
+      for (const fs::path& session : robot.sessions) cost += dist::sessionCost(session);
+      costs.push_back(cost);
+    }
+    owner = dist::balancedAssignment(costs, cluster.size());
+  });
+  {
+    dist::Packer p;
+    p.u64(robots.size());
+    for (std::size_t r = 0; r < robots.size(); ++r) {
+      p.str(robots[r].name);
+      p.u64(static_cast<std::uint64_t>(owner[r]));
+      p.u64(robots[r].sessions.size());
+      for (const fs::path& session : robots[r].sessions) p.str(session.string());
+    }
+    const std::string bytes = cluster.broadcast(p.take());
+    if (!cluster.root()) {
+      dist::Unpacker u(bytes);
+      robots.resize(u.u64());
+      owner.clear();
+      for (io::RobotSessions& robot : robots) {
+        robot.name = u.str();
+        owner.push_back(static_cast<int>(u.u64()));
+        robot.sessions.resize(u.u64());
+        for (fs::path& session : robot.sessions) session = u.str();
+      }
+    }
+  }
+  std::optional<io::StagedFolder> staged;
+  cluster.agree("calibrate: stage the output", [&] {
+    if (cluster.root() && args.out) staged.emplace(*args.out, args.force);
+  });
+  const std::vector<std::size_t> mine = dist::itemsOf(owner, cluster.rank());
+  ProgressBar progress(cluster.distributed()
+                           ? "calibrating robots (rank 0 of " + std::to_string(cluster.size()) + ")"
+                           : "calibrating robots",
+                       mine.size(), "robot");
+  std::string outcomes;
+  cluster.agree("calibrate: the robots", [&](std::uint64_t& failure_key) {
+    dist::Packer p;
+    for (const std::size_t r : mine) {
+      failure_key = r;  // the first robot's error, as one process meets them in order
+      const io::RobotSessions& robot = robots[r];
+      std::vector<io::SessionReport> sessions;
+      const std::vector<Episode> episodes = io::readSessions(robot.sessions, args.read, &sessions);
+      if (const auto other = calib::firstCameraMismatch(episodes)) {
+        throw DataError(sessions[*other].folder / "camera.yaml", 0,
+                        "every session of robot " + robot.name +
+                            " must share one camera to be calibrated together",
+                        sessions[*other].episode);
+      }
+      const calib::CalibrationReport report = calib::calibrate(episodes, miner, options);
+      calib::ReportContext context{robot.name, mining_options.method, args.check, std::nullopt};
+      RobotOutcome o;
+      if (report.refinement.ok()) {
+        Camera refined = episodes.front().camera();
+        refined.body_from_camera = report.refinement.refined;
+        o.camera = io::formatCamera(refined);
+        if (args.out) context.out = (*args.out / (robot.name + ".yaml")).string();
+      }
+      o.report = args.json ? calib::reportJson(report, options, context)
+                           : calib::reportText(report, options, context);
+      o.exit_code = static_cast<std::uint64_t>(exitCode(report, args.check));
+      o.verdict = !report.refinement.ok()         ? "no estimate"
+                  : !args.check                   ? "estimated"
+                  : o.exit_code == kExitOk        ? "PASS"
+                  : o.exit_code == kExitCheckFail ? "FAIL"
+                                                  : "INCONCLUSIVE";
+      p.str(o.report);
+      p.str(o.camera);
+      p.str(o.verdict);
+      p.u64(o.exit_code);
+      progress.advance();
+    }
+    outcomes = p.take();
+  });
+  progress.finish();
+  const std::vector<std::string> parts = cluster.gather(outcomes);
+  int code = kExitOk;
+  std::string printed;
+  cluster.agree("calibrate: write the robots", [&] {
+    if (!cluster.root()) return;
+    std::vector<RobotOutcome> all(robots.size());
+    for (int rank = 0; rank < cluster.size(); ++rank) {
+      dist::Unpacker u(parts[static_cast<std::size_t>(rank)]);
+      for (const std::size_t r : dist::itemsOf(owner, rank)) {
+        all[r].report = u.str();
+        all[r].camera = u.str();
+        all[r].verdict = u.str();
+        all[r].exit_code = u.u64();
+      }
+    }
+    std::size_t fail = 0, inconclusive = 0;
+    for (const RobotOutcome& o : all) {
+      fail += o.exit_code == kExitCheckFail;
+      inconclusive += o.exit_code == kExitInconclusive;
+    }
+    code = fail > 0 ? kExitCheckFail : inconclusive > 0 ? kExitInconclusive : kExitOk;
+    std::ostringstream out;
+    if (args.json) {
+      nlohmann::json j;
+      j["robots"] = nlohmann::json::array();
+      for (std::size_t r = 0; r < robots.size(); ++r) {
+        nlohmann::json robot;
+        robot["robot"] = robots[r].name;
+        robot["sessions"] = robots[r].sessions.size();
+        robot["verdict"] = all[r].verdict;
+        robot["report"] = nlohmann::json::parse(all[r].report);
+        j["robots"].push_back(std::move(robot));
+      }
+      j["fail"] = fail;
+      j["inconclusive"] = inconclusive;
+      out << j.dump(2) << "\n";
+    } else {
+      for (std::size_t r = 0; r < robots.size(); ++r) {
+        out << "== robot " << robots[r].name << " (" << robots[r].sessions.size() << " session"
+            << (robots[r].sessions.size() == 1 ? "" : "s") << ")\n"
+            << all[r].report << "\n";
+      }
+      out << "| robot | sessions | verdict |\n|---|---:|---|\n";
+      for (std::size_t r = 0; r < robots.size(); ++r) {
+        out << "| " << robots[r].name << " | " << robots[r].sessions.size() << " | "
+            << all[r].verdict << " |\n";
+      }
+      out << robots.size() << " robot" << (robots.size() == 1 ? "" : "s") << ": " << fail
+          << " FAIL, " << inconclusive << " INCONCLUSIVE or without an estimate\n";
+    }
+    printed = out.str();
+    if (staged) {
+      for (std::size_t r = 0; r < robots.size(); ++r) {
+        if (all[r].camera.empty()) continue;
+        io::writeFileAtomically(staged->path() / (robots[r].name + ".yaml"), all[r].camera);
+      }
+      staged->commit();
+    }
+  });
+  std::cout << printed;
+  return code;
+}
+
 int runCalibrate(const CalibrateArgs& args) {
   if (args.rounds < 1) throw OptionError("--rounds", "must be >= 1", std::to_string(args.rounds));
   calib::CheckOptions tolerances = args.tolerances;
@@ -175,6 +355,7 @@ int runCalibrate(const CalibrateArgs& args) {
     throw DataError(*args.out, 0, "output already exists (pass --force to replace it)");
   }
   const std::unique_ptr<mining::Miner> miner = mining_options.makeMiner();
+  if (args.per_robot) return calibrateRobots(args, options, mining_options, *miner);
 
   // Under MPI each round's mining is shared among the ranks; rank 0 reads the whole dataset
   // (the refinement needs every episode) and solves.
@@ -236,17 +417,7 @@ int runCalibrate(const CalibrateArgs& args) {
   out << (args.json ? calib::reportJson(report, options, context)
                     : calib::reportText(report, options, context));
   std::cout << out.str();
-  if (!result.ok()) return kExitInconclusive;
-  if (!args.check) return kExitOk;
-  switch (report.check.verdict) {
-    case calib::Verdict::kPass:
-      return kExitOk;
-    case calib::Verdict::kFail:
-      return kExitCheckFail;
-    case calib::Verdict::kInconclusive:
-      return kExitInconclusive;
-  }
-  return kExitInconclusive;
+  return exitCode(report, args.check);
 }
 
 }  // namespace
@@ -289,7 +460,10 @@ void registerCalibrate(CLI::App& app, Runner& runner) {
       ->capture_default_str();
   sub->add_flag("--drop-frames-outside-trajectory", args->read.drop_frames_outside_trajectory,
                 "drop (and count) frames outside the trajectory's time span instead of failing");
-  sub->add_flag("--force", args->force, "replace an existing --out file");
+  sub->add_flag("--per-robot", args->per_robot,
+                "calibrate each robot (the folder holding its sessions) apart; --out is then a "
+                "folder of ROBOT.yaml, and --check exits 3 if any robot FAILs");
+  sub->add_flag("--force", args->force, "replace an existing --out file (folder with --per-robot)");
   sub->callback([args, &runner] { runner = [args] { return runCalibrate(*args); }; });
 }
 

@@ -5,6 +5,8 @@
 #include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 #include <limits>
 #include <map>
 #include <memory>
@@ -104,6 +106,15 @@ bool edgeWise(const RefinerOptions& o) {
 // The floor residual read through the cuboid model: footprint prior, heading starts.
 bool usesCuboid(const RefinerOptions& o) {
   return o.floor_residual && o.box_model == BoxModel::kCuboid;
+}
+
+// `v` to 9 significant digits. The covariance's last bits depend on the order in which the
+// linear-algebra libraries sum (which can follow the heap's layout), so the σ a result gives
+// is rounded well above them: the same data then give the same σ in any process.
+double significant(double v) {
+  char text[32];
+  std::snprintf(text, sizeof(text), "%.9g", v);
+  return std::strtod(text, nullptr);
 }
 
 // RefinerOptions::sparse_linear_algebra, where Ceres has SuiteSparse (Debian's has).
@@ -724,7 +735,7 @@ RefinementResult refineExtrinsic(std::span<const Associations> associations,
   for (int i = 0; i < 6; ++i) {
     if (result.held[i]) continue;
     result.delta[i] = i < 3 ? rotation(i) / kDeg : translation(i - 3);
-    if (s.sigma[i]) result.sigma[i] = i < 3 ? *s.sigma[i] / kDeg : *s.sigma[i];
+    if (s.sigma[i]) result.sigma[i] = significant(i < 3 ? *s.sigma[i] / kDeg : *s.sigma[i]);
   }
   return result;
 }

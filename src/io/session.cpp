@@ -297,10 +297,9 @@ std::vector<fs::path> listSessions(const fs::path& path) {
   return sessions;
 }
 
-std::vector<Episode> readDataset(const fs::path& path, const ReadOptions& options,
-                                 std::vector<SessionReport>* reports) {
+std::vector<Episode> readSessions(std::span<const fs::path> sessions, const ReadOptions& options,
+                                  std::vector<SessionReport>* reports) {
   options.validate();
-  const std::vector<fs::path> sessions = listSessions(path);
   std::vector<Episode> episodes;
   episodes.reserve(sessions.size());
   forEachInOrder(
@@ -315,6 +314,37 @@ std::vector<Episode> readDataset(const fs::path& path, const ReadOptions& option
         if (reports) reports->push_back(std::move(read.second));
       });
   return episodes;
+}
+
+std::vector<Episode> readDataset(const fs::path& path, const ReadOptions& options,
+                                 std::vector<SessionReport>* reports) {
+  options.validate();
+  const std::vector<fs::path> sessions = listSessions(path);
+  return readSessions(sessions, options, reports);
+}
+
+std::vector<RobotSessions> groupByRobot(std::span<const fs::path> sessions,
+                                        const fs::path& dataset) {
+  std::vector<RobotSessions> robots;
+  std::map<fs::path, std::size_t> index;      // robot folder → robot
+  std::map<std::string, fs::path> folder_of;  // name → robot folder
+  for (const fs::path& session : sessions) {
+    const fs::path folder = fs::absolute(session).lexically_normal().parent_path();
+    auto [it, added] = index.emplace(folder, robots.size());
+    if (added) {
+      const std::string name = folder.filename().string();
+      const auto [other, fresh] = folder_of.emplace(name, folder);
+      if (!fresh) {
+        throw DataError(dataset, 0,
+                        "two robots named " + name + ": " + other->second.string() + " and " +
+                            folder.string() + " (a robot is the folder holding its sessions)",
+                        name);
+      }
+      robots.push_back({name, {}});
+    }
+    robots[it->second].sessions.push_back(session);
+  }
+  return robots;
 }
 
 std::string formatFramesCsv(const Episode& episode) {

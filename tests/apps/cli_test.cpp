@@ -727,6 +727,74 @@ TEST(Cli, DroppedFramesAreCounted) {
   EXPECT_EQ(nlohmann::json::parse(r.out)["episodes"][0]["dropped_frames"], 1);
 }
 
+TEST(Cli, CalibratesEachRobotApart) {
+  TempDir dir;
+  const auto data = dir / "sim";
+  ASSERT_EQ(run("simulate --preset tiny --homes 3 --seed 3 --no-plot --out " + data.string(), dir)
+                .exit_code,
+            0);
+  // Two robots: robot_a logged homes 1 and 2, robot_b home 3; the day's manifest lists
+  // robot_b's session between robot_a's.
+  namespace fs = std::filesystem;
+  const auto fleet = dir / "fleet";
+  fs::create_directories(fleet / "robot_a");
+  fs::create_directories(fleet / "robot_b");
+  fs::copy(data / "home_0001", fleet / "robot_a" / "home_0001", fs::copy_options::recursive);
+  fs::copy(data / "home_0002", fleet / "robot_a" / "home_0002", fs::copy_options::recursive);
+  fs::copy(data / "home_0003", fleet / "robot_b" / "home_0003", fs::copy_options::recursive);
+  test::writeText(fleet / "day.txt", "robot_a/home_0001\nrobot_b/home_0003\nrobot_a/home_0002\n");
+  const std::string calibrate = "calibrate --rounds 1 --check ";
+  Result r = run(calibrate + "--json --per-robot " + (fleet / "day.txt").string() + " --out " +
+                     (dir / "cameras").string(),
+                 dir);
+  ASSERT_TRUE(r.exit_code == 0 || r.exit_code == 3 || r.exit_code == 4) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  ASSERT_EQ(j["robots"].size(), 2u);
+  EXPECT_EQ(j["robots"][0]["robot"], "robot_a");
+  EXPECT_EQ(j["robots"][0]["sessions"], 2);
+  EXPECT_EQ(j["robots"][1]["robot"], "robot_b");
+  EXPECT_EQ(j["robots"][1]["sessions"], 1);
+  // Each robot's report and camera are those of calibrating its sessions alone.
+  int worst = 0;
+  for (const auto& [robot, folder] : std::vector<std::pair<std::string, fs::path>>{
+           {"robot_a", fleet / "robot_a"}, {"robot_b", fleet / "robot_b"}}) {
+    const fs::path alone = dir / (robot + ".yaml");
+    const Result single =
+        run(calibrate + "--json " + folder.string() + " --out " + alone.string(), dir);
+    const auto s = nlohmann::json::parse(single.out);
+    const auto& entry = j["robots"][robot == "robot_a" ? 0 : 1];
+    EXPECT_EQ(entry["report"]["axes"], s["axes"]) << robot;
+    EXPECT_EQ(entry["verdict"], s["verdict"]) << robot;
+    EXPECT_EQ(fs::exists(dir / "cameras" / (robot + ".yaml")), fs::exists(alone)) << robot;
+    if (fs::exists(alone)) {
+      EXPECT_EQ(test::readText(dir / "cameras" / (robot + ".yaml")), test::readText(alone));
+    }
+    // The run's exit code is the worst robot's: any FAIL, else any INCONCLUSIVE.
+    if (single.exit_code == 3 || (single.exit_code == 4 && worst != 3)) worst = single.exit_code;
+  }
+  EXPECT_EQ(r.exit_code, worst);
+  // The text report: each robot's, then a table.
+  r = run(calibrate + "--per-robot " + (fleet / "day.txt").string(), dir);
+  EXPECT_THAT(r.out, ::testing::HasSubstr("== robot robot_a (2 sessions)"));
+  EXPECT_THAT(r.out, ::testing::HasSubstr("| robot_b | 1 | "));
+  EXPECT_THAT(r.out, ::testing::HasSubstr("2 robots: "));
+  // The output folder is not replaced without --force; two robots of one name are an error.
+  r = run(calibrate + "--per-robot " + (fleet / "day.txt").string() + " --out " +
+              (dir / "cameras").string(),
+          dir);
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_THAT(r.err, ::testing::HasSubstr("already exists"));
+  fs::create_directories(fleet / "other" / "robot_a");
+  fs::copy(data / "home_0003", fleet / "other" / "robot_a" / "home_0009",
+           fs::copy_options::recursive);
+  test::writeText(fleet / "twice.txt", "robot_a/home_0001\nother/robot_a/home_0009\n");
+  r = run(calibrate + "--per-robot " + (fleet / "twice.txt").string(), dir);
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_THAT(r.err, ::testing::HasSubstr("twice.txt: two robots named robot_a"));
+  EXPECT_EQ(lines(r.err), 1u) << r.err;
+  EXPECT_EQ(r.out, "");
+}
+
 TEST(Cli, CalibratesASimulatedHomeAndChecksIt) {
   TempDir dir;
   const auto data = dir / "sim";

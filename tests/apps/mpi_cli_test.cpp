@@ -289,6 +289,37 @@ TEST_F(MpiCli, CalibrateOnTwoRanksReportsWhatOneProcessReports) {
   }
 }
 
+TEST_F(MpiCli, CalibratePerRobotOnTwoRanksReportsWhatOneProcessReports) {
+  // Three robots of one or two homes, shared between the ranks whole.
+  const std::vector<fs::path> homes = io::listSessions(data());
+  std::string manifest;
+  for (std::size_t i = 0; i < homes.size(); ++i) {
+    const fs::path robot = dir_ / "fleet" / ("robot_" + std::to_string(i / 2));
+    fs::create_directories(robot);
+    fs::copy(homes[i], robot / homes[i].filename(), fs::copy_options::recursive);
+    manifest += (robot / homes[i].filename()).string() + "\n";
+  }
+  test::writeText(dir_ / "day.txt", manifest);
+  const std::string command =
+      "calibrate " + (dir_ / "day.txt").string() + " --per-robot --check --rounds 1";
+  for (const std::string format : {"", " --json"}) {
+    const Result plain = run("", command + format + " --out " + (dir_ / "plain").string(), dir_);
+    ASSERT_TRUE(plain.exit_code == 0 || plain.exit_code == 3 || plain.exit_code == 4) << plain.err;
+    EXPECT_THAT(plain.out, ::testing::HasSubstr("robot_2"));
+    const Result r = run(mpirun(2), command + format + " --out " + (dir_ / "mpi").string(), dir_);
+    EXPECT_EQ(r.exit_code, plain.exit_code) << r.err;
+    // The reports name their --out files: the same apart from that folder's name.
+    std::string out = r.out;
+    for (auto at = out.find("/mpi/"); at != std::string::npos; at = out.find("/mpi/", at)) {
+      out.replace(at, 5, "/plain/");
+    }
+    EXPECT_EQ(out, plain.out) << format;
+    expectSameTree(dir_ / "plain", dir_ / "mpi");
+    fs::remove_all(dir_ / "plain");
+    fs::remove_all(dir_ / "mpi");
+  }
+}
+
 TEST_F(MpiCli, BadOptionsAndCommandsThatDoNotScaleOutGiveOneLine) {
   Result r = run(mpirun(2), "mine " + data().string() + " --out x --max-depth -1", dir_);
   EXPECT_EQ(r.exit_code, 1);

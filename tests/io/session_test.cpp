@@ -270,6 +270,44 @@ TEST_F(Session, AManifestListsSessionFoldersInItsOrder) {
                     "a second session named a_first");
 }
 
+TEST_F(Session, SessionsAreGroupedByTheFolderThatHoldsThem) {
+  for (const char* robot : {"robot_a", "robot_b"}) {
+    for (const char* session : {"s1", "s2"}) {
+      writeSessionFiles(dir_ / robot / (std::string(robot) + "_" + session), good_);
+    }
+  }
+  const auto a = dir_ / "robot_a";
+  const auto b = dir_ / "robot_b";
+  // In the order given: robot_b's first session comes first, so robot_b is the first robot.
+  const std::vector<std::filesystem::path> sessions = {b / "robot_b_s2", a / "robot_a_s1",
+                                                       b / "robot_b_s1", a / "robot_a_s2"};
+  const std::vector<RobotSessions> robots = groupByRobot(sessions, dir_ / "day.txt");
+  ASSERT_EQ(robots.size(), 2u);
+  EXPECT_EQ(robots[0].name, "robot_b");
+  EXPECT_EQ(robots[0].sessions,
+            (std::vector<std::filesystem::path>{b / "robot_b_s2", b / "robot_b_s1"}));
+  EXPECT_EQ(robots[1].name, "robot_a");
+  EXPECT_EQ(robots[1].sessions.size(), 2u);
+  // A path spelt differently is the same robot; one session folder is a robot of one session.
+  EXPECT_EQ(groupByRobot(std::vector<std::filesystem::path>{a / "robot_a_s1",
+                                                            a / ".." / "robot_a" / "robot_a_s2"},
+                         dir_.path())
+                .size(),
+            1u);
+  // Two folders of one name cannot both be robots: their outputs would collide.
+  writeSessionFiles(dir_ / "other" / "robot_a" / "x", good_);
+  EXPECT_DATA_ERROR(
+      (void)groupByRobot(
+          std::vector<std::filesystem::path>{a / "robot_a_s1", dir_ / "other" / "robot_a" / "x"},
+          dir_ / "day.txt"),
+      "day.txt", "two robots named robot_a");
+  // readSessions reads the list in its order, as readDataset reads a manifest.
+  const std::vector<Episode> episodes = readSessions(robots[0].sessions);
+  ASSERT_EQ(episodes.size(), 2u);
+  EXPECT_EQ(episodes[0].id(), "robot_b_s2");
+  EXPECT_EQ(episodes[1].id(), "robot_b_s1");
+}
+
 TEST_F(Session, ADatasetFailsOnItsFirstBadSession) {
   write(good_, "a_good");
   SessionFiles bad = good_;

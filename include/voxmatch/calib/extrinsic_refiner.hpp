@@ -162,7 +162,8 @@ struct RefinementResult {
   Eigen::Isometry3d nominal = Eigen::Isometry3d::Identity();  ///< body_from_camera given
   Eigen::Isometry3d refined = Eigen::Isometry3d::Identity();  ///< estimate (held axes nominal)
   /// Per axis (roll, pitch, yaw in degrees about the body axes; x, y, z in metres along them):
-  /// the estimate less the nominal, and its 1σ; std::nullopt for a held axis.
+  /// the estimate less the nominal, and its 1σ (to 9 significant digits, so that it does not
+  /// carry the linear algebra's rounding); std::nullopt for a held axis.
   std::array<std::optional<double>, 6> delta;
   std::array<std::optional<double>, 6> sigma;
   std::array<bool, 6> held{};

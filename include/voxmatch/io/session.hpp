@@ -13,6 +13,7 @@
 
 #include <filesystem>
 #include <map>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -82,6 +83,25 @@ void checkDetection(const DetectionRecord& record, const Camera& camera, const R
 [[nodiscard]] std::vector<Episode> readDataset(const std::filesystem::path& path,
                                                const ReadOptions& options = {},
                                                std::vector<SessionReport>* reports = nullptr);
+
+/// readDataset for the session folders listed (listSessions order): the first bad session's
+/// error, in the given order.
+[[nodiscard]] std::vector<Episode> readSessions(std::span<const std::filesystem::path> sessions,
+                                                const ReadOptions& options = {},
+                                                std::vector<SessionReport>* reports = nullptr);
+
+/// The sessions of one robot: the session folders that one folder holds.
+struct RobotSessions {
+  std::string name;                             ///< that folder's name
+  std::vector<std::filesystem::path> sessions;  ///< in the order given
+};
+
+/// `sessions` (listSessions order) grouped by robot: the folder holding each session folder
+/// (its absolute, normalised parent) is its robot, named by that folder's name; robots come in
+/// the order of their first session. Throws DataError(dataset, 0) when two different folders
+/// have the same name (both named), since a robot's name is its only key in the outputs.
+[[nodiscard]] std::vector<RobotSessions> groupByRobot(
+    std::span<const std::filesystem::path> sessions, const std::filesystem::path& dataset);
 
 /// frames.csv text of an episode (image column only when some frame has an image).
 [[nodiscard]] std::string formatFramesCsv(const Episode& episode);
