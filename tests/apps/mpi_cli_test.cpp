@@ -334,6 +334,12 @@ TEST_F(MpiCli, BadOptionsAndCommandsThatDoNotScaleOutGiveOneLine) {
   r = run(mpirun(2), "mine " + data().string() + " --out " + data().string(), dir_);
   EXPECT_EQ(r.exit_code, 1);
   EXPECT_THAT(r.err, ::testing::HasSubstr("--out"));
+  // srun without an MPI plugin starts independent copies: each refuses rather than mine it all.
+  r = run("SLURM_STEP_NUM_TASKS=4 SLURM_PROCID=0 ",
+          "mine " + data().string() + " --out " + (dir_ / "srun").string(), dir_);
+  EXPECT_NE(r.exit_code, 0);
+  EXPECT_THAT(r.err, ::testing::HasSubstr("started by srun with 4 tasks but without MPI"));
+  EXPECT_FALSE(fs::exists(dir_ / "srun"));
 }
 
 }  // namespace
