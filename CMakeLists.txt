@@ -25,14 +25,15 @@ include(CMakePackageConfigHelpers)
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(OpenCV 4 REQUIRED COMPONENTS core calib3d imgproc imgcodecs)
 find_package(octomap REQUIRED)
-# MPI (Open MPI, libopenmpi-dev) runs mine across processes (docs/scale-out.md).
+# MPI (Open MPI, libopenmpi-dev) runs mine, evaluate, compare and calibrate across processes
+# (docs/scale-out.md).
 # Debian 12's PCL needs MPI's C component found before it; a build without MPI still runs
 # every command in one process.
 option(VOXMATCH_MPI "Scale out under mpirun/srun with MPI when it is found" ON)
 find_package(MPI COMPONENTS C)
 if(VOXMATCH_MPI AND MPI_C_FOUND)
   set(VOXMATCH_HAVE_MPI ON)
-  message(STATUS "voxmatch: MPI ${MPI_C_VERSION} found: mine scales out under mpirun")
+  message(STATUS "voxmatch: MPI ${MPI_C_VERSION} found: mine, evaluate, compare and calibrate scale out under mpirun")
 else()
   set(VOXMATCH_HAVE_MPI OFF)
   message(STATUS "voxmatch: built without MPI (VOXMATCH_MPI=${VOXMATCH_MPI}, MPI found: "
