@@ -168,8 +168,8 @@ Cluster& Cluster::world() {
 #else
     if (launcherSize() > 1) {
       failure = "started by an MPI launcher with " + std::to_string(launcherSize()) +
-                " processes, but this voxmatch was built without MPI (configure with "
-                "libopenmpi-dev installed)";
+                " processes, but this voxmatch was built without MPI (install libopenmpi-dev "
+                "and configure with -DVOXMATCH_MPI=ON)";
     }
 #endif
   });
