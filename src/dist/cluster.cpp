@@ -26,6 +26,7 @@ constexpr std::size_t kChunkBytes = std::size_t{1} << 30;
 constexpr int kTagMessage = 1;
 constexpr int kTagGather = 2;
 
+#ifdef VOXMATCH_HAVE_MPI
 std::uint64_t hashStep(std::string_view step) {
   std::uint64_t h = 1469598103934665603ull;  // FNV-1a
   for (const char c : step) {
@@ -34,6 +35,7 @@ std::uint64_t hashStep(std::string_view step) {
   }
   return h;
 }
+#endif
 
 // The number in an environment variable, or 0 when it is unset or not a number.
 long environmentNumber(const char* name) {
@@ -297,6 +299,8 @@ void Cluster::send(int to, const std::string& bytes) const {
   if (to < 0 || to >= size_ || to == rank_) throw std::invalid_argument("send: no such peer rank");
 #ifdef VOXMATCH_HAVE_MPI
   sendBytes(to, kTagMessage, bytes);
+#else
+  (void)bytes;
 #endif
 }
 
