@@ -73,6 +73,10 @@ target_link_libraries(voxmatch_tests PRIVATE voxmatch::voxmatch GTest::gtest GTe
                       GTest::gtest_main CLI11::CLI11 Ceres::ceres opencv_core opencv_calib3d opencv_imgproc opencv_imgcodecs nlohmann_json::nlohmann_json octomap octomath
                       ${PCL_COMMON_LIBRARIES} ${PCL_IO_LIBRARIES})
 add_dependencies(voxmatch_tests voxmatch_cli voxmatch_ssl_cli)
+if(VOXMATCH_HAVE_MPI)
+  # The MPI CLI tests run only against a voxmatch that can join an MPI job.
+  target_compile_definitions(voxmatch_tests PRIVATE VOXMATCH_HAVE_MPI)
+endif()
 
 # Module ssl (libtorch) in its own executable, so that the other tests start without
 # loading libtorch.

@@ -60,6 +60,9 @@ void expectSameTree(const fs::path& a, const fs::path& b) {
 class MpiCli : public ::testing::Test {
  protected:
   void SetUp() override {
+#ifndef VOXMATCH_HAVE_MPI
+    GTEST_SKIP() << "voxmatch built without MPI (-DVOXMATCH_MPI=OFF or no libopenmpi-dev)";
+#endif
     if (!haveMpirun()) GTEST_SKIP() << "mpirun not found (Debian: openmpi-bin)";
     // Homes of different sizes, so that the assignment has something to balance.
     ASSERT_EQ(run("", "simulate --preset tiny --homes 5 --seed 3 --out " + data().string(), dir_)
