@@ -19,11 +19,9 @@
 #include "voxmatch/eval/metrics.hpp"
 #include "voxmatch/eval/plot.hpp"
 #include "voxmatch/io/atomic_file.hpp"
-#include "voxmatch/io/dataset.hpp"
 #include "voxmatch/io/session.hpp"
 #include "voxmatch/io/text.hpp"
 #include "voxmatch/mining/mining_options.hpp"
-#include "voxmatch/mining/pair_io.hpp"
 
 namespace voxmatch::cli {
 namespace {
@@ -221,30 +219,11 @@ std::optional<double> manifestMaxDepth(const std::vector<std::filesystem::path>&
   return depth;
 }
 
-Scores scoreInOneProcess(const EvaluateArgs& args, const eval::ExplainOptions& explain_options) {
-  const io::Dataset data = io::loadDataset(args.dataset, args.read, io::Objects::kRead);
-  data.requireGroundTruth("evaluate");
-  const std::vector<Episode>& episodes = data.episodes;
-  const auto& objects = data.objects;
-  // Read every pairs file before evaluating any, so a bad one fails before any output.
-  std::vector<mining::PairSet> pair_sets;
-  for (const auto& file : args.pairs) pair_sets.push_back(mining::readPairsCsv(file, episodes));
-  Scores scores;
-  for (const auto& pairs : pair_sets) {
-    scores.evaluations.push_back(eval::evaluate(episodes, pairs, objects, args.options));
-    if (args.explain) {
-      scores.breakdowns.push_back(
-          eval::explainFalsePairs(episodes, pairs, objects, explain_options));
-    }
-  }
-  return scores;
-}
-
-// scoreInOneProcess over the ranks of an MPI job: each rank reads its share of the sessions
-// and every pairs file's rows of them, tallies its episodes, and rank 0 combines the tallies
-// in dataset order, which gives the figures of one process.
-Scores scoreAcrossRanks(const EvaluateArgs& args, const eval::ExplainOptions& explain_options,
-                        dist::Cluster& cluster) {
+// Each rank (one, started plainly) reads its share of the sessions and every pairs file's rows
+// of them and tallies its episodes; rank 0 combines the tallies in dataset order, which gives
+// the figures of eval::evaluate on the whole dataset.
+Scores score(const EvaluateArgs& args, const eval::ExplainOptions& explain_options,
+             dist::Cluster& cluster) {
   const ScoringShare share = readScoringShare(cluster, args.dataset, args.read, "evaluate");
   return scoreShare(cluster, share, args.pairs,
                     std::vector<eval::EvaluationOptions>(args.pairs.size(), args.options),
@@ -275,8 +254,7 @@ int runEvaluate(const EvaluateArgs& args_in) {
   explain_options.max_depth_m = args.options.max_depth_m;
   if (args.explain) explain_options.validate();
   dist::Cluster& cluster = dist::Cluster::world();
-  Scores scores = cluster.distributed() ? scoreAcrossRanks(args, explain_options, cluster)
-                                        : scoreInOneProcess(args, explain_options);
+  Scores scores = score(args, explain_options, cluster);
   if (!cluster.root()) return kExitOk;
   const std::vector<eval::Evaluation>& evaluations = scores.evaluations;
   const std::vector<eval::FalsePairBreakdown>& breakdowns = scores.breakdowns;
