@@ -243,11 +243,9 @@ int calibrateRobots(const CalibrateArgs& args, const calib::CalibrationOptions& 
       o.report = args.json ? calib::reportJson(report, options, context)
                            : calib::reportText(report, options, context);
       o.exit_code = static_cast<std::uint64_t>(exitCode(report, args.check));
-      o.verdict = !report.refinement.ok()         ? "no estimate"
-                  : !args.check                   ? "estimated"
-                  : o.exit_code == kExitOk        ? "PASS"
-                  : o.exit_code == kExitCheckFail ? "FAIL"
-                                                  : "INCONCLUSIVE";
+      o.verdict = !report.refinement.ok() ? "no estimate"
+                  : !args.check           ? "estimated"
+                                          : calib::toString(report.check.verdict);
       p.str(o.report);
       p.str(o.camera);
       p.str(o.verdict);
