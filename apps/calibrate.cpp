@@ -335,8 +335,9 @@ int runCalibrate(const CalibrateArgs& args) {
   applyOptionFlags(args.refiner, refiner_table);
   mining::MiningOptions mining_options;
   mining_options.method = "voxel";
-  // Stricter pairs than mining's default (a config may set its own).
-  mining_options.voxel.min_score = calib::kAssociationMinScore;
+  // Stricter pairs than mining's default, scored as the calibration was measured (a config
+  // may set its own).
+  mining_options.voxel = calib::associationVoxelOptions();
   io::OptionTable table = mining::miningOptionTable(mining_options);
   if (args.config) table.readYaml(*args.config);
   applyOptionFlags(args.mining, table);  // the command line overrides the config
@@ -444,6 +445,7 @@ void registerCalibrate(CLI::App& app, Runner& runner) {
       ->check(CLI::ExistingFile);
   mining::MiningOptions mining_defaults;
   mining_defaults.method = "voxel";
+  mining_defaults.voxel = calib::associationVoxelOptions();
   addOptionFlags(*sub, mining::miningOptionTable(mining_defaults), args->mining,
                  {"method", "max_depth_m", "floor_z_m"});
   sub->add_option("--rounds", args->rounds,

@@ -3,7 +3,7 @@
 // SPARSE_QR covariance) and dense (DENSE_SCHUR, DENSE_SVD) linear algebra, and on one home
 // with the cuboid and the cylinder box models. The associations
 // are mined once, outside the timing, as `voxmatch calibrate` mines them (voxel miner,
-// calib::kAssociationMinScore). Items: observations used.
+// calib::associationVoxelOptions). Items: observations used.
 
 #include <benchmark/benchmark.h>
 
@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "voxmatch/calib/calibrate.hpp"
 #include "voxmatch/calib/extrinsic_refiner.hpp"
 #include "voxmatch/mining/pair_set.hpp"
 #include "voxmatch/mining/voxel_miner.hpp"
@@ -36,9 +37,7 @@ const Homes& demoHomes(int count) {
   o.perturbation.rotation_deg = {1.0, 2.0, 1.5};
   o.perturbation.translation_m = {0.03, 0.0, 0.0};
   for (int i = 0; i < count; ++i) homes.episodes.push_back(sim::simulateHome(o, i).episode);
-  mining::VoxelMinerOptions voxel;
-  voxel.min_score = calib::kAssociationMinScore;
-  const mining::VoxelMiner miner(voxel);
+  const mining::VoxelMiner miner(calib::associationVoxelOptions());
   for (const Episode& e : homes.episodes) {
     const std::vector<mining::Pair> pairs = miner.mineEpisode(e);
     homes.associations.push_back({&e, mining::groupDetections(e, pairs)});

@@ -1,10 +1,17 @@
 #!/usr/bin/env bash
-# Held-out figures of the tracking option on simulated homes (docs/benchmarks.md): settings are
-# chosen on ten cluttered demo-sized homes of seed 1 and reported on ten homes of seeds 101 and
-# 202 at each clutter level, at the paper's 0.7 m, beside polygon matching (its defaults).
+# Held-out figures of the voxel miner's home defaults (docs/benchmarks.md): the scoring settings
+# are chosen on twenty cluttered demo-sized homes of seed 1 and reported on ten homes of each of
+# seeds 101, 202, 303, 404 and 505 at both clutter levels, at the paper's 0.7 m, beside polygon
+# matching (its defaults).
 #
-# The choice: the highest recall among settings whose precision reaches 0.95 on the seed-1
-# homes (the highest precision when none does).
+# The grid: carving on or off, contact_margin_m, height_agreement_power, label_mismatch_factor
+# and frame_exclusivity_power. Each setting is mined once with min_score 0; its operating point is
+# the score threshold of highest recall whose precision on seed 1 reaches 0.95 (from
+# evaluate's precision-recall curve), rounded up to 0.01. The setting with the highest recall
+# there is chosen, with that threshold as its min_score. The held-out homes are mined with the
+# chosen setting and with the previous defaults (no agreement factors, carving on, margin
+# 0.05, min_score 0.3), and with the chosen setting plus tracks (gap 10, support 0.5).
+# About 8 minutes on 2 cores.
 #
 # Usage: benchmarks/homes_cv.sh [BUILD_DIR] [WORK_DIR]
 set -euo pipefail
@@ -15,17 +22,24 @@ voxmatch="$build/bin/voxmatch"
 mkdir -p "$work"
 work=$(cd "$work" && pwd)
 depth=0.7
-grid=("--no-track")
-for gap in 3 10; do
-  for support in 0.5 0.8; do
-    for score in 0.2 0.3; do
-      grid+=("--track --track-max-frame-gap $gap --track-support $support --min-score $score")
+seeds=(101 202 303 404 505)
+previous="--carve --contact-margin 0.05 --height-agreement-power 0 --label-mismatch-factor 1 --frame-exclusivity-power 0 --min-score 0.3"
+tracks="--track --track-max-frame-gap 10 --track-support 0.5"
+grid=()
+for carve in --carve --no-carve; do
+  for margin in 0.05 0.1 0.15; do
+    for power in 0 4; do
+      for label in 1 0.1; do
+        for exclusivity in 0 4; do
+          grid+=("$carve --contact-margin $margin --height-agreement-power $power --label-mismatch-factor $label --frame-exclusivity-power $exclusivity")
+        done
+      done
     done
   done
 done
-simulate() {  # seed, clutter
+simulate() {  # seed, clutter[, homes]
   local data="$work/homes-$1-$2"
-  [ -d "$data" ] || "$voxmatch" simulate --homes 10 --seed "$1" --clutter "$2" --no-plot \
+  [ -d "$data" ] || "$voxmatch" simulate --homes "${3:-10}" --seed "$1" --clutter "$2" --no-plot \
     --out "$data" --force > /dev/null 2>&1
   echo "$data"
 }
@@ -34,41 +48,61 @@ score() {  # dataset, run folder: precision recall recall_at_precision average_p
     awk -F, '{v[$1] = $2} END {printf "%.3f %.3f %.3f %.3f\n", v["precision"], v["recall"],
               v["recall_at_precision"], v["average_precision"]}'
 }
-train=$(simulate 1 cluttered)
+operating_point() {  # dataset, run folder: threshold (rounded up to 0.01) and its recall
+  "$voxmatch" evaluate "$1" --pairs "$2/pairs.csv" --max-depth "$depth" --json |
+    python3 -c '
+import json, math, sys
+curve = json.load(sys.stdin)["pr_curve"]
+best = max((p for p in curve if p["precision"] >= 0.95), key=lambda p: p["recall"], default=None)
+if best is None:
+    print("1.00 0.000")
+else:
+    print("%.2f %.3f" % (math.ceil(best["threshold"] * 100 - 1e-9) / 100, best["recall"]))'
+}
+train=$(simulate 1 cluttered 20)
 best=-1
-best_key=""
+best_recall=-1
+best_threshold=""
 : > "$work/grid.log"
 for i in "${!grid[@]}"; do
   # shellcheck disable=SC2086
-  "$voxmatch" mine "$train" --method voxel ${grid[$i]} --no-maps --out "$work/run-$i" --force \
-    > /dev/null
-  read -r p r rp ap < <(score "$train" "$work/run-$i")
-  echo "seed 1 setting $i (${grid[$i]}): P $p R $r R@P0.95 $rp AP $ap" >> "$work/grid.log"
-  key=$(awk -v p="$p" -v r="$r" 'BEGIN {printf "%d %.3f %.3f", (p >= 0.95), ((p >= 0.95) ? r : p), p}')
-  if [ "$best" -lt 0 ] || { [ "$key" != "$best_key" ] &&
-    [ "$(printf '%s\n%s\n' "$key" "$best_key" | sort -k1,1n -k2,2n -k3,3n | tail -1)" = "$key" ]; }; then
+  "$voxmatch" mine "$train" --method voxel ${grid[$i]} --min-score 0 --no-maps \
+    --out "$work/run-$i" --force > /dev/null 2>&1
+  read -r threshold recall < <(operating_point "$train" "$work/run-$i")
+  echo "seed 1 setting $i (${grid[$i]}): threshold $threshold, recall $recall at precision 0.95" \
+    >> "$work/grid.log"
+  if awk -v r="$recall" -v b="$best_recall" 'BEGIN {exit !(r > b)}'; then
     best=$i
-    best_key=$key
+    best_recall=$recall
+    best_threshold=$threshold
   fi
+  rm -rf "$work/run-$i"
 done
-echo "Chosen on seed 1 (cluttered): \`${grid[$best]}\`"
+chosen="${grid[$best]} --min-score $best_threshold"
+echo "Chosen on seed 1 (cluttered): \`$chosen\` (recall $best_recall at precision 0.95 there)"
 echo
-echo "| seed | clutter | polygon P / R | polygon R@P0.95 | voxel P / R | voxel R@P0.95 | voxel + tracks P / R | voxel + tracks R@P0.95 |"
-echo "|---:|---|---|---:|---|---:|---|---:|"
-for seed in 101 202; do
+echo "| seed | clutter | polygon P / R | polygon R@P0.95 | previous voxel P / R | chosen voxel P / R | chosen R@P0.95 | chosen + tracks P / R |"
+echo "|---:|---|---|---:|---|---|---:|---|"
+for seed in "${seeds[@]}"; do
   for clutter in cluttered sparse; do
     data=$(simulate "$seed" "$clutter")
     out="$work/test-$seed-$clutter"
-    "$voxmatch" mine "$data" --method polygon --out "$out-polygon" --force > /dev/null
-    "$voxmatch" mine "$data" --method voxel --no-track --no-maps --out "$out-voxel" --force > /dev/null
+    "$voxmatch" mine "$data" --method polygon --out "$out-polygon" --force > /dev/null 2>&1
     # shellcheck disable=SC2086
-    "$voxmatch" mine "$data" --method voxel ${grid[$best]} --no-maps --out "$out-tracks" --force \
-      > /dev/null
+    "$voxmatch" mine "$data" --method voxel $previous --no-track --no-maps --out "$out-previous" \
+      --force > /dev/null 2>&1
+    # shellcheck disable=SC2086
+    "$voxmatch" mine "$data" --method voxel $chosen --no-track --no-maps --out "$out-voxel" \
+      --force > /dev/null 2>&1
+    # shellcheck disable=SC2086
+    "$voxmatch" mine "$data" --method voxel $chosen $tracks --no-maps --out "$out-tracks" \
+      --force > /dev/null 2>&1
     read -r pp pr prp _ < <(score "$data" "$out-polygon")
+    read -r op or _ _ < <(score "$data" "$out-previous")
     read -r vp vr vrp _ < <(score "$data" "$out-voxel")
-    read -r tp tr trp _ < <(score "$data" "$out-tracks")
-    echo "| $seed | $clutter | $pp / $pr | $prp | $vp / $vr | $vrp | $tp / $tr | $trp |"
+    read -r tp tr _ _ < <(score "$data" "$out-tracks")
+    echo "| $seed | $clutter | $pp / $pr | $prp | $op / $or | $vp / $vr | $vrp | $tp / $tr |"
   done
 done
 echo
-echo "Every setting's seed-1 figures: $work/grid.log"
+echo "Every setting's seed-1 operating point: $work/grid.log"

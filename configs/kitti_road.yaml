@@ -23,3 +23,9 @@ voxel:
   track_max_frame_gap: 3
   track_support: 0.8
   min_score: 0.3
+  # The score these settings were chosen with: shared voxels alone, with carving (the home
+  # defaults' agreement factors were chosen on simulated homes, not on roads).
+  carve: true
+  height_agreement_power: 0
+  label_mismatch_factor: 1
+  frame_exclusivity_power: 0

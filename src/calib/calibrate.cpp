@@ -23,6 +23,16 @@ std::string formatAxis(std::size_t i, const std::optional<double>& v) {
 
 }  // namespace
 
+mining::VoxelMinerOptions associationVoxelOptions(mining::VoxelMinerOptions base) {
+  base.min_score = kAssociationMinScore;
+  base.carve = true;
+  base.contact_margin_m = 0.05;
+  base.height_agreement_power = 0.0;
+  base.label_mismatch_factor = 1.0;
+  base.frame_exclusivity_power = 0.0;
+  return base;
+}
+
 void CalibrationOptions::validate() const {
   if (rounds < 1) throw OptionError("rounds", "must be >= 1", std::to_string(rounds));
   if (!std::isfinite(converged_deg) || converged_deg < 0.0) {

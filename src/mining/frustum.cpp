@@ -1,5 +1,7 @@
 #include "voxmatch/mining/frustum.hpp"
 
+#include <utility>
+
 namespace voxmatch::mining {
 
 Frustum makeFrustum(const Camera& camera, const Eigen::Isometry3d& world_from_camera,
@@ -50,6 +52,24 @@ void boundByFloorContact(Frustum& frustum, double floor_z_m, double object_depth
   frustum.contact_normal = normal;
   frustum.contact_limit = normal.dot(contact[0]) + object_depth_m;
   if (near_margin_m) frustum.contact_near_limit = normal.dot(contact[0]) - *near_margin_m;
+}
+
+std::optional<double> heightAtFloorContact(const Frustum& frustum, double floor_z_m) {
+  const Eigen::Vector3d& eye = frustum.eye;
+  if (!(eye.z() > floor_z_m)) return std::nullopt;
+  // rays: top-left, top-right, bottom-right, bottom-left; each top corner above its bottom one.
+  constexpr std::array<std::pair<std::size_t, std::size_t>, 2> kSides = {{{0, 3}, {1, 2}}};
+  double sum = 0.0;
+  for (const auto& [top, bottom] : kSides) {
+    const Eigen::Vector3d& down = frustum.rays[bottom];
+    const Eigen::Vector3d& up = frustum.rays[top];
+    if (!(down.z() < 0.0)) return std::nullopt;
+    const double distance = (floor_z_m - eye.z()) / down.z() * down.head<2>().norm();
+    const double horizontal = up.head<2>().norm();
+    if (!(horizontal > 1e-12)) return std::nullopt;
+    sum += eye.z() + up.z() * distance / horizontal - floor_z_m;
+  }
+  return sum / 2.0;
 }
 
 bool insideBounded(const Frustum& frustum, const FrustumBounds& b, const Eigen::Vector3d& p) {

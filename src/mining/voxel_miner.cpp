@@ -113,7 +113,20 @@ const io::OptionSchema<VoxelMinerOptions>& voxelMinerOptionSchema() {
                       &O::clamping_max));
     add(io::fieldSpec("min_shared", "min-shared", "", "voxel: shared voxels a pair needs",
                       {1.0, kInf}, &O::min_shared));
-    add(io::fieldSpec("min_score", "min-score", "", "voxel: minimum shared / min(voxels)",
+    add(io::fieldSpec("height_agreement_power", "height-agreement-power", "",
+                      "voxel: score factor (lower / higher of the two boxes' heights over their "
+                      "floor contacts) to this power (0: off)",
+                      {0.0, 16.0}, &O::height_agreement_power));
+    add(io::fieldSpec("label_mismatch_factor", "label-mismatch-factor", "",
+                      "voxel: score factor of a pair whose detections' labels differ (1: labels "
+                      "ignored)",
+                      {0.0, 1.0}, &O::label_mismatch_factor));
+    add(io::fieldSpec("frame_exclusivity_power", "frame-exclusivity-power", "",
+                      "voxel: score factor (score / the best score of the detection's candidates "
+                      "in the other's frame) to this power, from both sides (0: off)",
+                      {0.0, 16.0}, &O::frame_exclusivity_power));
+    add(io::fieldSpec("min_score", "min-score", "",
+                      "voxel: minimum score (shared / min(voxels) times the agreement factors)",
                       {0.0, 1.0}, &O::min_score));
     add(io::fieldSpec("track", "track", "",
                       "voxel: link detections of nearby frames into 2D tracks; pairs within a "
@@ -486,6 +499,27 @@ std::vector<Pair> scoreVoxelPairs(const Episode& episode, const VoxelIncidences&
       keep[r] = static_cast<std::uint32_t>(hi - lo) >= need[t];
     }
   }
+  // Each detection's height over its floor contact, where the cross-view factor needs it.
+  std::vector<double> height_of;
+  if (o.height_agreement_power > 0.0 && o.floor_contact) {
+    height_of.assign(n, std::numeric_limits<double>::quiet_NaN());
+    for (std::size_t d = 0; d < n; ++d) {
+      if (borderCut(dets[d].box_px, episode.camera()).bottom) continue;
+      const auto [frustum, bounds] = boundedFrustum(episode, d, o);
+      if (const std::optional<double> h = heightAtFloorContact(frustum, bounds.floor_z_m)) {
+        height_of[d] = *h;
+      }
+    }
+  }
+  const auto agreement = [&](std::uint32_t a, std::uint32_t b) {
+    double factor = dets[a].label == dets[b].label ? 1.0 : o.label_mismatch_factor;
+    if (!height_of.empty() && std::isfinite(height_of[a]) && std::isfinite(height_of[b])) {
+      const double lo = std::min(height_of[a], height_of[b]);
+      const double hi = std::max(height_of[a], height_of[b]);
+      factor *= hi > 0.0 ? std::pow(std::max(lo, 0.0) / hi, o.height_agreement_power) : 1.0;
+    }
+    return factor;
+  };
   // Voxels of each detection: the surviving entries of its column of A.
   std::vector<std::uint32_t> voxels_of(n, 0);
   for (std::size_t r = 0; r < keep.size(); ++r) {
@@ -520,15 +554,46 @@ std::vector<Pair> scoreVoxelPairs(const Episode& episode, const VoxelIncidences&
     p.extra = count;
     return p;
   };
-  std::vector<Pair> pairs;
+  // Candidates: pairs of different tracks with enough shared voxels, and their scores before
+  // the exclusivity factor.
+  struct Candidate {
+    std::uint32_t a, b, count;
+    double score;
+  };
+  std::vector<Candidate> candidates;
   for (const auto& [key, count] : shared) {
     const auto a = static_cast<std::uint32_t>(key >> 32);
     const auto b = static_cast<std::uint32_t>(key & 0xffffffffu);
     if (tracked && track_of[a] == track_of[b]) continue;  // paired below
     if (count < static_cast<std::uint32_t>(o.min_shared)) continue;
-    const double score = static_cast<double>(count) / std::min(voxels_of[a], voxels_of[b]);
+    candidates.push_back(
+        {a, b, count,
+         static_cast<double>(count) / std::min(voxels_of[a], voxels_of[b]) * agreement(a, b)});
+  }
+  // Exclusivity: an object shows at most once in a frame, so a detection's candidates in one
+  // frame compete — each is scaled by (its score / the best of them)^frame_exclusivity_power,
+  // from both of its detections' sides. The best of any frame's candidates is order-free.
+  std::unordered_map<std::uint64_t, double> best_in_frame;
+  const auto slot = [&](std::uint32_t d, std::uint32_t other) {
+    return (static_cast<std::uint64_t>(d) << 32) | frame_of[other];
+  };
+  if (o.frame_exclusivity_power > 0.0) {
+    for (const Candidate& c : candidates) {
+      for (const std::uint64_t k : {slot(c.a, c.b), slot(c.b, c.a)}) {
+        double& best = best_in_frame[k];
+        best = std::max(best, c.score);
+      }
+    }
+  }
+  std::vector<Pair> pairs;
+  for (const Candidate& c : candidates) {
+    double score = c.score;
+    if (o.frame_exclusivity_power > 0.0 && score > 0.0) {
+      score *= std::pow(score / best_in_frame.at(slot(c.a, c.b)), o.frame_exclusivity_power) *
+               std::pow(score / best_in_frame.at(slot(c.b, c.a)), o.frame_exclusivity_power);
+    }
     if (score < o.min_score) continue;
-    pairs.push_back(makePair(a, b, score, count));
+    pairs.push_back(makePair(c.a, c.b, score, c.count));
   }
   if (tracked) {
     // Every two members of a track, with their shared voxels for the record.

@@ -151,6 +151,31 @@ TEST(Frustum, FloorContactBoundsByHand) {
   EXPECT_TRUE(std::isinf(high.contact_limit));
 }
 
+TEST(Frustum, HeightAtFloorContactByHand) {
+  // The camera of FloorContactBoundsByHand: the bottom edge meets the floor 0.5 m ahead. A top
+  // edge 320·0.03/0.5 px below the principal row descends 3 cm over those 0.5 m: 5 cm up there.
+  const Eigen::Isometry3d world_from_camera = pose({0, 0, 0.08}, 0, 0);
+  const double bottom = 240 + 320 * 0.08 / 0.5;
+  const double top = 240 + 320 * 0.03 / 0.5;
+  const Frustum f = makeFrustum(camera(false), world_from_camera, Box{288, top, 352, bottom});
+  const std::optional<double> h = heightAtFloorContact(f, 0.0);
+  ASSERT_TRUE(h.has_value());
+  EXPECT_NEAR(*h, 0.05, 1e-12);
+  // A top edge above the principal row: 0.08 + 0.5 · 40 / 320 = 0.1425 m; a floor 2 cm lower
+  // moves the contact to 0.625 m and adds those 2 cm to every height.
+  const Frustum tall = makeFrustum(camera(false), world_from_camera, Box{288, 200, 352, bottom});
+  EXPECT_NEAR(*heightAtFloorContact(tall, 0.0), 0.1425, 1e-12);
+  EXPECT_NEAR(*heightAtFloorContact(tall, -0.02), 0.02 + 0.08 + 0.625 * 40 / 320, 1e-12);
+  // The same box seen from elsewhere, turned: the height does not depend on the pose.
+  const Frustum turned =
+      makeFrustum(camera(false), pose({3, -2, 0.08}, 1.1, 0), Box{288, 200, 352, bottom});
+  EXPECT_NEAR(*heightAtFloorContact(turned, 0.0), 0.1425, 1e-12);
+  // No contact, no height: a bottom edge above the horizon, an eye below the floor.
+  const Frustum high = makeFrustum(camera(false), world_from_camera, Box{288, 100, 352, 200});
+  EXPECT_FALSE(heightAtFloorContact(high, 0.0).has_value());
+  EXPECT_FALSE(heightAtFloorContact(f, 0.1).has_value());
+}
+
 TEST(Frustum, VoxelsAreOctoMapCells) {
   octomap::OcTree tree(0.02);
   for (const VoxelIndex& v :

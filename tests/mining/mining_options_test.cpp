@@ -70,6 +70,9 @@ TEST(MiningOptions, EveryOptionOfBothMinersIsInTheTable) {
                           "clamping_min",
                           "clamping_max",
                           "min_shared",
+                          "height_agreement_power",
+                          "label_mismatch_factor",
+                          "frame_exclusivity_power",
                           "min_score",
                           "track",
                           "track_min_iou",
@@ -77,7 +80,7 @@ TEST(MiningOptions, EveryOptionOfBothMinersIsInTheTable) {
                           "track_support"}) {
     EXPECT_NE(table.find(key), nullptr) << key;
   }
-  EXPECT_EQ(table.entries().size(), 26u);
+  EXPECT_EQ(table.entries().size(), 29u);
 }
 
 TEST(MiningOptions, TheManifestIsAConfigThatReproducesTheOptions) {

@@ -71,13 +71,18 @@ Episode episodeOf(const std::vector<View>& views) {
 }
 
 // Carving on or off; the floor-contact bound off unless asked for, so that frusta reach to the
-// max depth as the carving scenes need.
+// max depth as the carving scenes need; the score on shared voxels alone (no agreement factor)
+// and a 5 cm contact margin.
 VoxelMinerOptions options(bool carve, bool floor_contact = false) {
   VoxelMinerOptions o;
   o.max_depth_m = 2.0;
   o.carve = carve;
   o.floor_contact = floor_contact;
+  o.contact_margin_m = 0.05;
   o.prob_miss = 0.3;
+  o.height_agreement_power = 0.0;
+  o.label_mismatch_factor = 1.0;
+  o.frame_exclusivity_power = 0.0;
   o.min_score = 0.0;
   return o;
 }
@@ -365,6 +370,89 @@ TEST(VoxelMiner, TrackingJoinsTwoPassesOverOneObjectIn3D) {
   }
 }
 
+// The score of the pair (a, b) in `pairs`; NaN when absent.
+double scoreOf(const std::vector<Pair>& pairs, std::int64_t a, std::int64_t b) {
+  for (const Pair& p : pairs) {
+    if (p.anchor == DetectionId(std::min(a, b)) && p.positive == DetectionId(std::max(a, b))) {
+      return p.score;
+    }
+  }
+  return std::nan("");
+}
+
+// One 10 cm cube at (1, 0) seen from (0.3, -0.1) and, nearer, from (0.6, 0.2).
+Episode oneCubeTwoViews() {
+  return episodeOf({{bodyAt(0.3, -0.1, std::atan2(0.1, 0.7)), {{{1, 0}, 0}}},
+                    {bodyAt(0.6, 0.2, std::atan2(-0.2, 0.4)), {{{1, 0}, 0}}}});
+}
+
+TEST(VoxelMiner, HeightAgreementScalesAPairByItsHeightRatioToThePower) {
+  // The second box's top edge 8 px low (a detector's jitter): a lower height from that view.
+  const Episode exact = oneCubeTwoViews();
+  std::vector<Detection> dets = exact.detections();
+  dets[1].box_px.y_min += 8;
+  const Episode e("e", exact.camera(), exact.frames(), dets);
+  VoxelMinerOptions o = options(false, true);
+  const double plain = scoreOf(VoxelMiner(o).mineEpisode(e), 0, 1);
+  ASSERT_GT(plain, 0.0) << "the two views must share voxels";
+  std::vector<double> height;
+  for (const Detection& d : e.detections()) {
+    const Frustum f =
+        makeFrustum(e.camera(), e.worldFromCamera(e.frames()[d.frame_id.value()]), d.box_px);
+    height.push_back(*heightAtFloorContact(f, 0.0));
+  }
+  // The cube's top is at the camera's 10 cm, so its top edge lies on the horizon: exactly the
+  // cube's height from any distance. The lowered edge gives less.
+  EXPECT_NEAR(height[0], 0.1, 1e-9);
+  EXPECT_LT(height[1], 0.1 - 1e-3);
+  EXPECT_GT(height[1], 0.05);
+  const double ratio = std::min(height[0], height[1]) / std::max(height[0], height[1]);
+  o.height_agreement_power = 3;
+  EXPECT_NEAR(scoreOf(VoxelMiner(o).mineEpisode(e), 0, 1), plain * std::pow(ratio, 3), 1e-12);
+  // Without the floor-contact bound there is no contact, so no height and no factor.
+  VoxelMinerOptions unbounded = options(false, false);
+  const double free_plain = scoreOf(VoxelMiner(unbounded).mineEpisode(e), 0, 1);
+  unbounded.height_agreement_power = 3;
+  EXPECT_EQ(scoreOf(VoxelMiner(unbounded).mineEpisode(e), 0, 1), free_plain);
+}
+
+TEST(VoxelMiner, LabelMismatchScalesAPairByItsFactor) {
+  const Episode same = oneCubeTwoViews();
+  std::vector<Detection> dets = same.detections();
+  dets[1].label = "sock";
+  const Episode differ("e", same.camera(), same.frames(), dets);
+  VoxelMinerOptions o = options(false, true);
+  const double plain = scoreOf(VoxelMiner(o).mineEpisode(same), 0, 1);
+  EXPECT_EQ(scoreOf(VoxelMiner(o).mineEpisode(differ), 0, 1), plain);  // factor 1: ignored
+  o.label_mismatch_factor = 0.25;
+  EXPECT_NEAR(scoreOf(VoxelMiner(o).mineEpisode(differ), 0, 1), 0.25 * plain, 1e-15);
+  EXPECT_EQ(scoreOf(VoxelMiner(o).mineEpisode(same), 0, 1), plain);
+  o.label_mismatch_factor = 0.0;
+  o.min_score = 1e-9;
+  EXPECT_TRUE(std::isnan(scoreOf(VoxelMiner(o).mineEpisode(differ), 0, 1)));
+}
+
+TEST(VoxelMiner, FrameExclusivityKeepsTheBestCandidateOfAFrameAndScalesTheOthers) {
+  // View 0 looks along +x at cube A (1, 0), with cube B (1.3, 0) behind it in its frustum; view
+  // 1 sees both side by side from (1.15, -1). Detection 0's candidates in frame 1 compete.
+  const Episode e = episodeOf({{bodyAt(0, 0, 0), {{{1, 0}, 0}}},
+                               {bodyAt(1.15, -1, M_PI / 2), {{{1, 0}, 0}, {{1.3, 0}, 1}}}});
+  VoxelMinerOptions o = options(false, false);
+  const auto plain = VoxelMiner(o).mineEpisode(e);
+  const double s1 = scoreOf(plain, 0, 1);
+  const double s2 = scoreOf(plain, 0, 2);
+  ASSERT_GT(s1, 0.0);
+  ASSERT_GT(s2, 0.0);
+  ASSERT_NE(s1, s2);
+  o.frame_exclusivity_power = 2;
+  const auto exclusive = VoxelMiner(o).mineEpisode(e);
+  const double best = std::max(s1, s2);
+  // Detection 0 sees both in frame 1; detections 1 and 2 each see only detection 0 in frame 0.
+  EXPECT_NEAR(scoreOf(exclusive, 0, 1), s1 * std::pow(s1 / best, 2), 1e-15);
+  EXPECT_NEAR(scoreOf(exclusive, 0, 2), s2 * std::pow(s2 / best, 2), 1e-15);
+  EXPECT_EQ(std::max(scoreOf(exclusive, 0, 1), scoreOf(exclusive, 0, 2)), best);
+}
+
 TEST(VoxelMinerOptions, ValidateRejectsBadValues) {
   EXPECT_NO_THROW(VoxelMinerOptions().validate());
   const auto rejects = [](auto change, const std::string& field) {
@@ -389,6 +477,13 @@ TEST(VoxelMinerOptions, ValidateRejectsBadValues) {
   rejects([](VoxelMinerOptions& o) { o.max_object_height_m = 0; }, "max_object_height_m");
   rejects([](VoxelMinerOptions& o) { o.max_object_depth_m = 0; }, "max_object_depth_m");
   rejects([](VoxelMinerOptions& o) { o.contact_margin_m = -0.01; }, "contact_margin_m");
+  rejects([](VoxelMinerOptions& o) { o.height_agreement_power = -1; }, "height_agreement_power");
+  rejects([](VoxelMinerOptions& o) { o.height_agreement_power = 17; }, "height_agreement_power");
+  rejects([](VoxelMinerOptions& o) { o.label_mismatch_factor = 1.5; }, "label_mismatch_factor");
+  rejects([](VoxelMinerOptions& o) { o.label_mismatch_factor = std::nan(""); },
+          "label_mismatch_factor");
+  rejects([](VoxelMinerOptions& o) { o.frame_exclusivity_power = -0.5; },
+          "frame_exclusivity_power");
   rejects([](VoxelMinerOptions& o) { o.track_support = 0; }, "track_support");
   rejects([](VoxelMinerOptions& o) { o.track_support = 1.01; }, "track_support");
   rejects([](VoxelMinerOptions& o) { o.tracker.min_iou = -1; }, "track_min_iou");
@@ -438,6 +533,7 @@ TEST(VoxelMiner, CarvingCountsEqualThePlainLoopOverFramesAndVoxels) {
     for (const double voxel_size : {0.02, 0.05}) {
       VoxelMinerOptions o;
       o.voxel_size_m = voxel_size;
+      o.carve = true;
       const VoxelIncidences table = enumerateIncidences(episode, o);
       const std::vector<std::uint32_t> misses = carveMisses(episode, table, o);
       EXPECT_EQ(misses, referenceMisses(episode, table, o)) << home << " " << voxel_size;

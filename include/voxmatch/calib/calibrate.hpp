@@ -19,8 +19,16 @@
 #include "voxmatch/calib/extrinsic_refiner.hpp"
 #include "voxmatch/core/episode.hpp"
 #include "voxmatch/mining/miner.hpp"
+#include "voxmatch/mining/voxel_miner.hpp"
 
 namespace voxmatch::calib {
+
+/// The voxel miner's options for the associations a calibration uses, on top of `base` (a
+/// config's or the defaults): min_score kAssociationMinScore, and the score on shared voxels
+/// alone with carving on and a 5 cm contact margin — no height, label or exclusivity factor
+/// (docs/calibration.md was measured with these). `voxmatch calibrate` starts from them.
+[[nodiscard]] mining::VoxelMinerOptions associationVoxelOptions(
+    mining::VoxelMinerOptions base = {});
 
 struct CalibrationOptions {
   RefinerOptions refiner;

@@ -69,6 +69,14 @@ struct Frustum {
 void boundByFloorContact(Frustum& frustum, double floor_z_m, double object_depth_m,
                          std::optional<double> near_margin_m = std::nullopt);
 
+/// How high the box's top edge stands above the floor z = floor_z_m over the box's floor
+/// contact: on each side of the box, the ray through the top corner taken at the horizontal
+/// distance at which the ray through the bottom corner below it meets the floor; the mean of
+/// the two sides. For an object resting on the floor whose top and bottom the box spans, this
+/// is its height as seen from that view, in metres. nullopt where boundByFloorContact finds no
+/// contact (a bottom ray that does not descend, an eye not above the floor).
+[[nodiscard]] std::optional<double> heightAtFloorContact(const Frustum& frustum, double floor_z_m);
+
 /// Whether a point lies inside the frustum and the bounds — the brute-force predicate.
 [[nodiscard]] bool insideBounded(const Frustum& frustum, const FrustumBounds& bounds,
                                  const Eigen::Vector3d& p);

@@ -14,7 +14,8 @@
 // 4. Shared voxels between detections of different frames are the entries of AᵀA for the
 //    surviving voxel × detection incidence matrix A (counted exactly, per voxel); a pair's
 //    score is shared / min(voxels of either detection), with voxels of a detection the
-//    surviving entries of its column.
+//    surviving entries of its column, times the pair's cross-view consistency factors
+//    (height agreement, label agreement, exclusivity within a frame: VoxelMinerOptions).
 // With `track` on, a 2D tracker (tracker.hpp) first links detections of nearby frames into
 // tracks. Every two members of a track become a pair of score 1; a voxel counts for a member
 // only when at least ceil(track_support · n) of its track's n members contain it, so that a
@@ -54,8 +55,10 @@ struct VoxelMinerOptions {
   /// only the far bound.
   bool floor_contact = true;
   double max_object_depth_m = 0.25;
-  double contact_margin_m = 0.05;
-  bool carve = true;
+  double contact_margin_m = 0.1;
+  /// Space carving (stage 2). Off by default: a frame's missing box is evidence that a voxel is
+  /// free only as far as the detector fires on what it sees (docs/method.md).
+  bool carve = false;
   // OctoMap's sensor model. prob_hit, the threshold and the clamping are OctoMap's defaults;
   // prob_miss is weaker than OctoMap's 0.4 because a detector misses most objects in most
   // frames that see them (the simulator's fires in about one of five), so a frame without a
@@ -65,9 +68,26 @@ struct VoxelMinerOptions {
   double occupancy_threshold = 0.5;
   double clamping_min = 0.1192;
   double clamping_max = 0.971;
-  int min_shared = 1;      ///< shared voxels a pair needs
-  double min_score = 0.3;  ///< shared / min(voxels of either) a pair needs
-  int min_frame_gap = 0;   ///< as in polygon matching
+  int min_shared = 1;  ///< shared voxels a pair needs
+  /// Cross-view consistency of a pair, as factors on its voxel score (shared / min(voxels of
+  /// either)). Height: each detection with a floor contact (floor_contact on, its bottom not
+  /// cut by the image border) estimates its object's height from its box's top edge over that
+  /// contact (heightAtFloorContact); a pair whose two estimates are h_lo ≤ h_hi gets the factor
+  /// (h_lo / h_hi)^height_agreement_power — one physical object has one height from any view,
+  /// two neighbours seldom do. 0 turns it off; a pair with an estimate missing gets 1.
+  double height_agreement_power = 4.0;
+  /// Labels: a pair whose two detections carry different labels gets this factor (1: labels
+  /// ignored, 0: such pairs dropped).
+  double label_mismatch_factor = 0.1;
+  /// Exclusivity: one object shows at most once in a frame, so the candidates that pair one
+  /// detection with several detections of another frame compete. Each candidate's score
+  /// (after the factors above) is multiplied by (score / best)^frame_exclusivity_power, best
+  /// being the highest score among that detection's candidates in that frame, once from each
+  /// of its two detections' sides; the best candidate keeps its score. 0 turns it off. Pairs
+  /// within a track (score 1) are not candidates.
+  double frame_exclusivity_power = 4.0;
+  double min_score = 0.06;  ///< the score (voxel score times the factors) a pair needs
+  int min_frame_gap = 0;    ///< as in polygon matching
   /// Temporal continuity: link detections into 2D tracks (tracker.hpp), pair every two members
   /// of a track with score 1, and score voxels only between tracks (see the top of this file).
   bool track = false;
@@ -80,7 +100,9 @@ struct VoxelMinerOptions {
   /// voxel size not in (0, 1] m, near negative, max depth not in (0, 100] m, slab height,
   /// object depth not positive, contact margin negative, prob_hit not in (0.5, 1), prob_miss
   /// not in (0, 0.5), threshold and clamping not in (0, 1), min_shared < 1, min_score not in
-  /// [0, 1], min_frame_gap < 0, track_support not in (0, 1], the tracker's options
+  /// [0, 1], height_agreement_power or frame_exclusivity_power not in [0, 16],
+  /// label_mismatch_factor not in [0, 1],
+  /// min_frame_gap < 0, track_support not in (0, 1], the tracker's options
   /// (TrackerOptions::validate) — and when near is not below max depth or the clamping is not
   /// ordered around the threshold.
   void validate() const;
