@@ -286,7 +286,7 @@ int runCompare(const CompareArgs& args) {
           set("method", setting.method);
           set("max_depth_m", io::formatDouble(setting.max_depth_m));
           if (setting.voxel_size_m) set("voxel_size_m", io::formatDouble(*setting.voxel_size_m));
-          if (setting.carve && !*setting.carve) set("carve", "false");
+          if (setting.carve) set("carve", *setting.carve ? "true" : "false");
           table.validateNamingTheFile([&] { job.options.validate(); });
         });
         ++done;
@@ -397,7 +397,7 @@ void registerCompare(CLI::App& app, Runner& runner) {
                   "max depths, m: a list (0.5,0.7) or START:STOP:STEP (0.5:1.0:0.1); default 0.7");
   sub->add_option("--voxel-sizes", args->voxel_sizes,
                   "voxel edges, m, for the voxel miner: a list or range (default 0.02)");
-  sub->add_option("--carve", args->carve, "voxel carving: on (default), off or both");
+  sub->add_option("--carve", args->carve, "voxel carving: on, off (default, as mine) or both");
   sub->add_option("--clutter", args->clutter,
                   "presets: comma-separated clutter levels (sparse, normal, cluttered, mixed)");
   sub->add_option("--seed", args->seed, "presets: random seed");

@@ -19,6 +19,7 @@
 
 #include "voxmatch/eval/metrics.hpp"
 #include "voxmatch/eval/plot.hpp"
+#include "voxmatch/mining/voxel_miner.hpp"
 
 namespace voxmatch::eval {
 
@@ -43,7 +44,7 @@ struct StudyGrid {
   std::vector<std::string> methods = {"polygon", "voxel"};
   std::vector<double> max_depths_m = {0.7};
   std::vector<double> voxel_sizes_m = {0.02};
-  std::vector<bool> carve = {true};
+  std::vector<bool> carve = {mining::VoxelMinerOptions{}.carve};  ///< the miner's default
 
   /// Throws OptionError naming the list: empty, a repeat, an unknown method, a max depth
   /// outside (0, 100] m or a voxel size outside (0, 1] m.
