@@ -4,10 +4,10 @@
 # seeds 101, 202, 303, 404 and 505 at both clutter levels, at the paper's 0.7 m, beside polygon
 # matching (its defaults).
 #
-# The grid: carving on or off, contact_margin_m, height_agreement_power, label_mismatch_factor
-# and frame_exclusivity_power. Each setting is mined once with min_score 0; its operating point is
+# The grid: carving on or off, contact_margin_m, height_agreement_power, label_mismatch_factor,
+# frame_exclusivity_power and neighbourhood_agreement_power. Each setting is mined once with min_score 0; its operating point is
 # the score threshold of highest recall whose precision on seed 1 reaches 0.95 (from
-# evaluate's precision-recall curve), rounded up to 0.01. The setting with the highest recall
+# evaluate's precision-recall curve), rounded up to two significant digits. The setting with the highest recall
 # there is chosen, with that threshold as its min_score. The held-out homes are mined with the
 # chosen setting and with the previous defaults (no agreement factors, carving on, margin
 # 0.05, min_score 0.3), and with the chosen setting plus tracks (gap 10, support 0.5).
@@ -23,7 +23,7 @@ mkdir -p "$work"
 work=$(cd "$work" && pwd)
 depth=0.7
 seeds=(101 202 303 404 505)
-previous="--carve --contact-margin 0.05 --height-agreement-power 0 --label-mismatch-factor 1 --frame-exclusivity-power 0 --min-score 0.3"
+previous="--carve --contact-margin 0.05 --height-agreement-power 0 --label-mismatch-factor 1 --frame-exclusivity-power 0 --neighbourhood-agreement-power 0 --min-score 0.3"
 tracks="--track --track-max-frame-gap 10 --track-support 0.5"
 grid=()
 for carve in --carve --no-carve; do
@@ -31,7 +31,9 @@ for carve in --carve --no-carve; do
     for power in 0 4; do
       for label in 1 0.1; do
         for exclusivity in 0 4; do
-          grid+=("$carve --contact-margin $margin --height-agreement-power $power --label-mismatch-factor $label --frame-exclusivity-power $exclusivity")
+          for neighbourhood in 0 2; do
+            grid+=("$carve --contact-margin $margin --height-agreement-power $power --label-mismatch-factor $label --frame-exclusivity-power $exclusivity --neighbourhood-agreement-power $neighbourhood")
+          done
         done
       done
     done
@@ -48,7 +50,7 @@ score() {  # dataset, run folder: precision recall recall_at_precision average_p
     awk -F, '{v[$1] = $2} END {printf "%.3f %.3f %.3f %.3f\n", v["precision"], v["recall"],
               v["recall_at_precision"], v["average_precision"]}'
 }
-operating_point() {  # dataset, run folder: threshold (rounded up to 0.01) and its recall
+operating_point() {  # dataset, run folder: threshold (rounded up to 2 digits) and its recall
   "$voxmatch" evaluate "$1" --pairs "$2/pairs.csv" --max-depth "$depth" --json |
     python3 -c '
 import json, math, sys
@@ -57,7 +59,9 @@ best = max((p for p in curve if p["precision"] >= 0.95), key=lambda p: p["recall
 if best is None:
     print("1.00 0.000")
 else:
-    print("%.2f %.3f" % (math.ceil(best["threshold"] * 100 - 1e-9) / 100, best["recall"]))'
+    t = best["threshold"]
+    step = 10.0 ** (math.floor(math.log10(t)) - 1) if t > 0 else 1.0
+    print("%.2g %.3f" % (math.ceil(t / step - 1e-9) * step, best["recall"]))'
 }
 train=$(simulate 1 cluttered 20)
 best=-1

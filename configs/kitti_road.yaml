@@ -29,3 +29,4 @@ voxel:
   height_agreement_power: 0
   label_mismatch_factor: 1
   frame_exclusivity_power: 0
+  neighbourhood_agreement_power: 0

@@ -9,6 +9,7 @@
 #include <cstdio>
 #include <limits>
 #include <stdexcept>
+#include <tuple>
 #include <unordered_map>
 
 #include "shared_options.hpp"
@@ -125,6 +126,10 @@ const io::OptionSchema<VoxelMinerOptions>& voxelMinerOptionSchema() {
                       "voxel: score factor (score / the best score of the detection's candidates "
                       "in the other's frame) to this power, from both sides (0: off)",
                       {0.0, 16.0}, &O::frame_exclusivity_power));
+    add(io::fieldSpec("neighbourhood_agreement_power", "neighbourhood-agreement-power", "",
+                      "voxel: score factor (weighted Dice overlap of the two detections' "
+                      "neighbourhoods among the candidate pairs) to this power (0: off)",
+                      {0.0, 16.0}, &O::neighbourhood_agreement_power));
     add(io::fieldSpec("min_score", "min-score", "",
                       "voxel: minimum score (shared / min(voxels) times the agreement factors)",
                       {0.0, 1.0}, &O::min_score));
@@ -585,15 +590,56 @@ std::vector<Pair> scoreVoxelPairs(const Episode& episode, const VoxelIncidences&
       }
     }
   }
+  for (Candidate& c : candidates) {
+    if (o.frame_exclusivity_power > 0.0 && c.score > 0.0) {
+      c.score *= std::pow(c.score / best_in_frame.at(slot(c.a, c.b)), o.frame_exclusivity_power) *
+                 std::pow(c.score / best_in_frame.at(slot(c.b, c.a)), o.frame_exclusivity_power);
+    }
+  }
+  // Neighbourhood agreement: the weighted Dice overlap of the two detections' neighbourhoods in
+  // the candidate graph (edge weights: the scores so far), the pair's own edge counted on both
+  // sides. Candidates and neighbours in index order, so that every sum has one order.
+  if (o.neighbourhood_agreement_power > 0.0) {
+    std::sort(candidates.begin(), candidates.end(), [](const Candidate& x, const Candidate& y) {
+      return std::tie(x.a, x.b) < std::tie(y.a, y.b);
+    });
+    std::vector<std::vector<std::pair<std::uint32_t, double>>> neighbours(n);
+    for (const Candidate& c : candidates) {
+      neighbours[c.a].emplace_back(c.b, c.score);
+      neighbours[c.b].emplace_back(c.a, c.score);
+    }
+    std::vector<double> weight_of(n, 0.0);
+    for (std::size_t d = 0; d < n; ++d) {
+      std::sort(neighbours[d].begin(), neighbours[d].end());
+      for (const auto& [other, w] : neighbours[d]) weight_of[d] += w;
+    }
+    std::vector<double> agreed(candidates.size());
+    for (std::size_t k = 0; k < candidates.size(); ++k) {
+      const Candidate& c = candidates[k];
+      const auto& x = neighbours[c.a];
+      const auto& y = neighbours[c.b];
+      double common = 0.0;
+      for (std::size_t i = 0, j = 0; i < x.size() && j < y.size();) {
+        if (x[i].first < y[j].first) {
+          ++i;
+        } else if (y[j].first < x[i].first) {
+          ++j;
+        } else {
+          common += std::min(x[i].second, y[j].second);
+          ++i;
+          ++j;
+        }
+      }
+      const double total = weight_of[c.a] + weight_of[c.b] + 2.0 * c.score;
+      const double dice = total > 0.0 ? 2.0 * (common + c.score) / total : 0.0;
+      agreed[k] = c.score * std::pow(dice, o.neighbourhood_agreement_power);
+    }
+    for (std::size_t k = 0; k < candidates.size(); ++k) candidates[k].score = agreed[k];
+  }
   std::vector<Pair> pairs;
   for (const Candidate& c : candidates) {
-    double score = c.score;
-    if (o.frame_exclusivity_power > 0.0 && score > 0.0) {
-      score *= std::pow(score / best_in_frame.at(slot(c.a, c.b)), o.frame_exclusivity_power) *
-               std::pow(score / best_in_frame.at(slot(c.b, c.a)), o.frame_exclusivity_power);
-    }
-    if (score < o.min_score) continue;
-    pairs.push_back(makePair(c.a, c.b, score, c.count));
+    if (c.score < o.min_score) continue;
+    pairs.push_back(makePair(c.a, c.b, c.score, c.count));
   }
   if (tracked) {
     // Every two members of a track, with their shared voxels for the record.

@@ -73,6 +73,7 @@ TEST(MiningOptions, EveryOptionOfBothMinersIsInTheTable) {
                           "height_agreement_power",
                           "label_mismatch_factor",
                           "frame_exclusivity_power",
+                          "neighbourhood_agreement_power",
                           "min_score",
                           "track",
                           "track_min_iou",
@@ -80,7 +81,7 @@ TEST(MiningOptions, EveryOptionOfBothMinersIsInTheTable) {
                           "track_support"}) {
     EXPECT_NE(table.find(key), nullptr) << key;
   }
-  EXPECT_EQ(table.entries().size(), 29u);
+  EXPECT_EQ(table.entries().size(), 30u);
 }
 
 TEST(MiningOptions, TheManifestIsAConfigThatReproducesTheOptions) {

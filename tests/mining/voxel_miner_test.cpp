@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <map>
 #include <set>
 
 #include "test_util.hpp"
@@ -83,6 +84,7 @@ VoxelMinerOptions options(bool carve, bool floor_contact = false) {
   o.height_agreement_power = 0.0;
   o.label_mismatch_factor = 1.0;
   o.frame_exclusivity_power = 0.0;
+  o.neighbourhood_agreement_power = 0.0;
   o.min_score = 0.0;
   return o;
 }
@@ -432,11 +434,15 @@ TEST(VoxelMiner, LabelMismatchScalesAPairByItsFactor) {
   EXPECT_TRUE(std::isnan(scoreOf(VoxelMiner(o).mineEpisode(differ), 0, 1)));
 }
 
+// View 0 looks along +x at cube A (1, 0), with cube B (1.3, 0) behind it in its frustum; view 1
+// sees both side by side from (1.15, -1): detection 0 has two candidates in frame 1.
+Episode oneViewOfTwoCubesInARow() {
+  return episodeOf({{bodyAt(0, 0, 0), {{{1, 0}, 0}}},
+                    {bodyAt(1.15, -1, M_PI / 2), {{{1, 0}, 0}, {{1.3, 0}, 1}}}});
+}
+
 TEST(VoxelMiner, FrameExclusivityKeepsTheBestCandidateOfAFrameAndScalesTheOthers) {
-  // View 0 looks along +x at cube A (1, 0), with cube B (1.3, 0) behind it in its frustum; view
-  // 1 sees both side by side from (1.15, -1). Detection 0's candidates in frame 1 compete.
-  const Episode e = episodeOf({{bodyAt(0, 0, 0), {{{1, 0}, 0}}},
-                               {bodyAt(1.15, -1, M_PI / 2), {{{1, 0}, 0}, {{1.3, 0}, 1}}}});
+  const Episode e = oneViewOfTwoCubesInARow();
   VoxelMinerOptions o = options(false, false);
   const auto plain = VoxelMiner(o).mineEpisode(e);
   const double s1 = scoreOf(plain, 0, 1);
@@ -451,6 +457,63 @@ TEST(VoxelMiner, FrameExclusivityKeepsTheBestCandidateOfAFrameAndScalesTheOthers
   EXPECT_NEAR(scoreOf(exclusive, 0, 1), s1 * std::pow(s1 / best, 2), 1e-15);
   EXPECT_NEAR(scoreOf(exclusive, 0, 2), s2 * std::pow(s2 / best, 2), 1e-15);
   EXPECT_EQ(std::max(scoreOf(exclusive, 0, 1), scoreOf(exclusive, 0, 2)), best);
+}
+
+TEST(VoxelMiner, NeighbourhoodAgreementIsTheWeightedDiceOfThePairsNeighbourhoods) {
+  // Candidates 0-1 (s) and 0-2 (t); 1 and 2 share a frame, so they are no pair. Neighbourhood
+  // sums: S0 = s + t, S1 = s, S2 = t, no common neighbour: D(0, 1) = 2s / (S0 + S1 + 2s).
+  const Episode e = oneViewOfTwoCubesInARow();
+  VoxelMinerOptions o = options(false, false);
+  const auto plain = VoxelMiner(o).mineEpisode(e);
+  ASSERT_EQ(plain.size(), 2u);
+  const double s = scoreOf(plain, 0, 1);
+  const double t = scoreOf(plain, 0, 2);
+  o.neighbourhood_agreement_power = 1.5;
+  const auto agreed = VoxelMiner(o).mineEpisode(e);
+  EXPECT_NEAR(scoreOf(agreed, 0, 1), s * std::pow(2 * s / (4 * s + t), 1.5), 1e-15);
+  EXPECT_NEAR(scoreOf(agreed, 0, 2), t * std::pow(2 * t / (4 * t + s), 1.5), 1e-15);
+  // A pair whose detections have no other match: S_a = S_b = s, D = 2s / 4s = 1/2.
+  const Episode lone = oneCubeTwoViews();
+  VoxelMinerOptions bounded = options(false, true);
+  const double alone = scoreOf(VoxelMiner(bounded).mineEpisode(lone), 0, 1);
+  bounded.neighbourhood_agreement_power = 3;
+  EXPECT_DOUBLE_EQ(scoreOf(VoxelMiner(bounded).mineEpisode(lone), 0, 1), alone / 8);
+}
+
+TEST(VoxelMiner, NeighbourhoodAgreementOnAHomeEqualsItsDefinition) {
+  // On a simulated home, every pair's score is its plain score times D^2, with D computed from
+  // the plain pairs by the definition (VoxelMinerOptions::neighbourhood_agreement_power).
+  const Episode e = sim::simulateHome(sim::SimulatorOptions::preset(sim::Preset::kTiny), 0).episode;
+  VoxelMinerOptions o;
+  o.neighbourhood_agreement_power = 0.0;
+  o.min_score = 0.0;
+  const auto plain = VoxelMiner(o).mineEpisode(e);
+  ASSERT_GT(plain.size(), 20u);
+  std::map<std::int64_t, std::map<std::int64_t, double>> graph;
+  for (const Pair& p : plain) {
+    graph[p.anchor.value()][p.positive.value()] = p.score;
+    graph[p.positive.value()][p.anchor.value()] = p.score;
+  }
+  const auto sum = [&](std::int64_t d) {
+    double total = 0.0;
+    for (const auto& [other, w] : graph[d]) total += w;
+    return total;
+  };
+  o.neighbourhood_agreement_power = 2.0;
+  const auto agreed = VoxelMiner(o).mineEpisode(e);
+  ASSERT_EQ(agreed.size(), plain.size());
+  for (std::size_t k = 0; k < plain.size(); ++k) {
+    const std::int64_t a = plain[k].anchor.value();
+    const std::int64_t b = plain[k].positive.value();
+    double common = 0.0;
+    for (const auto& [c, w] : graph[a]) {
+      const auto it = graph[b].find(c);
+      if (it != graph[b].end()) common += std::min(w, it->second);
+    }
+    const double s = plain[k].score;
+    const double dice = 2 * (common + s) / (sum(a) + sum(b) + 2 * s);
+    EXPECT_NEAR(agreed[k].score, s * dice * dice, 1e-12) << a << " " << b;
+  }
 }
 
 TEST(VoxelMinerOptions, ValidateRejectsBadValues) {
@@ -484,6 +547,8 @@ TEST(VoxelMinerOptions, ValidateRejectsBadValues) {
           "label_mismatch_factor");
   rejects([](VoxelMinerOptions& o) { o.frame_exclusivity_power = -0.5; },
           "frame_exclusivity_power");
+  rejects([](VoxelMinerOptions& o) { o.neighbourhood_agreement_power = 16.5; },
+          "neighbourhood_agreement_power");
   rejects([](VoxelMinerOptions& o) { o.track_support = 0; }, "track_support");
   rejects([](VoxelMinerOptions& o) { o.track_support = 1.01; }, "track_support");
   rejects([](VoxelMinerOptions& o) { o.tracker.min_iou = -1; }, "track_min_iou");

@@ -15,7 +15,8 @@
 //    surviving voxel × detection incidence matrix A (counted exactly, per voxel); a pair's
 //    score is shared / min(voxels of either detection), with voxels of a detection the
 //    surviving entries of its column, times the pair's cross-view consistency factors
-//    (height agreement, label agreement, exclusivity within a frame: VoxelMinerOptions).
+//    (height agreement, label agreement, exclusivity within a frame, neighbourhood agreement:
+//    VoxelMinerOptions).
 // With `track` on, a 2D tracker (tracker.hpp) first links detections of nearby frames into
 // tracks. Every two members of a track become a pair of score 1; a voxel counts for a member
 // only when at least ceil(track_support · n) of its track's n members contain it, so that a
@@ -86,8 +87,15 @@ struct VoxelMinerOptions {
   /// of its two detections' sides; the best candidate keeps its score. 0 turns it off. Pairs
   /// within a track (score 1) are not candidates.
   double frame_exclusivity_power = 4.0;
-  double min_score = 0.06;  ///< the score (voxel score times the factors) a pair needs
-  int min_frame_gap = 0;    ///< as in polygon matching
+  /// Neighbourhood agreement: views of one object share their other matches. With the scores
+  /// after the factors above as edge weights of the graph of candidate pairs (S_d: the sum of
+  /// detection d's), a pair (a, b) of score s gets the factor D^neighbourhood_agreement_power,
+  /// D = 2 (s + Σ_c min(s_ac, s_bc)) / (S_a + S_b + 2 s) over the detections c paired with
+  /// both: in (0, 1), ½ when neither has another match, near 1 when they share many matches.
+  /// 0 turns it off.
+  double neighbourhood_agreement_power = 2.0;
+  double min_score = 0.0015;  ///< the score (voxel score times the factors) a pair needs
+  int min_frame_gap = 0;      ///< as in polygon matching
   /// Temporal continuity: link detections into 2D tracks (tracker.hpp), pair every two members
   /// of a track with score 1, and score voxels only between tracks (see the top of this file).
   bool track = false;
@@ -100,7 +108,8 @@ struct VoxelMinerOptions {
   /// voxel size not in (0, 1] m, near negative, max depth not in (0, 100] m, slab height,
   /// object depth not positive, contact margin negative, prob_hit not in (0.5, 1), prob_miss
   /// not in (0, 0.5), threshold and clamping not in (0, 1), min_shared < 1, min_score not in
-  /// [0, 1], height_agreement_power or frame_exclusivity_power not in [0, 16],
+  /// [0, 1], height_agreement_power, frame_exclusivity_power or
+  /// neighbourhood_agreement_power not in [0, 16],
   /// label_mismatch_factor not in [0, 1],
   /// min_frame_gap < 0, track_support not in (0, 1], the tracker's options
   /// (TrackerOptions::validate) — and when near is not below max depth or the clamping is not
