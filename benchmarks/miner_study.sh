@@ -16,7 +16,7 @@ declare -A variants=(
   [polygon]="--method polygon"
   [voxel]="--method voxel --no-maps"
   [voxel-carve]="--method voxel --no-maps --carve"
-  [voxel-no-agreement]="--method voxel --no-maps --height-agreement-power 0 --label-mismatch-factor 1 --frame-exclusivity-power 0 --min-score 0.3"
+  [voxel-no-agreement]="--method voxel --no-maps --height-agreement-power 0 --label-mismatch-factor 1 --frame-exclusivity-power 0 --neighbourhood-agreement-power 0 --min-score 0.3"
   [voxel-no-contact]="--method voxel --no-maps --no-contact"
 )
 order=(polygon voxel voxel-carve voxel-no-agreement voxel-no-contact)
