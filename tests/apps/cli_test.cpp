@@ -407,6 +407,56 @@ TEST(Cli, MineWritesARunManifestThatEvaluateAndMineReadBack) {
                                           "different max depths: give one (0.9, 0.7)"));
 }
 
+TEST(Cli, MinesWithTheAgreementFactorsAndRejectsBadOnes) {
+  TempDir dir;
+  const auto data = dir / "sim";
+  ASSERT_EQ(run("simulate --preset tiny --clutter cluttered --out " + data.string(), dir).exit_code,
+            0);
+  const auto mine = [&](const std::string& options, const std::string& out) {
+    return run("mine " + data.string() + " --method voxel --no-maps" + options + " --out " +
+                   (dir / out).string(),
+               dir);
+  };
+  Result r = mine("", "defaults");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const std::string manifest = test::readText(dir / "defaults" / "run.yaml");
+  for (const char* line :
+       {"\n  height_agreement_power: 4\n", "\n  label_mismatch_factor: 0.1\n",
+        "\n  frame_exclusivity_power: 4\n", "\n  neighbourhood_agreement_power: 2\n",
+        "\n  min_score: 0.0015\n", "\n  carve: false\n"}) {
+    EXPECT_THAT(manifest, ::testing::HasSubstr(line));
+  }
+  // Without the factors, at min_score 0, the candidates are the same pairs with other scores.
+  const std::string off =
+      " --height-agreement-power 0 --label-mismatch-factor 1 --frame-exclusivity-power 0"
+      " --neighbourhood-agreement-power 0 --min-score 0";
+  ASSERT_EQ(mine(off, "plain").exit_code, 0);
+  ASSERT_EQ(mine(" --min-score 0", "agreed").exit_code, 0);
+  const std::string plain = test::readText(dir / "plain" / "pairs.csv");
+  const std::string agreed = test::readText(dir / "agreed" / "pairs.csv");
+  EXPECT_EQ(lines(plain), lines(agreed));
+  EXPECT_NE(plain, agreed);
+  // Bad values: one line naming the option, nothing written.
+  for (const auto& [options, message] : std::vector<std::pair<std::string, std::string>>{
+           {" --height-agreement-power 17", "option --height-agreement-power: must be in [0, 16]"},
+           {" --label-mismatch-factor -0.1", "option --label-mismatch-factor: must be in [0, 1]"},
+           {" --frame-exclusivity-power nan", "--frame-exclusivity-power"},
+           {" --neighbourhood-agreement-power -1",
+            "option --neighbourhood-agreement-power: must be in [0, 16]"}}) {
+    r = mine(options, "bad");
+    EXPECT_EQ(r.exit_code, 1) << options;
+    EXPECT_THAT(r.err, ::testing::HasSubstr(message)) << options;
+    EXPECT_EQ(lines(r.err), 1u) << r.err;
+    EXPECT_FALSE(std::filesystem::exists(dir / "bad"));
+  }
+  test::writeText(dir / "bad.yaml", "voxel:\n  label_mismatch_factor: 2\n");
+  r = run("mine " + data.string() + " --method voxel --config " + (dir / "bad.yaml").string() +
+              " --out " + (dir / "bad").string(),
+          dir);
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_THAT(r.err, ::testing::HasSubstr("bad.yaml:2"));
+}
+
 TEST(Cli, MineAndEvaluateRejectBadInput) {
   TempDir dir;
   const auto data = dir / "sim";
