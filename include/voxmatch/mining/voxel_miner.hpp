@@ -4,13 +4,14 @@
 // 1. Every detection's frustum, bounded by near_m … max_depth_m (horizontal distance, as in
 //    polygon matching) and by default the floor slab, is enumerated voxel by voxel
 //    (frustum.hpp) into flat (voxel, detection) incidence arrays: each is a hit.
-// 2. Space carving: every frame observes each voxel that two or more frames attributed
-//    (only those can link detections) and that lies inside its field of view within the
-//    depth bounds; when the voxel projects into none of that frame's boxes it gets a miss.
-//    Empty space is never swept.
+// 2. Space carving (with `carve`): every frame observes each voxel that two or more frames
+//    attributed (only those can link detections) and that lies inside its field of view
+//    within the depth bounds; when the voxel projects into none of that frame's boxes it gets
+//    a miss. Empty space is never swept.
 // 3. Hits and misses are fused once per voxel into an octomap::OcTree with OctoMap's
 //    log-odds model (prob_hit, prob_miss, clamping); voxels that end at or below the
-//    occupancy threshold are carved and their attributions dropped.
+//    occupancy threshold are carved and their attributions dropped. Without carving every hit
+//    voxel stays occupied.
 // 4. Shared voxels between detections of different frames are the entries of AᵀA for the
 //    surviving voxel × detection incidence matrix A (counted exactly, per voxel); a pair's
 //    score is shared / min(voxels of either detection), with voxels of a detection the
