@@ -613,9 +613,9 @@ std::vector<Pair> scoreVoxelPairs(const Episode& episode, const VoxelIncidences&
       std::sort(neighbours[d].begin(), neighbours[d].end());
       for (const auto& [other, w] : neighbours[d]) weight_of[d] += w;
     }
-    std::vector<double> agreed(candidates.size());
-    for (std::size_t k = 0; k < candidates.size(); ++k) {
-      const Candidate& c = candidates[k];
+    // The neighbour lists hold their own copies of the scores, so each candidate's score can
+    // be replaced as it is computed.
+    for (Candidate& c : candidates) {
       const auto& x = neighbours[c.a];
       const auto& y = neighbours[c.b];
       double common = 0.0;
@@ -632,9 +632,8 @@ std::vector<Pair> scoreVoxelPairs(const Episode& episode, const VoxelIncidences&
       }
       const double total = weight_of[c.a] + weight_of[c.b] + 2.0 * c.score;
       const double dice = total > 0.0 ? 2.0 * (common + c.score) / total : 0.0;
-      agreed[k] = c.score * std::pow(dice, o.neighbourhood_agreement_power);
+      c.score *= std::pow(dice, o.neighbourhood_agreement_power);
     }
-    for (std::size_t k = 0; k < candidates.size(); ++k) candidates[k].score = agreed[k];
   }
   std::vector<Pair> pairs;
   for (const Candidate& c : candidates) {
