@@ -67,19 +67,55 @@ double wave(double turns) {
 
 double unit(std::uint64_t h) { return static_cast<double>(h >> 11) * (1.0 / 9007199254740992.0); }
 
+// The last lattice cell, plank, board or tile a floor texture hashed: neighbouring samples
+// mostly fall in the same one, whose hashes are then looked up instead of recomputed. Local
+// to one render call; the values are the same as without it.
+struct FloorCache {
+  struct Cell {  // a value-noise cell's four corner values
+    std::uint64_t seed = 0;
+    std::int64_t ix = 0, iy = 0;
+    bool valid = false;
+    double a = 0.0, b = 0.0, c = 0.0, d = 0.0;
+  };
+  struct Hashed {  // unit(hashTail(head, i, j))
+    std::uint64_t head = 0;
+    std::int64_t i = 0, j = 0;
+    bool valid = false;
+    double value = 0.0;
+  };
+  std::array<Cell, 2> noise;  // per noise layer of a material
+  Hashed plank_offset, board_tone, tile_tone;
+};
+
+double hashedUnit(FloorCache::Hashed& memo, std::uint64_t head, std::int64_t i, std::int64_t j) {
+  if (!memo.valid || memo.head != head || memo.i != i || memo.j != j) {
+    memo = {head, i, j, true, unit(hashTail(head, i, j))};
+  }
+  return memo.value;
+}
+
 // Value noise on a square lattice of `cell` metres, smoothly interpolated, in [0, 1).
-double valueNoise(std::uint64_t seed, double x, double y, double cell) {
+double valueNoise(std::uint64_t seed, double x, double y, double cell, FloorCache::Cell& memo) {
   const double gx = x / cell, gy = y / cell;
   const double fx = floorOf(gx), fy = floorOf(gy);
   const auto ix = static_cast<std::int64_t>(fx), iy = static_cast<std::int64_t>(fy);
   const double tx = gx - fx, ty = gy - fy;
   const double sx = tx * tx * (3 - 2 * tx), sy = ty * ty * (3 - 2 * ty);
-  const auto lattice = [seed](std::int64_t x, std::int64_t y) {
-    return unit(mix(seed ^ (static_cast<std::uint64_t>(x) * 0x9e3779b97f4a7c15ULL) ^
-                    (static_cast<std::uint64_t>(y) * 0xc2b2ae3d27d4eb4fULL)));
-  };
-  const double a = lattice(ix, iy), b = lattice(ix + 1, iy);
-  const double c = lattice(ix, iy + 1), d = lattice(ix + 1, iy + 1);
+  if (!memo.valid || memo.seed != seed || memo.ix != ix || memo.iy != iy) {
+    const auto lattice = [seed](std::int64_t x, std::int64_t y) {
+      return unit(mix(seed ^ (static_cast<std::uint64_t>(x) * 0x9e3779b97f4a7c15ULL) ^
+                      (static_cast<std::uint64_t>(y) * 0xc2b2ae3d27d4eb4fULL)));
+    };
+    memo = {seed,
+            ix,
+            iy,
+            true,
+            lattice(ix, iy),
+            lattice(ix + 1, iy),
+            lattice(ix, iy + 1),
+            lattice(ix + 1, iy + 1)};
+  }
+  const double a = memo.a, b = memo.b, c = memo.c, d = memo.d;
   return (a + (b - a) * sx) + ((c + (d - c) * sx) - (a + (b - a) * sx)) * sy;
 }
 
@@ -120,7 +156,8 @@ FloorLook floorLook(std::uint64_t seed, int room) {
   return look;
 }
 
-Eigen::Vector3d floorColor(const FloorLook& look, std::uint64_t seed, double x, double y) {
+Eigen::Vector3d floorColor(const FloorLook& look, std::uint64_t seed, double x, double y,
+                           FloorCache& cache) {
   const std::uint64_t room_head = look.hash_head;
   switch (look.material) {
     case FloorMaterial::kWood: {
@@ -129,10 +166,10 @@ Eigen::Vector3d floorColor(const FloorLook& look, std::uint64_t seed, double x, 
       constexpr double kPlank = 0.14;
       const double pv = v / kPlank;
       const auto plank = static_cast<std::int64_t>(floorOf(pv));
-      const double offset = unit(hashTail(room_head, plank, 1)) * 1.2;
+      const double offset = hashedUnit(cache.plank_offset, room_head, plank, 1) * 1.2;
       const double pu = (u + offset) / 1.2;
       const auto board = static_cast<std::int64_t>(floorOf(pu));
-      const double tone = 0.85 + 0.3 * unit(hashTail(room_head, plank, board));
+      const double tone = 0.85 + 0.3 * hashedUnit(cache.board_tone, room_head, plank, board);
       const double grain =
           1.0 + 0.04 * wave(v * 20.0 + 0.6 * wave((u * 5.0 + static_cast<double>(plank)) /
                                                   (2.0 * std::numbers::pi)));
@@ -146,14 +183,14 @@ Eigen::Vector3d floorColor(const FloorLook& look, std::uint64_t seed, double x, 
       const double dx = toNearestInteger(gx) * look.tile_m;
       const double dy = toNearestInteger(gy) * look.tile_m;
       if (dx < 0.004 || dy < 0.004) return bgr(0.55, 0.55, 0.53);
-      const double tone =
-          0.92 + 0.12 * unit(hashTail(room_head, static_cast<std::int64_t>(floorOf(gx)),
-                                      static_cast<std::int64_t>(floorOf(gy))));
-      return look.base * (tone * (0.97 + 0.06 * valueNoise(seed + 5, x, y, 0.05)));
+      const double tone = 0.92 + 0.12 * hashedUnit(cache.tile_tone, room_head,
+                                                   static_cast<std::int64_t>(floorOf(gx)),
+                                                   static_cast<std::int64_t>(floorOf(gy)));
+      return look.base * (tone * (0.97 + 0.06 * valueNoise(seed + 5, x, y, 0.05, cache.noise[0])));
     }
     case FloorMaterial::kCarpet: {
-      const double fine = valueNoise(seed + 11, x, y, 0.012);
-      const double coarse = valueNoise(seed + 13, x, y, 0.08);
+      const double fine = valueNoise(seed + 11, x, y, 0.012, cache.noise[0]);
+      const double coarse = valueNoise(seed + 13, x, y, 0.08, cache.noise[1]);
       return look.base * (0.75 + 0.3 * fine + 0.2 * coarse);
     }
   }
@@ -182,6 +219,20 @@ LocalOrigin localOrigin(const Solid& box, const Eigen::Vector3d& origin) {
   const double c = box.cos_yaw, s = box.sin_yaw;
   const double ox = origin.x() - box.center.x(), oy = origin.y() - box.center.y();
   return {{c * ox + s * oy, -s * ox + c * oy, origin.z() - box.center.z()}};
+}
+
+// A bounding sphere as seen from the camera: its centre's offset from the camera and its
+// distance, computed once per render for every tile's culling.
+struct SphereFromCamera {
+  Eigen::Vector3d offset;
+  double distance;
+  double radius;
+};
+
+SphereFromCamera sphereFromCamera(const Eigen::Vector3d& center, double radius,
+                                  const Eigen::Vector3d& origin) {
+  const Eigen::Vector3d offset = center - origin;
+  return {offset, offset.norm(), radius};
 }
 
 // The distance from a point (in the box's frame) to the box: no ray from it hits the box
@@ -324,7 +375,7 @@ Billboard billboard(const SceneRenderer::Impostor& impostor,
   return b;
 }
 
-// Where the ray meets the billboard on the object's mask; its colour in [0, 1] BGR.
+// Where the ray meets the billboard on the object's mask; its colour in [0, 255] BGR.
 bool hitBillboard(const Billboard& b, const Eigen::Vector3d& dir, double& t_out,
                   Eigen::Vector3d& color_out) {
   // The plane through the centre facing the camera (normal towards it, right and up in the
@@ -334,14 +385,14 @@ bool hitBillboard(const Billboard& b, const Eigen::Vector3d& dir, double& t_out,
   if (denom > -1e-12) return false;
   const double t = -b.distance / denom;
   if (!(t > 0.0)) return false;
-  const double col = b.col_mid + t * dir.dot(b.right) * b.px_per_metre;
-  const double row = b.row_mid - t * dir.dot(b.up) * b.px_per_metre;
-  if (col < 0.0 || row < 0.0) return false;
-  const int ci = static_cast<int>(col), ri = static_cast<int>(row);
-  if (ci >= b.view->image.width || ri >= b.view->image.height) return false;
-  if (b.view->mask.at(ci, ri) == 0) return false;
   const Image& im = b.view->image;
-  color_out = Eigen::Vector3d(im.at(ci, ri, 0), im.at(ci, ri, 1), im.at(ci, ri, 2)) / 255.0;
+  const double col = b.col_mid + t * dir.dot(b.right) * b.px_per_metre;
+  if (!(col >= 0.0 && col < im.width)) return false;
+  const double row = b.row_mid - t * dir.dot(b.up) * b.px_per_metre;
+  if (!(row >= 0.0 && row < im.height)) return false;
+  const int ci = static_cast<int>(col), ri = static_cast<int>(row);
+  if (b.view->mask.at(ci, ri) == 0) return false;
+  color_out = Eigen::Vector3d(im.at(ci, ri, 0), im.at(ci, ri, 1), im.at(ci, ri, 2));
   t_out = t;
   return true;
 }
@@ -462,10 +513,9 @@ Image SceneRenderer::render(const Camera& camera, const Eigen::Isometry3d& world
   std::vector<std::size_t> column_cell;  // lattice cell of each column, and the weight along it
   std::vector<double> column_weight;
   std::vector<Eigen::Vector3d> row_nodes;  // the lattice interpolated to one row
-  std::vector<Eigen::Vector3d> rays;
   std::vector<Eigen::Vector3d> lattice;
-  std::vector<char> inside;
-  std::vector<Eigen::Vector3d> colors;
+  std::vector<char> node_needed;
+  std::vector<Eigen::Vector3d> colors;  // per sample, BGR in [0, 255]
   struct Candidate {
     double nearest;  // no hit can be nearer than this
     const Solid* solid;
@@ -473,101 +523,151 @@ Image SceneRenderer::render(const Camera& camera, const Eigen::Isometry3d& world
     const Billboard* board;
   };
   std::vector<int> nodes_x, nodes_y;
-  // The camera in each solid's frame and its distance to the solid, for every tile.
+  // Per solid, for every tile: the camera in its frame, its distance to the solid, and the
+  // offset and distance from the camera to its centre; per impostor the last two.
   std::vector<LocalOrigin> local_origins;
   std::vector<double> solid_distances;
+  std::vector<SphereFromCamera> solid_spheres, impostor_spheres;
   local_origins.reserve(solids_.size());
   solid_distances.reserve(solids_.size());
+  solid_spheres.reserve(solids_.size());
   for (const Solid& solid : solids_) {
     local_origins.push_back(localOrigin(solid, origin));
     solid_distances.push_back(distanceToBox(solid, local_origins.back()));
+    solid_spheres.push_back(sphereFromCamera(solid.center, solid.radius, origin));
   }
+  impostor_spheres.reserve(impostors_.size());
+  for (const Impostor& impostor : impostors_) {
+    impostor_spheres.push_back(sphereFromCamera(impostor.center, impostor.radius, origin));
+  }
+  FloorCache floor_cache;
   std::vector<Candidate> candidates;
-  // Sample positions along one axis of the tile, and whether each is within the image.
+  // Sample positions along one axis of the tile, and whether each is within the image; true
+  // when any is.
   const auto axisSamples = [](int first, int count, double start, double step, double limit,
                               std::vector<double>& at, std::vector<char>& within) {
     at.resize(static_cast<std::size_t>(count));
     within.resize(static_cast<std::size_t>(count));
+    bool any = false;
     for (int i = 0; i < count; ++i) {
       const auto k = static_cast<std::size_t>(i);
       at[k] = start + (first + i + 0.5) * step;
       within[k] = at[k] >= 0.0 && at[k] <= limit;
+      any |= within[k] != 0;
     }
+    return any;
+  };
+  // The colour (BGR in [0, 255]) the ray from the camera along `d` (unit, world frame)
+  // sees, testing the tile's candidates in order.
+  const auto shadeRay = [&](const Eigen::Vector3d& d) -> Eigen::Vector3d {
+    double best = kInf;
+    bool floor = false, ceiling = false;
+    if (d.z() < -1e-12) {
+      best = -origin.z() / d.z();
+      floor = best > 0.0;
+      if (!floor) best = kInf;
+    } else if (d.z() > 1e-12) {
+      best = (scene_.wall_height_m - origin.z()) / d.z();
+      ceiling = best > 0.0;
+      if (!ceiling) best = kInf;
+    }
+    const Solid* hit_solid = nullptr;
+    const Billboard* hit_board = nullptr;
+    Eigen::Vector3d hit_normal = Eigen::Vector3d::UnitZ();
+    Eigen::Vector3d board_color = Eigen::Vector3d::Zero();
+    for (const Candidate& c : candidates) {
+      if (c.nearest >= best) break;
+      double t = 0.0;
+      if (c.solid) {
+        Eigen::Vector3d normal;
+        if (hitSolid(*c.solid, *c.local, d, t, normal) && t < best) {
+          best = t;
+          hit_solid = c.solid;
+          hit_board = nullptr;
+          hit_normal = normal;
+        }
+      } else {
+        Eigen::Vector3d texel;
+        if (hitBillboard(*c.board, d, t, texel) && t < best) {
+          best = t;
+          hit_board = c.board;
+          hit_solid = nullptr;
+          board_color = texel;
+        }
+      }
+    }
+    if (hit_board) return board_color;
+    Eigen::Vector3d color(0.1, 0.1, 0.1);  // nothing at all: past the home's walls
+    if (hit_solid) {
+      color = hit_solid->color * shade(hit_normal);
+    } else if (floor) {
+      const Eigen::Vector2d p = origin.head<2>() + best * d.head<2>();
+      const int room = scene_.roomAt(p);
+      if (room >= 0) {
+        color = floorColor(looks_[static_cast<std::size_t>(room)], texture_seed_, p.x(), p.y(),
+                           floor_cache);
+        for (const Rug& rug : rugs_) {
+          const Eigen::Vector2d o = p - rug.center_xy;
+          const double lx = rug.cos_yaw * o.x() + rug.sin_yaw * o.y();
+          const double ly = -rug.sin_yaw * o.x() + rug.cos_yaw * o.y();
+          if (std::abs(lx) > rug.half.x() || std::abs(ly) > rug.half.y()) continue;
+          const bool stripe = std::fmod(std::abs(lx + ly), 0.06) < 0.03;
+          color = stripe ? Eigen::Vector3d(color * 0.55)
+                         : Eigen::Vector3d((color + rug.tint).cwiseMax(0.0).cwiseMin(1.0));
+        }
+      } else {
+        color = bgr(0.3, 0.3, 0.3);
+      }
+    } else if (ceiling) {
+      color = bgr(0.93, 0.93, 0.92);
+    }
+    return color * 255.0;
   };
   const int tile_w = kTile * ss_x, tile_h = kTile * ss_y;
   for (int ty = 0; ty < samples_h; ty += tile_h) {
     for (int tx = 0; tx < samples_w; tx += tile_w) {
       const int nx = std::min(tile_w, samples_w - tx), ny = std::min(tile_h, samples_h - ty);
       const std::size_t n = static_cast<std::size_t>(nx) * static_cast<std::size_t>(ny);
-      axisSamples(tx, nx, window_px.x_min, step_x, image_w, xs, column_inside);
-      axisSamples(ty, ny, window_px.y_min, step_y, image_h, ys, row_inside);
-      // Inside the image area [0, width] × [0, height], as Camera::contains.
-      inside.resize(n);
-      for (int j = 0; j < ny; ++j) {
-        for (int i = 0; i < nx; ++i) {
-          inside[static_cast<std::size_t>(j * nx + i)] =
-              row_inside[static_cast<std::size_t>(j)] && column_inside[static_cast<std::size_t>(i)];
-        }
-      }
-      // Undistorted rays on a lattice of every kLattice-th sample (and the tile's last),
-      // rotated to the world and bilinearly interpolated between (rotation and interpolation
-      // commute). Samples are less than 2 image px apart, so cells span at most 8 px, over
-      // which the distortion is smooth: an interpolated ray reprojects within 0.005 px for the
-      // demo camera's lens (k1 = −0.04) and 0.07 px for a strong one (k1 = −0.25)
-      // (benchmarks/lattice_error.py).
-      latticeNodes(nx, nodes_x);
-      latticeNodes(ny, nodes_y);
-      const std::size_t w = nodes_x.size();
-      // Nodes farther outside the image than a lattice cell serve outside samples only.
-      const double reach = kLattice * std::max(step_x, step_y) + 1.0;
-      lattice.resize(w * nodes_y.size());
-      for (std::size_t b = 0; b < nodes_y.size(); ++b) {
-        for (std::size_t a = 0; a < w; ++a) {
-          const Eigen::Vector2d p(xs[static_cast<std::size_t>(nodes_x[a])],
-                                  ys[static_cast<std::size_t>(nodes_y[b])]);
-          const bool needed = p.x() > -reach && p.y() > -reach && p.x() < image_w + reach &&
-                              p.y() < image_h + reach;
-          lattice[b * w + a] = needed
-                                   ? Eigen::Vector3d(rotation * rayThrough(camera, intrinsics, p))
-                                   : Eigen::Vector3d::UnitZ();
-        }
-      }
-      column_cell.resize(static_cast<std::size_t>(nx));
-      column_weight.resize(static_cast<std::size_t>(nx));
-      for (int i = 0; i < nx; ++i) {
-        const std::size_t a =
-            static_cast<std::size_t>(std::min(i / kLattice, static_cast<int>(w) - 2));
-        column_cell[static_cast<std::size_t>(i)] = a;
-        column_weight[static_cast<std::size_t>(i)] =
-            static_cast<double>(i - nodes_x[a]) / std::max(1, nodes_x[a + 1] - nodes_x[a]);
-      }
-      rays.resize(n);
-      row_nodes.resize(w);
-      Eigen::Vector3d axis = Eigen::Vector3d::Zero();
-      for (int j = 0; j < ny; ++j) {
-        if (!row_inside[static_cast<std::size_t>(j)]) continue;
-        const std::size_t b =
-            static_cast<std::size_t>(std::min(j / kLattice, static_cast<int>(nodes_y.size()) - 2));
-        const double v =
-            static_cast<double>(j - nodes_y[b]) / std::max(1, nodes_y[b + 1] - nodes_y[b]);
-        for (std::size_t a = 0; a < w; ++a) {
-          row_nodes[a] = (1 - v) * lattice[b * w + a] + v * lattice[(b + 1) * w + a];
-        }
-        for (int i = 0; i < nx; ++i) {
-          const std::size_t k = static_cast<std::size_t>(j * nx + i);
-          if (!inside[k]) continue;
-          const std::size_t a = column_cell[static_cast<std::size_t>(i)];
-          const double u = column_weight[static_cast<std::size_t>(i)];
-          rays[k] = ((1 - u) * row_nodes[a] + u * row_nodes[a + 1]).normalized();
-          axis += rays[k];
-        }
-      }
+      // A sample is inside the image area [0, width] × [0, height] (as Camera::contains)
+      // when its row and its column are.
+      const bool any_column =
+          axisSamples(tx, nx, window_px.x_min, step_x, image_w, xs, column_inside);
+      const bool any_row = axisSamples(ty, ny, window_px.y_min, step_y, image_h, ys, row_inside);
       colors.assign(n, Eigen::Vector3d::Zero());
-      if (axis.norm() > 1e-12) {
+      if (any_column && any_row) {
+        // Undistorted rays on a lattice of every kLattice-th sample (and the tile's last),
+        // rotated to the world and bilinearly interpolated between (rotation and interpolation
+        // commute). Samples are less than 2 image px apart, so cells span at most 8 px, over
+        // which the distortion is smooth: an interpolated ray reprojects within 0.005 px for the
+        // demo camera's lens (k1 = −0.04) and 0.07 px for a strong one (k1 = −0.25)
+        // (benchmarks/lattice_error.py).
+        latticeNodes(nx, nodes_x);
+        latticeNodes(ny, nodes_y);
+        const std::size_t w = nodes_x.size(), h = nodes_y.size();
+        // Nodes farther outside the image than a lattice cell serve outside samples only.
+        const double reach = kLattice * std::max(step_x, step_y) + 1.0;
+        lattice.resize(w * h);
+        node_needed.resize(w * h);
+        Eigen::Vector3d axis = Eigen::Vector3d::Zero();
+        for (std::size_t b = 0; b < h; ++b) {
+          for (std::size_t a = 0; a < w; ++a) {
+            const Eigen::Vector2d p(xs[static_cast<std::size_t>(nodes_x[a])],
+                                    ys[static_cast<std::size_t>(nodes_y[b])]);
+            const bool needed = p.x() > -reach && p.y() > -reach && p.x() < image_w + reach &&
+                                p.y() < image_h + reach;
+            node_needed[b * w + a] = needed;
+            lattice[b * w + a] = needed
+                                     ? Eigen::Vector3d(rotation * rayThrough(camera, intrinsics, p))
+                                     : Eigen::Vector3d::UnitZ();
+            if (needed) axis += lattice[b * w + a].normalized();
+          }
+        }
+        // Every ray of an inside sample is a normalised convex combination of needed nodes,
+        // so the cone around `axis` that holds the nodes holds the rays (cones are convex).
         axis.normalize();
         double cos_half = 1.0;
-        for (std::size_t k = 0; k < rays.size(); ++k) {
-          if (inside[k]) cos_half = std::min(cos_half, rays[k].dot(axis));
+        for (std::size_t k = 0; k < lattice.size(); ++k) {
+          if (node_needed[k]) cos_half = std::min(cos_half, lattice[k].normalized().dot(axis));
         }
         const double half_angle = std::acos(std::clamp(cos_half, -1.0, 1.0)) + 1e-6;
         const double cos_cone = std::cos(half_angle), sin_cone = std::sin(half_angle);
@@ -575,57 +675,55 @@ Image SceneRenderer::render(const Camera& camera, const Eigen::Isometry3d& world
         // α = asin(r / d), meets the cone when the angle θ between its centre and the axis is
         // at most half_angle + α, that is cos θ ≥ cos(half_angle + α) (when that sum is below
         // π; above it, always).
-        const auto inCone = [&](const Eigen::Vector3d& center, double radius) {
-          const Eigen::Vector3d v = center - origin;
-          const double distance = v.norm();
-          if (distance <= radius) return true;
-          const double sin_a = radius / distance, cos_a = std::sqrt(1.0 - sin_a * sin_a);
+        const auto inCone = [&](const SphereFromCamera& sphere) {
+          if (sphere.distance <= sphere.radius) return true;
+          const double sin_a = sphere.radius / sphere.distance;
+          const double cos_a = std::sqrt(1.0 - sin_a * sin_a);
           const double cos_sum = cos_cone * cos_a - sin_cone * sin_a;
           const double sin_sum = sin_cone * cos_a + cos_cone * sin_a;
           if (sin_sum < 0.0) return true;  // half_angle + α past π
-          return v.dot(axis) >= distance * cos_sum - 1e-9 * distance;
+          return sphere.offset.dot(axis) >= sphere.distance * cos_sum - 1e-9 * sphere.distance;
         };
         // The surfaces this tile's rays may meet, nearest possible hit first, so that a ray
         // stops testing once the next can only be farther than what it has hit.
         candidates.clear();
         // The tile's pyramid of rays (when its corner samples lie in the image): a box wholly
         // outside one of its four sides cannot be hit; walls, whose bounding spheres are
-        // metres wide, are mostly culled by this.
-        const int corner_index[4] = {0, nx - 1, (ny - 1) * nx + nx - 1, (ny - 1) * nx};
-        bool pyramid = true;
-        for (const int c : corner_index) pyramid &= inside[static_cast<std::size_t>(c)] != 0;
+        // metres wide, are mostly culled by this. The corner samples are lattice nodes.
+        const bool pyramid = column_inside.front() && column_inside.back() && row_inside.front() &&
+                             row_inside.back();
         std::array<Eigen::Vector3d, 4> sides;
+        bool sides_valid = pyramid;
         if (pyramid) {
-          for (int c = 0; c < 4; ++c) {
-            const Eigen::Vector3d& r0 = rays[static_cast<std::size_t>(corner_index[c])];
-            const Eigen::Vector3d& r1 = rays[static_cast<std::size_t>(corner_index[(c + 1) % 4])];
-            Eigen::Vector3d n = r0.cross(r1);
-            if (n.dot(axis) < 0.0) n = -n;
-            pyramid &= n.norm() > 1e-12;
-            sides[static_cast<std::size_t>(c)] = n.normalized();
+          const std::array<Eigen::Vector3d, 4> corner = {
+              lattice[0].normalized(), lattice[w - 1].normalized(),
+              lattice[(h - 1) * w + w - 1].normalized(), lattice[(h - 1) * w].normalized()};
+          for (std::size_t c = 0; c < 4; ++c) {
+            Eigen::Vector3d side = corner[c].cross(corner[(c + 1) % 4]);
+            if (side.dot(axis) < 0.0) side = -side;
+            sides_valid &= side.norm() > 1e-12;
+            sides[c] = side.normalized();
           }
         }
-        const auto outsidePyramid = [&](const Solid& box) {
-          if (!pyramid) return false;
-          const Eigen::Vector3d v = box.center - origin;
-          const double slack = 1e-3 * v.norm() + 1e-6;
-          for (const Eigen::Vector3d& n : sides) {
-            const double reach =
-                std::abs(n.x() * box.cos_yaw + n.y() * box.sin_yaw) * box.half.x() +
-                std::abs(-n.x() * box.sin_yaw + n.y() * box.cos_yaw) * box.half.y() +
-                std::abs(n.z()) * box.half.z();
-            if (n.dot(v) + reach < -slack) return true;
+        const auto outsidePyramid = [&](const Solid& box, const SphereFromCamera& sphere) {
+          if (!sides_valid) return false;
+          const double slack = 1e-3 * sphere.distance + 1e-6;
+          for (const Eigen::Vector3d& side : sides) {
+            const double extent =
+                std::abs(side.x() * box.cos_yaw + side.y() * box.sin_yaw) * box.half.x() +
+                std::abs(-side.x() * box.sin_yaw + side.y() * box.cos_yaw) * box.half.y() +
+                std::abs(side.z()) * box.half.z();
+            if (side.dot(sphere.offset) + extent < -slack) return true;
           }
           return false;
         };
         for (std::size_t i = 0; i < solids_.size(); ++i) {
-          const Solid& solid = solids_[i];
-          if (inCone(solid.center, solid.radius) && !outsidePyramid(solid)) {
-            candidates.push_back({solid_distances[i], &solid, &local_origins[i], nullptr});
+          if (inCone(solid_spheres[i]) && !outsidePyramid(solids_[i], solid_spheres[i])) {
+            candidates.push_back({solid_distances[i], &solids_[i], &local_origins[i], nullptr});
           }
         }
         for (std::size_t b = 0; b < impostors_.size(); ++b) {
-          if (!inCone(impostors_[b].center, impostors_[b].radius)) continue;
+          if (!inCone(impostor_spheres[b])) continue;
           if (!board_ready[b]) {
             boards[b] = billboard(impostors_[b], origin);
             board_ready[b] = 1;
@@ -640,74 +738,38 @@ Image SceneRenderer::render(const Camera& camera, const Eigen::Isometry3d& world
             std::swap(candidates[b], candidates[b - 1]);
           }
         }
-        for (std::size_t k = 0; k < rays.size(); ++k) {
-          if (!inside[k]) continue;
-          const Eigen::Vector3d& d = rays[k];
-          double best = kInf;
-          bool floor = false, ceiling = false;
-          const Solid* hit_solid = nullptr;
-          Eigen::Vector3d hit_normal = Eigen::Vector3d::UnitZ();
-          Eigen::Vector3d color(0.1, 0.1, 0.1);  // nothing at all: past the home's walls
-          if (d.z() < -1e-12) {
-            best = -origin.z() / d.z();
-            floor = best > 0.0;
-            if (!floor) best = kInf;
-          } else if (d.z() > 1e-12) {
-            best = (scene_.wall_height_m - origin.z()) / d.z();
-            ceiling = best > 0.0;
-            if (!ceiling) best = kInf;
+        column_cell.resize(static_cast<std::size_t>(nx));
+        column_weight.resize(static_cast<std::size_t>(nx));
+        for (int i = 0; i < nx; ++i) {
+          const std::size_t a =
+              static_cast<std::size_t>(std::min(i / kLattice, static_cast<int>(w) - 2));
+          column_cell[static_cast<std::size_t>(i)] = a;
+          column_weight[static_cast<std::size_t>(i)] =
+              static_cast<double>(i - nodes_x[a]) / std::max(1, nodes_x[a + 1] - nodes_x[a]);
+        }
+        row_nodes.resize(w);
+        for (int j = 0; j < ny; ++j) {
+          if (!row_inside[static_cast<std::size_t>(j)]) continue;
+          const std::size_t b =
+              static_cast<std::size_t>(std::min(j / kLattice, static_cast<int>(h) - 2));
+          const double v =
+              static_cast<double>(j - nodes_y[b]) / std::max(1, nodes_y[b + 1] - nodes_y[b]);
+          for (std::size_t a = 0; a < w; ++a) {
+            row_nodes[a] = (1 - v) * lattice[b * w + a] + v * lattice[(b + 1) * w + a];
           }
-          const Billboard* hit_board = nullptr;
-          for (const Candidate& c : candidates) {
-            if (c.nearest >= best) break;
-            double t = 0.0;
-            if (c.solid) {
-              Eigen::Vector3d normal;
-              if (hitSolid(*c.solid, *c.local, d, t, normal) && t < best) {
-                best = t;
-                hit_solid = c.solid;
-                hit_board = nullptr;
-                hit_normal = normal;
-              }
-            } else {
-              Eigen::Vector3d board_color;
-              if (hitBillboard(*c.board, d, t, board_color) && t < best) {
-                best = t;
-                hit_board = c.board;
-                hit_solid = nullptr;
-                color = board_color;
-              }
-            }
+          for (int i = 0; i < nx; ++i) {
+            if (!column_inside[static_cast<std::size_t>(i)]) continue;
+            const std::size_t a = column_cell[static_cast<std::size_t>(i)];
+            const double u = column_weight[static_cast<std::size_t>(i)];
+            const Eigen::Vector3d d = ((1 - u) * row_nodes[a] + u * row_nodes[a + 1]).normalized();
+            colors[static_cast<std::size_t>(j * nx + i)] = shadeRay(d);
           }
-          if (hit_solid) {
-            color = hit_solid->color * shade(hit_normal);
-          } else if (!hit_board && floor) {
-            const Eigen::Vector2d p = origin.head<2>() + best * d.head<2>();
-            const int room = scene_.roomAt(p);
-            if (room >= 0) {
-              color =
-                  floorColor(looks_[static_cast<std::size_t>(room)], texture_seed_, p.x(), p.y());
-              for (const Rug& rug : rugs_) {
-                const Eigen::Vector2d o = p - rug.center_xy;
-                const double lx = rug.cos_yaw * o.x() + rug.sin_yaw * o.y();
-                const double ly = -rug.sin_yaw * o.x() + rug.cos_yaw * o.y();
-                if (std::abs(lx) > rug.half.x() || std::abs(ly) > rug.half.y()) continue;
-                const bool stripe = std::fmod(std::abs(lx + ly), 0.06) < 0.03;
-                color = stripe ? Eigen::Vector3d(color * 0.55)
-                               : Eigen::Vector3d((color + rug.tint).cwiseMax(0.0).cwiseMin(1.0));
-              }
-            } else {
-              color = bgr(0.3, 0.3, 0.3);
-            }
-          } else if (!hit_board && ceiling) {
-            color = bgr(0.93, 0.93, 0.92);
-          }
-          colors[k] = color * 255.0;
         }
       }
       // Average the supersamples of each output pixel of this tile.
       for (int j = 0; j < ny; j += ss_y) {
-        for (int i = 0; i < nx; i += ss_x) {
+        std::uint8_t* pixel = &out.at(tx / ss_x, (ty + j) / ss_y, 0);
+        for (int i = 0; i < nx; i += ss_x, pixel += 3) {
           Eigen::Vector3d sum = Eigen::Vector3d::Zero();
           for (int b = 0; b < ss_y; ++b) {
             for (int a = 0; a < ss_x; ++a) {
@@ -718,8 +780,7 @@ Image SceneRenderer::render(const Camera& camera, const Eigen::Isometry3d& world
           for (int ch = 0; ch < 3; ++ch) {
             const double v = sum[ch] * photometric.exposure * photometric.white_balance[ch];
             // Round half up (v ≥ 0).
-            out.at((tx + i) / ss_x, (ty + j) / ss_y, ch) =
-                static_cast<std::uint8_t>(std::min(v, 255.0) + 0.5);
+            pixel[ch] = static_cast<std::uint8_t>(std::min(v, 255.0) + 0.5);
           }
         }
       }
