@@ -210,15 +210,21 @@ Solid makeSolid(const OrientedBox& box, const Eigen::Vector3d& color) {
   return solid;
 }
 
-// A ray origin in a box's own frame.
+// A ray origin in a box's own frame, and the box's faces relative to it along each axis.
 struct LocalOrigin {
   double o[3];
+  double low[3], high[3];  // −half − o and half − o
 };
 
 LocalOrigin localOrigin(const Solid& box, const Eigen::Vector3d& origin) {
   const double c = box.cos_yaw, s = box.sin_yaw;
   const double ox = origin.x() - box.center.x(), oy = origin.y() - box.center.y();
-  return {{c * ox + s * oy, -s * ox + c * oy, origin.z() - box.center.z()}};
+  LocalOrigin local{{c * ox + s * oy, -s * ox + c * oy, origin.z() - box.center.z()}, {}, {}};
+  for (int k = 0; k < 3; ++k) {
+    local.low[k] = -box.half[k] - local.o[k];
+    local.high[k] = box.half[k] - local.o[k];
+  }
+  return local;
 }
 
 // A bounding sphere as seen from the camera: its centre's offset from the camera and its
@@ -246,41 +252,46 @@ double distanceToBox(const Solid& box, const LocalOrigin& local) {
   return std::sqrt(sum);
 }
 
-// Slab intersection of the ray from `local` (the origin in the box's frame) along `dir`
-// (world frame): the entry distance and its outward normal; false when the ray misses or
-// starts inside.
-bool hitSolid(const Solid& box, const LocalOrigin& local, const Eigen::Vector3d& dir, double& t_out,
-              Eigen::Vector3d& normal_out) {
+// The face through which a ray enters a box: the axis of the box's frame and its side.
+struct Face {
+  int axis = 2;
+  double sign = 1.0;
+};
+
+// The face's outward normal in the world frame.
+Eigen::Vector3d faceNormal(const Solid& box, const Face& face) {
   const double c = box.cos_yaw, s = box.sin_yaw;
-  const double* o = local.o;
+  Eigen::Vector3d n_local = Eigen::Vector3d::Zero();
+  n_local[face.axis] = face.sign;
+  return {c * n_local.x() - s * n_local.y(), s * n_local.x() + c * n_local.y(), n_local.z()};
+}
+
+// hitSolid with the face in place of its normal (faceNormal gives the same normal), for the
+// many rays that test a box of which only the nearest is shaded.
+bool entersSolid(const Solid& box, const LocalOrigin& local, const Eigen::Vector3d& dir,
+                 double& t_out, Face& face_out) {
+  const double c = box.cos_yaw, s = box.sin_yaw;
   const double d[3] = {c * dir.x() + s * dir.y(), -s * dir.x() + c * dir.y(), dir.z()};
   double t_near = -kInf, t_far = kInf;
-  int axis = -1;
-  double sign = 0.0;
+  Face face{-1, 0.0};
   for (int k = 0; k < 3; ++k) {
     if (std::abs(d[k]) < 1e-15) {
-      if (std::abs(o[k]) > box.half[k]) return false;
+      if (std::abs(local.o[k]) > box.half[k]) return false;
       continue;
     }
     const double inverse = 1.0 / d[k];
-    double t1 = (-box.half[k] - o[k]) * inverse, t2 = (box.half[k] - o[k]) * inverse;
-    double entry_sign = -1.0;  // entering through the −half face
-    if (t1 > t2) {
-      std::swap(t1, t2);
-      entry_sign = 1.0;
+    const double t1 = local.low[k] * inverse, t2 = local.high[k] * inverse;
+    const bool swapped = t1 > t2;  // entering through the +half face
+    const double enter = swapped ? t2 : t1, leave = swapped ? t1 : t2;
+    if (enter > t_near) {
+      t_near = enter;
+      face = {k, swapped ? 1.0 : -1.0};
     }
-    if (t1 > t_near) {
-      t_near = t1;
-      axis = k;
-      sign = entry_sign;
-    }
-    t_far = std::min(t_far, t2);
+    t_far = std::min(t_far, leave);
     if (t_near > t_far) return false;
   }
-  if (axis < 0 || t_near <= 0.0) return false;
-  Eigen::Vector3d n_local = Eigen::Vector3d::Zero();
-  n_local[axis] = sign;
-  normal_out = {c * n_local.x() - s * n_local.y(), s * n_local.x() + c * n_local.y(), n_local.z()};
+  if (face.axis < 0 || t_near <= 0.0) return false;
+  face_out = face;
   t_out = t_near;
   return true;
 }
@@ -467,6 +478,17 @@ SceneRenderer::SceneRenderer(const Scene& scene, const AppearanceLibrary* librar
     }
   }
   for (const Room& room : scene.rooms) looks_.push_back(floorLook(texture_seed, room.id));
+  for (const Room& room : scene.rooms) {
+    const Eigen::AlignedBox2d& r = room.bounds;
+    bool alone = !r.isEmpty();
+    for (const Room& other : scene.rooms) {
+      const Eigen::AlignedBox2d& q = other.bounds;
+      if (&other == &room || q.isEmpty()) continue;
+      alone &= !(q.min().x() < r.max().x() && q.max().x() > r.min().x() &&
+                 q.min().y() < r.max().y() && q.max().y() > r.min().y());
+    }
+    room_alone_.push_back(alone);
+  }
   for (const FalsePositiveSite& site : scene.false_positive_sites) {
     Rug rug;
     rug.center_xy = site.extent.center_xy;
@@ -541,6 +563,7 @@ Image SceneRenderer::render(const Camera& camera, const Eigen::Isometry3d& world
     impostor_spheres.push_back(sphereFromCamera(impostor.center, impostor.radius, origin));
   }
   FloorCache floor_cache;
+  int last_room = -1;
   std::vector<Candidate> candidates;
   // Sample positions along one axis of the tile, and whether each is within the image; true
   // when any is.
@@ -559,7 +582,9 @@ Image SceneRenderer::render(const Camera& camera, const Eigen::Isometry3d& world
   };
   // The colour (BGR in [0, 255]) the ray from the camera along `d` (unit, world frame)
   // sees, testing the tile's candidates in order.
-  const auto shadeRay = [&](const Eigen::Vector3d& d) -> Eigen::Vector3d {
+  // (Inlined into the sample loop: a call per sample costs more than the shading's tests.)
+  const auto shadeRay = [&](const Eigen::Vector3d& d) __attribute__((always_inline))
+                            ->Eigen::Vector3d {
     double best = kInf;
     bool floor = false, ceiling = false;
     if (d.z() < -1e-12) {
@@ -573,18 +598,18 @@ Image SceneRenderer::render(const Camera& camera, const Eigen::Isometry3d& world
     }
     const Solid* hit_solid = nullptr;
     const Billboard* hit_board = nullptr;
-    Eigen::Vector3d hit_normal = Eigen::Vector3d::UnitZ();
+    Face hit_face;
     Eigen::Vector3d board_color = Eigen::Vector3d::Zero();
     for (const Candidate& c : candidates) {
       if (c.nearest >= best) break;
       double t = 0.0;
       if (c.solid) {
-        Eigen::Vector3d normal;
-        if (hitSolid(*c.solid, *c.local, d, t, normal) && t < best) {
+        Face face;
+        if (entersSolid(*c.solid, *c.local, d, t, face) && t < best) {
           best = t;
           hit_solid = c.solid;
+          hit_face = face;
           hit_board = nullptr;
-          hit_normal = normal;
         }
       } else {
         Eigen::Vector3d texel;
@@ -599,10 +624,19 @@ Image SceneRenderer::render(const Camera& camera, const Eigen::Isometry3d& world
     if (hit_board) return board_color;
     Eigen::Vector3d color(0.1, 0.1, 0.1);  // nothing at all: past the home's walls
     if (hit_solid) {
-      color = hit_solid->color * shade(hit_normal);
+      color = hit_solid->color * shade(faceNormal(*hit_solid, hit_face));
     } else if (floor) {
       const Eigen::Vector2d p = origin.head<2>() + best * d.head<2>();
-      const int room = scene_.roomAt(p);
+      // The room of the last floor sample, when the point is strictly inside a room that no
+      // other meets; otherwise the scene's lookup.
+      const bool same_room =
+          last_room >= 0 && room_alone_[static_cast<std::size_t>(last_room)] && [&] {
+            const Eigen::AlignedBox2d& r = scene_.rooms[static_cast<std::size_t>(last_room)].bounds;
+            return p.x() > r.min().x() && p.x() < r.max().x() && p.y() > r.min().y() &&
+                   p.y() < r.max().y();
+          }();
+      const int room = same_room ? last_room : scene_.roomAt(p);
+      last_room = room;
       if (room >= 0) {
         color = floorColor(looks_[static_cast<std::size_t>(room)], texture_seed_, p.x(), p.y(),
                            floor_cache);

@@ -99,6 +99,9 @@ class SceneRenderer {
   std::vector<Impostor> impostors_;
   std::vector<FloorLook> looks_;  ///< per room, in scene.rooms order
   std::vector<Rug> rugs_;         ///< per false-positive site, in scene order
+  /// Per room: no other room's bounds meet its interior, so that a point strictly inside it
+  /// is in it alone (Scene::roomAt answers it).
+  std::vector<char> room_alone_;
 };
 
 /// A detection's crop as the camera's own pixels give it: the square crop window of `box`
