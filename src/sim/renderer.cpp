@@ -345,6 +345,7 @@ struct Billboard {
   double px_per_metre;
   double distance;  // from the camera to the centre, along the normal
   double col_mid, row_mid;
+  double col_low, col_high, row_low, row_high;  // the mask's tight bound, view px
 };
 
 Billboard billboard(const SceneRenderer::Impostor& impostor,
@@ -383,6 +384,10 @@ Billboard billboard(const SceneRenderer::Impostor& impostor,
   b.px_per_metre = 1.0 / metres_per_px;
   b.col_mid = m.x + 0.5 * m.width;
   b.row_mid = m.y + 0.5 * m.height;
+  b.col_low = m.x;
+  b.col_high = m.x + m.width;
+  b.row_low = m.y;
+  b.row_high = m.y + m.height;
   return b;
 }
 
@@ -396,16 +401,42 @@ bool hitBillboard(const Billboard& b, const Eigen::Vector3d& dir, double& t_out,
   if (denom > -1e-12) return false;
   const double t = -b.distance / denom;
   if (!(t > 0.0)) return false;
-  const Image& im = b.view->image;
+  // Outside the mask's bound the mask is 0.
   const double col = b.col_mid + t * dir.dot(b.right) * b.px_per_metre;
-  if (!(col >= 0.0 && col < im.width)) return false;
+  if (!(col >= b.col_low && col < b.col_high)) return false;
   const double row = b.row_mid - t * dir.dot(b.up) * b.px_per_metre;
-  if (!(row >= 0.0 && row < im.height)) return false;
+  if (!(row >= b.row_low && row < b.row_high)) return false;
   const int ci = static_cast<int>(col), ri = static_cast<int>(row);
   if (b.view->mask.at(ci, ri) == 0) return false;
+  const Image& im = b.view->image;
   color_out = Eigen::Vector3d(im.at(ci, ri, 0), im.at(ci, ri, 1), im.at(ci, ri, 2));
   t_out = t;
   return true;
+}
+
+// True when no ray in the cone of `nodes` (world-frame directions, those with `use` set)
+// meets the billboard's mask: every node meets its plane in front of the camera, and the
+// bounding rectangle of where they meet it (which holds where every ray of their convex cone
+// meets it) lies off the mask's bound.
+bool missesBillboard(const Billboard& b, const std::vector<Eigen::Vector3d>& nodes,
+                     const std::vector<char>& use) {
+  constexpr double kSlack = 1e-3;  // view px, for rounding between nodes and rays
+  double col_min = kInf, col_max = -kInf, row_min = kInf, row_max = -kInf;
+  for (std::size_t k = 0; k < nodes.size(); ++k) {
+    if (!use[k]) continue;
+    const Eigen::Vector3d& n = nodes[k];
+    const double denom = n.dot(b.normal);
+    if (!(denom < -1e-12 * n.norm())) return false;
+    const double t = -b.distance / denom;
+    const double col = b.col_mid + t * n.dot(b.right) * b.px_per_metre;
+    const double row = b.row_mid - t * n.dot(b.up) * b.px_per_metre;
+    col_min = std::min(col_min, col);
+    col_max = std::max(col_max, col);
+    row_min = std::min(row_min, row);
+    row_max = std::max(row_max, row);
+  }
+  return col_max < b.col_low - kSlack || col_min > b.col_high + kSlack ||
+         row_max < b.row_low - kSlack || row_min > b.row_high + kSlack;
 }
 
 }  // namespace
@@ -762,6 +793,7 @@ Image SceneRenderer::render(const Camera& camera, const Eigen::Isometry3d& world
             boards[b] = billboard(impostors_[b], origin);
             board_ready[b] = 1;
           }
+          if (missesBillboard(boards[b], lattice, node_needed)) continue;
           // The billboard faces the camera through its centre: no ray meets its plane nearer
           // than the centre's distance.
           candidates.push_back({boards[b].distance, nullptr, nullptr, &boards[b]});
