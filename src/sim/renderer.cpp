@@ -14,15 +14,15 @@ namespace voxmatch::sim {
 namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
-constexpr int kTile = 16;           // output samples per tile side, culled together
-constexpr int kMaxSupersample = 2;  // samples per output pixel and axis, at most
-constexpr int kLattice = 4;         // rays are undistorted every kLattice samples
+constexpr int kTile = 16;               // output samples per tile side, culled together
+constexpr int kMaxSupersample = 2;      // samples per output pixel and axis, at most
+constexpr double kLatticeCellPx = 8.0;  // rays are undistorted on cells at most this wide
 
-// Sets `nodes` to the sample indices 0, kLattice, 2 kLattice, … and n − 1; always at least
+// Sets `nodes` to the sample indices 0, step, 2 step, … and n − 1; always at least
 // two nodes ({0, 0} for a single sample).
-void latticeNodes(int n, std::vector<int>& nodes) {
+void latticeNodes(int n, int step, std::vector<int>& nodes) {
   nodes.clear();
-  for (int i = 0; i < n - 1; i += kLattice) nodes.push_back(i);
+  for (int i = 0; i < n - 1; i += step) nodes.push_back(i);
   nodes.push_back(n - 1);
   if (nodes.size() == 1) nodes.push_back(n - 1);
 }
@@ -87,7 +87,8 @@ struct FloorCache {
   Hashed plank_offset, board_tone, tile_tone;
 };
 
-double hashedUnit(FloorCache::Hashed& memo, std::uint64_t head, std::int64_t i, std::int64_t j) {
+[[gnu::always_inline]] inline double hashedUnit(FloorCache::Hashed& memo, std::uint64_t head,
+                                                std::int64_t i, std::int64_t j) {
   if (!memo.valid || memo.head != head || memo.i != i || memo.j != j) {
     memo = {head, i, j, true, unit(hashTail(head, i, j))};
   }
@@ -95,7 +96,8 @@ double hashedUnit(FloorCache::Hashed& memo, std::uint64_t head, std::int64_t i, 
 }
 
 // Value noise on a square lattice of `cell` metres, smoothly interpolated, in [0, 1).
-double valueNoise(std::uint64_t seed, double x, double y, double cell, FloorCache::Cell& memo) {
+[[gnu::always_inline]] inline double valueNoise(std::uint64_t seed, double x, double y, double cell,
+                                                FloorCache::Cell& memo) {
   const double gx = x / cell, gy = y / cell;
   const double fx = floorOf(gx), fy = floorOf(gy);
   const auto ix = static_cast<std::int64_t>(fx), iy = static_cast<std::int64_t>(fy);
@@ -156,8 +158,8 @@ FloorLook floorLook(std::uint64_t seed, int room) {
   return look;
 }
 
-Eigen::Vector3d floorColor(const FloorLook& look, std::uint64_t seed, double x, double y,
-                           FloorCache& cache) {
+[[gnu::always_inline]] inline Eigen::Vector3d floorColor(const FloorLook& look, std::uint64_t seed,
+                                                         double x, double y, FloorCache& cache) {
   const std::uint64_t room_head = look.hash_head;
   switch (look.material) {
     case FloorMaterial::kWood: {
@@ -561,6 +563,8 @@ Image SceneRenderer::render(const Camera& camera, const Eigen::Isometry3d& world
   const double image_w = camera.width_px, image_h = camera.height_px;
   const int samples_w = out_width * ss_x, samples_h = out_height * ss_y;
   const double step_x = win_w / samples_w, step_y = win_h / samples_h;
+  const int lattice_step =
+      std::clamp(static_cast<int>(kLatticeCellPx / std::max(step_x, step_y)), 1, kTile * ss_x);
   std::vector<double> xs, ys;  // the tile's sample positions, image px
   std::vector<char> column_inside, row_inside;
   std::vector<std::size_t> column_cell;  // lattice cell of each column, and the weight along it
@@ -688,6 +692,15 @@ Image SceneRenderer::render(const Camera& camera, const Eigen::Isometry3d& world
     }
     return color * 255.0;
   };
+  const bool supersampled = ss_x * ss_y > 1;
+  // An output pixel from its colour (BGR in [0, 255]), through the frame's photometry.
+  const auto writePixel = [&](std::uint8_t* pixel, const Eigen::Vector3d& color) {
+    for (int ch = 0; ch < 3; ++ch) {
+      const double v = color[ch] * photometric.exposure * photometric.white_balance[ch];
+      // Round half up (v ≥ 0).
+      pixel[ch] = static_cast<std::uint8_t>(std::min(v, 255.0) + 0.5);
+    }
+  };
   const int tile_w = kTile * ss_x, tile_h = kTile * ss_y;
   for (int ty = 0; ty < samples_h; ty += tile_h) {
     for (int tx = 0; tx < samples_w; tx += tile_w) {
@@ -698,19 +711,31 @@ Image SceneRenderer::render(const Camera& camera, const Eigen::Isometry3d& world
       const bool any_column =
           axisSamples(tx, nx, window_px.x_min, step_x, image_w, xs, column_inside);
       const bool any_row = axisSamples(ty, ny, window_px.y_min, step_y, image_h, ys, row_inside);
-      colors.assign(n, Eigen::Vector3d::Zero());
+      // Supersamples are averaged from `colors`, where samples outside the image stay black;
+      // single samples go straight to the output, where they are black already.
+      if (supersampled) {
+        const bool all_inside =
+            std::all_of(column_inside.begin(), column_inside.end(),
+                        [](char c) { return c != 0; }) &&
+            std::all_of(row_inside.begin(), row_inside.end(), [](char c) { return c != 0; });
+        if (all_inside) {
+          colors.resize(n);
+        } else {
+          colors.assign(n, Eigen::Vector3d::Zero());
+        }
+      }
       if (any_column && any_row) {
-        // Undistorted rays on a lattice of every kLattice-th sample (and the tile's last),
+        // Undistorted rays on a lattice of every lattice_step-th sample (and the tile's last),
         // rotated to the world and bilinearly interpolated between (rotation and interpolation
-        // commute). Samples are less than 2 image px apart, so cells span at most 8 px, over
-        // which the distortion is smooth: an interpolated ray reprojects within 0.005 px for the
-        // demo camera's lens (k1 = −0.04) and 0.07 px for a strong one (k1 = −0.25)
-        // (benchmarks/lattice_error.py).
-        latticeNodes(nx, nodes_x);
-        latticeNodes(ny, nodes_y);
+        // commute). Cells span at most kLatticeCellPx = 8 image px (where samples are closer
+        // than that), over which the distortion is smooth: an interpolated ray reprojects
+        // within 0.005 px for the demo camera's lens (k1 = −0.04) and 0.07 px for a strong one
+        // (k1 = −0.25) (benchmarks/lattice_error.py).
+        latticeNodes(nx, lattice_step, nodes_x);
+        latticeNodes(ny, lattice_step, nodes_y);
         const std::size_t w = nodes_x.size(), h = nodes_y.size();
         // Nodes farther outside the image than a lattice cell serve outside samples only.
-        const double reach = kLattice * std::max(step_x, step_y) + 1.0;
+        const double reach = lattice_step * std::max(step_x, step_y) + 1.0;
         lattice.resize(w * h);
         node_needed.resize(w * h);
         Eigen::Vector3d axis = Eigen::Vector3d::Zero();
@@ -808,7 +833,7 @@ Image SceneRenderer::render(const Camera& camera, const Eigen::Isometry3d& world
         column_weight.resize(static_cast<std::size_t>(nx));
         for (int i = 0; i < nx; ++i) {
           const std::size_t a =
-              static_cast<std::size_t>(std::min(i / kLattice, static_cast<int>(w) - 2));
+              static_cast<std::size_t>(std::min(i / lattice_step, static_cast<int>(w) - 2));
           column_cell[static_cast<std::size_t>(i)] = a;
           column_weight[static_cast<std::size_t>(i)] =
               static_cast<double>(i - nodes_x[a]) / std::max(1, nodes_x[a + 1] - nodes_x[a]);
@@ -817,7 +842,7 @@ Image SceneRenderer::render(const Camera& camera, const Eigen::Isometry3d& world
         for (int j = 0; j < ny; ++j) {
           if (!row_inside[static_cast<std::size_t>(j)]) continue;
           const std::size_t b =
-              static_cast<std::size_t>(std::min(j / kLattice, static_cast<int>(h) - 2));
+              static_cast<std::size_t>(std::min(j / lattice_step, static_cast<int>(h) - 2));
           const double v =
               static_cast<double>(j - nodes_y[b]) / std::max(1, nodes_y[b + 1] - nodes_y[b]);
           for (std::size_t a = 0; a < w; ++a) {
@@ -827,11 +852,23 @@ Image SceneRenderer::render(const Camera& camera, const Eigen::Isometry3d& world
             if (!column_inside[static_cast<std::size_t>(i)]) continue;
             const std::size_t a = column_cell[static_cast<std::size_t>(i)];
             const double u = column_weight[static_cast<std::size_t>(i)];
-            const Eigen::Vector3d d = ((1 - u) * row_nodes[a] + u * row_nodes[a + 1]).normalized();
-            colors[static_cast<std::size_t>(j * nx + i)] = shadeRay(d);
+            const Eigen::Vector3d& left = row_nodes[a];
+            const Eigen::Vector3d& right = row_nodes[a + 1];
+            const double x = (1 - u) * left.x() + u * right.x();
+            const double y = (1 - u) * left.y() + u * right.y();
+            const double z = (1 - u) * left.z() + u * right.z();
+            const double length = std::sqrt(x * x + y * y + z * z);
+            const Eigen::Vector3d d(x / length, y / length, z / length);
+            const Eigen::Vector3d color = shadeRay(d);
+            if (supersampled) {
+              colors[static_cast<std::size_t>(j * nx + i)] = color;
+            } else {
+              writePixel(&out.at(tx + i, ty + j, 0), color);
+            }
           }
         }
       }
+      if (!supersampled) continue;
       // Average the supersamples of each output pixel of this tile.
       for (int j = 0; j < ny; j += ss_y) {
         std::uint8_t* pixel = &out.at(tx / ss_x, (ty + j) / ss_y, 0);
@@ -842,12 +879,7 @@ Image SceneRenderer::render(const Camera& camera, const Eigen::Isometry3d& world
               sum += colors[static_cast<std::size_t>((j + b) * nx + i + a)];
             }
           }
-          sum /= ss_x * ss_y;
-          for (int ch = 0; ch < 3; ++ch) {
-            const double v = sum[ch] * photometric.exposure * photometric.white_balance[ch];
-            // Round half up (v ≥ 0).
-            pixel[ch] = static_cast<std::uint8_t>(std::min(v, 255.0) + 0.5);
-          }
+          writePixel(pixel, sum / (ss_x * ss_y));
         }
       }
     }
