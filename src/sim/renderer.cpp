@@ -268,8 +268,9 @@ Eigen::Vector3d faceNormal(const Solid& box, const Face& face) {
   return {c * n_local.x() - s * n_local.y(), s * n_local.x() + c * n_local.y(), n_local.z()};
 }
 
-// hitSolid with the face in place of its normal (faceNormal gives the same normal), for the
-// many rays that test a box of which only the nearest is shaded.
+// Slab intersection of the ray from `local` (the origin in the box's frame) along `dir`
+// (world frame): the entry distance and the face it enters through (its normal, faceNormal,
+// is wanted for the nearest box alone); false when the ray misses or starts inside.
 bool entersSolid(const Solid& box, const LocalOrigin& local, const Eigen::Vector3d& dir,
                  double& t_out, Face& face_out) {
   const double c = box.cos_yaw, s = box.sin_yaw;
@@ -393,9 +394,9 @@ Billboard billboard(const SceneRenderer::Impostor& impostor,
   return b;
 }
 
-// Where the ray meets the billboard on the object's mask; its colour in [0, 255] BGR.
+// Where the ray meets the billboard on the object's mask, and the view's pixel there (B, G, R).
 bool hitBillboard(const Billboard& b, const Eigen::Vector3d& dir, double& t_out,
-                  Eigen::Vector3d& color_out) {
+                  const std::uint8_t*& texel_out) {
   // The plane through the centre facing the camera (normal towards it, right and up in the
   // plane): the ray meets it at t = distance / −(dir · normal), and the centre's offset from
   // the camera has no component along right or up.
@@ -411,7 +412,10 @@ bool hitBillboard(const Billboard& b, const Eigen::Vector3d& dir, double& t_out,
   const int ci = static_cast<int>(col), ri = static_cast<int>(row);
   if (b.view->mask.at(ci, ri) == 0) return false;
   const Image& im = b.view->image;
-  color_out = Eigen::Vector3d(im.at(ci, ri, 0), im.at(ci, ri, 1), im.at(ci, ri, 2));
+  texel_out =
+      im.pixels.data() + (static_cast<std::size_t>(ri) * static_cast<std::size_t>(im.width) +
+                          static_cast<std::size_t>(ci)) *
+                             static_cast<std::size_t>(im.channels);
   t_out = t;
   return true;
 }
@@ -634,7 +638,7 @@ Image SceneRenderer::render(const Camera& camera, const Eigen::Isometry3d& world
     const Solid* hit_solid = nullptr;
     const Billboard* hit_board = nullptr;
     Face hit_face;
-    Eigen::Vector3d board_color = Eigen::Vector3d::Zero();
+    const std::uint8_t* board_texel = nullptr;
     for (const Candidate& c : candidates) {
       if (c.nearest >= best) break;
       double t = 0.0;
@@ -647,16 +651,16 @@ Image SceneRenderer::render(const Camera& camera, const Eigen::Isometry3d& world
           hit_board = nullptr;
         }
       } else {
-        Eigen::Vector3d texel;
+        const std::uint8_t* texel = nullptr;
         if (hitBillboard(*c.board, d, t, texel) && t < best) {
           best = t;
           hit_board = c.board;
           hit_solid = nullptr;
-          board_color = texel;
+          board_texel = texel;
         }
       }
     }
-    if (hit_board) return board_color;
+    if (hit_board) return Eigen::Vector3d(board_texel[0], board_texel[1], board_texel[2]);
     Eigen::Vector3d color(0.1, 0.1, 0.1);  // nothing at all: past the home's walls
     if (hit_solid) {
       color = hit_solid->color * shade(faceNormal(*hit_solid, hit_face));
