@@ -97,6 +97,9 @@ std::string encodePng(const Image& image, PngCompression compression) {
   if (compression == PngCompression::kStored) {
     png_set_filter(w.png, PNG_FILTER_TYPE_BASE, PNG_FILTER_NONE);
     png_set_compression_level(w.png, Z_NO_COMPRESSION);
+    // Stored blocks use no match hash: the smallest one is cheapest to clear for each image
+    // (the blocks are then shorter: about 1 % more bytes).
+    png_set_compression_mem_level(w.png, 1);
   } else {
     png_set_filter(w.png, PNG_FILTER_TYPE_BASE, PNG_FILTER_SUB);
     png_set_compression_level(w.png, Z_BEST_SPEED);

@@ -300,14 +300,16 @@ bool entersSolid(const Solid& box, const LocalOrigin& local, const Eigen::Vector
 }
 
 // The viewing ray (camera frame, z = 1) through a distorted pixel: Newton's method on the
-// plumb_bob model from the distorted point, checked by reprojection; where it has not
+// plumb_bob model from `start` (the ideal point of a nearby pixel, moved by the two pixels'
+// offset) or else from the distorted point, checked by reprojection; where it has not
 // converged to 1e-6 px (strong distortion far from the centre), the camera's own
 // undistortion (OpenCV, to convergence).
-Eigen::Vector3d rayThrough(const Camera& camera, const Intrinsics& in, const Eigen::Vector2d& px) {
+Eigen::Vector3d rayThrough(const Camera& camera, const Intrinsics& in, const Eigen::Vector2d& px,
+                           const Eigen::Vector2d* start = nullptr) {
   const double xd = (px.x() - in.cx) / in.fx, yd = (px.y() - in.cy) / in.fy;
   if (!in.distorted) return {xd, yd, 1.0};
   const auto& [k1, k2, p1, p2, k3] = in.k;
-  double x = xd, y = yd;
+  double x = start ? start->x() : xd, y = start ? start->y() : yd;
   for (int i = 0; i < 12; ++i) {
     const double r2 = x * x + y * y;
     const double radial = 1.0 + r2 * (k1 + r2 * (k2 + r2 * k3));
@@ -744,16 +746,31 @@ Image SceneRenderer::render(const Camera& camera, const Eigen::Isometry3d& world
         node_needed.resize(w * h);
         Eigen::Vector3d axis = Eigen::Vector3d::Zero();
         for (std::size_t b = 0; b < h; ++b) {
+          // Newton starts from the row's previous node.
+          bool have_previous = false;
+          Eigen::Vector2d previous_px = Eigen::Vector2d::Zero();
+          Eigen::Vector2d previous_ideal = Eigen::Vector2d::Zero();
           for (std::size_t a = 0; a < w; ++a) {
             const Eigen::Vector2d p(xs[static_cast<std::size_t>(nodes_x[a])],
                                     ys[static_cast<std::size_t>(nodes_y[b])]);
             const bool needed = p.x() > -reach && p.y() > -reach && p.x() < image_w + reach &&
                                 p.y() < image_h + reach;
             node_needed[b * w + a] = needed;
-            lattice[b * w + a] = needed
-                                     ? Eigen::Vector3d(rotation * rayThrough(camera, intrinsics, p))
-                                     : Eigen::Vector3d::UnitZ();
-            if (needed) axis += lattice[b * w + a].normalized();
+            if (!needed) {
+              lattice[b * w + a] = Eigen::Vector3d::UnitZ();
+              have_previous = false;
+              continue;
+            }
+            const Eigen::Vector2d start =
+                previous_ideal + Eigen::Vector2d((p.x() - previous_px.x()) / intrinsics.fx,
+                                                 (p.y() - previous_px.y()) / intrinsics.fy);
+            const Eigen::Vector3d ray =
+                rayThrough(camera, intrinsics, p, have_previous ? &start : nullptr);
+            have_previous = true;
+            previous_px = p;
+            previous_ideal = ray.head<2>();
+            lattice[b * w + a] = rotation * ray;
+            axis += lattice[b * w + a].normalized();
           }
         }
         // Every ray of an inside sample is a normalised convex combination of needed nodes,
@@ -852,6 +869,8 @@ Image SceneRenderer::render(const Camera& camera, const Eigen::Isometry3d& world
           for (std::size_t a = 0; a < w; ++a) {
             row_nodes[a] = (1 - v) * lattice[b * w + a] + v * lattice[(b + 1) * w + a];
           }
+          // This row's first output pixel, when samples are output pixels.
+          std::uint8_t* const pixel_row = supersampled ? nullptr : &out.at(tx, ty + j, 0);
           for (int i = 0; i < nx; ++i) {
             if (!column_inside[static_cast<std::size_t>(i)]) continue;
             const std::size_t a = column_cell[static_cast<std::size_t>(i)];
@@ -867,7 +886,7 @@ Image SceneRenderer::render(const Camera& camera, const Eigen::Isometry3d& world
             if (supersampled) {
               colors[static_cast<std::size_t>(j * nx + i)] = color;
             } else {
-              writePixel(&out.at(tx + i, ty + j, 0), color);
+              writePixel(pixel_row + 3 * i, color);
             }
           }
         }

@@ -23,8 +23,8 @@ inline constexpr std::uintmax_t kMaxImageFileBytes = 64u << 20;
 /// How a PNG's pixels are deflated. Both are lossless and read by every PNG decoder.
 enum class PngCompression {
   kFast,    ///< zlib level 1 with the Sub filter: about half the raw size for rendered images
-  kStored,  ///< deflate's stored blocks: the raw size (3 bytes per BGR pixel), written several
-            ///< times faster; for the many small crops of a dataset
+  kStored,  ///< deflate's stored blocks: about the raw size (3 bytes per BGR pixel), written
+            ///< several times faster; for the many small crops of a dataset
 };
 
 /// The PNG encoding of a 1- (grey) or 3-channel (BGR) image, written with libpng; the same
