@@ -231,6 +231,31 @@ TEST_F(RendererTest, CropsCutFromAFrameEqualDirectCropsUpToResampling) {
   }
 }
 
+TEST(RendererFloor, ARoomInsideAnotherShowsAsWhenTheOtherIsCutAroundIt) {
+  // Scene::roomAt gives a point in two rooms to the first listed: a small room listed before
+  // the large one it lies in shows its own floor there, exactly as when the large one is cut
+  // into four rooms around it (where each floor point is in one room alone).
+  const auto box = [](double x0, double y0, double x1, double y1) {
+    return Eigen::AlignedBox2d(Eigen::Vector2d(x0, y0), Eigen::Vector2d(x1, y1));
+  };
+  Scene overlapping;
+  overlapping.bounds = box(-5, -5, 5, 5);
+  overlapping.rooms = {{7, box(0.5, -0.5, 1.5, 0.5)}, {3, overlapping.bounds}};
+  Scene partition = overlapping;
+  partition.rooms = {{7, box(0.5, -0.5, 1.5, 0.5)},
+                     {3, box(-5, -5, 0.5, 5)},
+                     {3, box(1.5, -5, 5, 5)},
+                     {3, box(0.5, -5, 1.5, -0.5)},
+                     {3, box(0.5, 0.5, 1.5, 5)}};
+  Scene large_only = overlapping;
+  large_only.rooms = {{3, overlapping.bounds}};
+  const Camera camera = test::pinholeCamera(320.0);
+  const Eigen::Isometry3d pose = lookingAlongX(0.1);
+  const Image frame = SceneRenderer(overlapping, nullptr, 1).renderFrame(camera, pose, {});
+  EXPECT_EQ(frame, SceneRenderer(partition, nullptr, 1).renderFrame(camera, pose, {}));
+  EXPECT_NE(frame, SceneRenderer(large_only, nullptr, 1).renderFrame(camera, pose, {}));
+}
+
 TEST(Photometric, DeterministicBoundedAndVaryingByFrame) {
   const Photometric a = framePhotometric(1, 0, 5);
   const Photometric b = framePhotometric(1, 0, 5);
