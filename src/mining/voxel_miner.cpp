@@ -434,6 +434,32 @@ std::vector<std::uint32_t> carveMisses(const Episode& episode, const VoxelIncide
   return misses;
 }
 
+std::vector<bool> occupiedVoxels(const VoxelIncidences& table,
+                                 std::span<const std::uint32_t> misses,
+                                 const VoxelMinerOptions& o) {
+  // OctoMap's arithmetic for a new leaf (log-odds 0) given one update: float log-odds, the
+  // sum clamped to [clamping_min, clamping_max] (OccupancyOcTreeBase::updateNodeLogOdds),
+  // occupied at or above the threshold (isNodeOccupied).
+  const float clamp_min = octomap::logodds(o.clamping_min);
+  const float clamp_max = octomap::logodds(o.clamping_max);
+  const float threshold = octomap::logodds(o.occupancy_threshold);
+  const double l_hit = logOdds(o.prob_hit);
+  const double l_miss = logOdds(o.prob_miss);
+  const std::size_t m = table.voxels.size();
+  std::vector<bool> occupied(m, false);
+  for (std::size_t v = 0; v < m; ++v) {
+    const double update = l_hit * (table.start[v + 1] - table.start[v]) + l_miss * misses[v];
+    float value = 0.0f + static_cast<float>(update);
+    if (value < clamp_min) {
+      value = clamp_min;
+    } else if (value > clamp_max) {
+      value = clamp_max;
+    }
+    occupied[v] = value >= threshold;
+  }
+  return occupied;
+}
+
 std::vector<bool> fuseIntoOctree(const VoxelIncidences& table,
                                  std::span<const std::uint32_t> misses, const VoxelMinerOptions& o,
                                  octomap::OcTree& tree) {
@@ -672,8 +698,16 @@ EpisodeMining VoxelMiner::mine(const Episode& episode, const MineRequest& reques
                             : std::numeric_limits<std::uint64_t>::max();
   const VoxelIncidences table = enumerateIncidences(episode, options_, max_incidences);
   const std::vector<std::uint32_t> misses = carveMisses(episode, table, options_);
-  auto tree = std::make_shared<octomap::OcTree>(options_.voxel_size_m);
-  const std::vector<bool> occupied = fuseIntoOctree(table, misses, options_, *tree);
+  // The OctoMap is built for the map alone; without one, the same occupancy is computed
+  // directly.
+  std::shared_ptr<octomap::OcTree> tree;
+  std::vector<bool> occupied;
+  if (request.with_map) {
+    tree = std::make_shared<octomap::OcTree>(options_.voxel_size_m);
+    occupied = fuseIntoOctree(table, misses, options_, *tree);
+  } else {
+    occupied = occupiedVoxels(table, misses, options_);
+  }
   const std::vector<std::uint32_t> tracks =
       options_.track ? trackDetections(episode, options_.tracker) : std::vector<std::uint32_t>{};
   EpisodeMining result;

@@ -195,6 +195,38 @@ TEST(VoxelMiner, FusedOctoMapWritesAndReadsBackTheSameOccupiedVoxels) {
   }
 }
 
+TEST(VoxelMiner, OccupancyWithoutTheTreeIsTheOctoMapsOccupancy) {
+  // On a simulated home, carved and not, with the default sensor model and with one whose
+  // clamping and threshold bind: occupiedVoxels answers as fuseIntoOctree does, voxel for
+  // voxel, and mining without a map gives the pairs mining with one does.
+  const Episode e = sim::simulateHome(sim::SimulatorOptions::preset(sim::Preset::kTiny), 0).episode;
+  for (const bool carve : {false, true}) {
+    for (const bool tight : {false, true}) {
+      VoxelMinerOptions o;
+      o.carve = carve;
+      if (tight) {
+        o.prob_hit = 0.9;
+        o.prob_miss = 0.2;
+        o.clamping_min = 0.3;
+        o.clamping_max = 0.8;
+        o.occupancy_threshold = 0.75;
+      }
+      const VoxelIncidences table = enumerateIncidences(e, o);
+      const std::vector<std::uint32_t> misses = carveMisses(e, table, o);
+      octomap::OcTree tree(o.voxel_size_m);
+      const std::vector<bool> from_tree = fuseIntoOctree(table, misses, o, tree);
+      ASSERT_GT(from_tree.size(), 100u);
+      EXPECT_EQ(occupiedVoxels(table, misses, o), from_tree) << carve << tight;
+      const std::size_t occupied = std::count(from_tree.begin(), from_tree.end(), true);
+      if (carve) {
+        EXPECT_LT(occupied, from_tree.size()) << "carving must empty some voxels";
+      }
+      const VoxelMiner miner(o);
+      EXPECT_EQ(miner.mine(e, {}).pairs, miner.mine(e, {.with_map = true}).pairs);
+    }
+  }
+}
+
 TEST(VoxelMiner, SlabLimitsTheVoxelsEnumerated) {
   const Episode e = crossing(false);
   VoxelMinerOptions o = options(false);

@@ -58,6 +58,11 @@ void checkWorldExtent(const Episode& episode, const VoxelMinerOptions& options);
                                                std::span<const std::uint32_t> misses,
                                                const VoxelMinerOptions& options,
                                                octomap::OcTree& tree);
+/// Stage 3 without the tree: the same occupancy as fuseIntoOctree (OctoMap's float log-odds
+/// from 0, clamped, against the threshold), for runs that write no map.
+[[nodiscard]] std::vector<bool> occupiedVoxels(const VoxelIncidences& incidences,
+                                               std::span<const std::uint32_t> misses,
+                                               const VoxelMinerOptions& options);
 /// Stage 4: shared voxels (AᵀA over occupied voxels) and scores; pairs sorted by
 /// (anchor, positive). With `track_of` (the track of each detection, trackDetections) not
 /// empty: incidences the track does not support (VoxelMinerOptions::track_support) are
