@@ -434,6 +434,17 @@ std::vector<std::uint32_t> carveMisses(const Episode& episode, const VoxelIncide
   return misses;
 }
 
+namespace {
+
+// A voxel's one log-odds update: its hits times logit(prob_hit) plus its misses times
+// logit(prob_miss).
+double voxelUpdate(const VoxelIncidences& table, std::span<const std::uint32_t> misses,
+                   std::size_t v, double l_hit, double l_miss) {
+  return l_hit * (table.start[v + 1] - table.start[v]) + l_miss * misses[v];
+}
+
+}  // namespace
+
 std::vector<bool> occupiedVoxels(const VoxelIncidences& table,
                                  std::span<const std::uint32_t> misses,
                                  const VoxelMinerOptions& o) {
@@ -448,7 +459,7 @@ std::vector<bool> occupiedVoxels(const VoxelIncidences& table,
   const std::size_t m = table.voxels.size();
   std::vector<bool> occupied(m, false);
   for (std::size_t v = 0; v < m; ++v) {
-    const double update = l_hit * (table.start[v + 1] - table.start[v]) + l_miss * misses[v];
+    const double update = voxelUpdate(table, misses, v, l_hit, l_miss);
     float value = 0.0f + static_cast<float>(update);
     if (value < clamp_min) {
       value = clamp_min;
@@ -473,7 +484,7 @@ std::vector<bool> fuseIntoOctree(const VoxelIncidences& table,
   const double l_miss = logOdds(o.prob_miss);
   const std::size_t m = table.voxels.size();
   for (std::size_t v = 0; v < m; ++v) {
-    const double update = l_hit * (table.start[v + 1] - table.start[v]) + l_miss * misses[v];
+    const double update = voxelUpdate(table, misses, v, l_hit, l_miss);
     tree.updateNode(octreeKey(table.voxel(v)), static_cast<float>(update), true);
   }
   tree.updateInnerOccupancy();

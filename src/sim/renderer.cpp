@@ -396,6 +396,15 @@ Billboard billboard(const SceneRenderer::Impostor& impostor,
   return b;
 }
 
+// The view's column and row (px) where the ray from the camera along `dir` meets the
+// billboard's plane at t · dir.
+double viewColumn(const Billboard& b, const Eigen::Vector3d& dir, double t) {
+  return b.col_mid + t * dir.dot(b.right) * b.px_per_metre;
+}
+double viewRow(const Billboard& b, const Eigen::Vector3d& dir, double t) {
+  return b.row_mid - t * dir.dot(b.up) * b.px_per_metre;
+}
+
 // Where the ray meets the billboard on the object's mask, and the view's pixel there (B, G, R).
 bool hitBillboard(const Billboard& b, const Eigen::Vector3d& dir, double& t_out,
                   const std::uint8_t*& texel_out) {
@@ -407,9 +416,9 @@ bool hitBillboard(const Billboard& b, const Eigen::Vector3d& dir, double& t_out,
   const double t = -b.distance / denom;
   if (!(t > 0.0)) return false;
   // Outside the mask's bound the mask is 0.
-  const double col = b.col_mid + t * dir.dot(b.right) * b.px_per_metre;
+  const double col = viewColumn(b, dir, t);
   if (!(col >= b.col_low && col < b.col_high)) return false;
-  const double row = b.row_mid - t * dir.dot(b.up) * b.px_per_metre;
+  const double row = viewRow(b, dir, t);
   if (!(row >= b.row_low && row < b.row_high)) return false;
   const int ci = static_cast<int>(col), ri = static_cast<int>(row);
   if (b.view->mask.at(ci, ri) == 0) return false;
@@ -436,8 +445,8 @@ bool missesBillboard(const Billboard& b, const std::vector<Eigen::Vector3d>& nod
     const double denom = n.dot(b.normal);
     if (!(denom < -1e-12 * n.norm())) return false;
     const double t = -b.distance / denom;
-    const double col = b.col_mid + t * n.dot(b.right) * b.px_per_metre;
-    const double row = b.row_mid - t * n.dot(b.up) * b.px_per_metre;
+    const double col = viewColumn(b, n, t);
+    const double row = viewRow(b, n, t);
     col_min = std::min(col_min, col);
     col_max = std::max(col_max, col);
     row_min = std::min(row_min, row);
