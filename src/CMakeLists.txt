@@ -32,7 +32,7 @@ voxmatch_module(core
   core/trajectory.cpp
   core/transform.cpp
   PUBLIC Eigen3::Eigen
-  PRIVATE opencv_core opencv_calib3d TBB::tbb)
+  PRIVATE TBB::tbb)
 # Ranks of an MPI job (or this process alone) and how work is shared among them.
 voxmatch_module(dist
   SOURCES

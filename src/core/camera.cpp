@@ -1,26 +1,11 @@
 #include "voxmatch/core/camera.hpp"
 
 #include <cmath>
-#include <opencv2/calib3d.hpp>
-#include <opencv2/core.hpp>
+#include <limits>
 #include <stdexcept>
 
 namespace voxmatch {
 namespace {
-
-cv::Matx33d toCv(const Eigen::Matrix3d& k) {
-  cv::Matx33d m;
-  for (int r = 0; r < 3; ++r) {
-    for (int c = 0; c < 3; ++c) m(r, c) = k(r, c);
-  }
-  return m;
-}
-
-cv::Mat distortionCoefficients(const Camera& camera) {
-  cv::Mat d(1, 5, CV_64F);
-  for (int i = 0; i < 5; ++i) d.at<double>(0, i) = camera.distortion[static_cast<std::size_t>(i)];
-  return d;
-}
 
 void require(bool condition, const std::string& message) {
   if (!condition) throw std::invalid_argument(message);
@@ -85,23 +70,53 @@ std::vector<std::optional<Eigen::Vector2d>> Camera::project(
 
 Eigen::Vector2d Camera::undistort(const Eigen::Vector2d& pixel) const {
   if (!hasDistortion()) return pixel;
-  return undistort(std::vector<Eigen::Vector2d>{pixel}).front();
+  // cv::undistortPoints' fixed-point iteration for the 5-coefficient model with the criteria
+  // COUNT | EPS, 100 steps, 1e-14 px of reprojection error, rounding for rounding (OpenCV's
+  // terms in the coefficients this model does not have are zeros added, which move no
+  // value): iterated to convergence rather than OpenCV's default five steps, so that
+  // project(unproject(p)) returns p to well below a thousandth of a pixel. It also stops once
+  // a step returns the iterate itself: a step depends on the iterate alone, so every later
+  // step would return it too.
+  constexpr int kMaxSteps = 100;
+  constexpr double kEpsilonPx = 1e-14;
+  const double k1 = distortion[0], k2 = distortion[1], p1 = distortion[2], p2 = distortion[3];
+  const double k3 = distortion[4];
+  const double fx = K(0, 0), fy = K(1, 1), cx = K(0, 2), cy = K(1, 2);
+  const double u = pixel.x(), v = pixel.y();
+  const double x0 = (u - cx) * (1.0 / fx), y0 = (v - cy) * (1.0 / fy);
+  double x = x0, y = y0;
+  double error = std::numeric_limits<double>::max();
+  for (int step = 0; step < kMaxSteps && !(error < kEpsilonPx); ++step) {
+    double r2 = x * x + y * y;
+    const double icdist = 1 / (1 + ((k3 * r2 + k2) * r2 + k1) * r2);
+    if (icdist < 0) {  // the model folds over here (OpenCV's guard): the pinhole estimate
+      x = x0;
+      y = y0;
+      break;
+    }
+    const double delta_x = 2 * p1 * x * y + p2 * (r2 + 2 * x * x);
+    const double delta_y = p1 * (r2 + 2 * y * y) + 2 * p2 * x * y;
+    const double next_x = (x0 - delta_x) * icdist;
+    const double next_y = (y0 - delta_y) * icdist;
+    // The new iterate's reprojection error, as OpenCV computes it.
+    r2 = next_x * next_x + next_y * next_y;
+    const double r4 = r2 * r2;
+    const double cdist = 1 + k1 * r2 + k2 * r4 + k3 * (r4 * r2);
+    const double xd = next_x * cdist + p1 * (2 * next_x * next_y) + p2 * (r2 + 2 * next_x * next_x);
+    const double yd = next_y * cdist + p1 * (r2 + 2 * next_y * next_y) + p2 * (2 * next_x * next_y);
+    error = std::sqrt(std::pow(xd * fx + cx - u, 2) + std::pow(yd * fy + cy - v, 2));
+    const bool fixed_point = next_x == x && next_y == y;
+    x = next_x;
+    y = next_y;
+    if (fixed_point) break;
+  }
+  return {fx * x + cx, fy * y + cy};
 }
 
 std::vector<Eigen::Vector2d> Camera::undistort(const std::vector<Eigen::Vector2d>& pixels) const {
-  if (!hasDistortion() || pixels.empty()) return pixels;
-  std::vector<cv::Point2d> src;
-  src.reserve(pixels.size());
-  for (const auto& p : pixels) src.emplace_back(p.x(), p.y());
-  std::vector<cv::Point2d> dst;
-  // Iterate to convergence rather than OpenCV's default five fixed-point steps, so that
-  // project(unproject(p)) returns p to well below a thousandth of a pixel.
-  const cv::TermCriteria criteria(cv::TermCriteria::COUNT | cv::TermCriteria::EPS, 100, 1e-14);
-  cv::undistortPoints(src, dst, toCv(K), distortionCoefficients(*this), cv::noArray(), toCv(K),
-                      criteria);
   std::vector<Eigen::Vector2d> out;
-  out.reserve(dst.size());
-  for (const auto& p : dst) out.emplace_back(p.x, p.y);
+  out.reserve(pixels.size());
+  for (const Eigen::Vector2d& p : pixels) out.push_back(undistort(p));
   return out;
 }
 

@@ -120,19 +120,49 @@ void checkLineText(std::string_view text, const std::filesystem::path& file, std
   }
 }
 
-std::vector<TextLine> readTextLines(const std::filesystem::path& file) {
-  std::ifstream in = openOrThrow(file);
-  std::vector<TextLine> lines;
+void forEachTextLine(const std::filesystem::path& file,
+                     const std::function<void(std::size_t number, std::string_view text)>& f) {
+  const std::uintmax_t size = requireReadableFile(file);
+  std::ifstream in(file, std::ios::binary);
+  if (!in) throw DataError(file, 0, "cannot open file");
+  // The whole file in one buffer; it may have grown since its size was taken.
   std::string text;
-  std::size_t number = 0;
-  while (std::getline(in, text)) {
-    ++number;
-    if (!text.empty() && text.back() == '\r') text.pop_back();
-    checkLineText(text, file, number);
-    const std::string_view content = trim(text);
-    if (content.empty() || content.front() == '#') continue;
-    lines.push_back({number, std::move(text)});
+  const std::size_t chunk = std::max<std::size_t>(static_cast<std::size_t>(size) + 1, 1 << 16);
+  while (true) {
+    const std::size_t before = text.size();
+    text.resize(before + chunk);
+    in.read(text.data() + before, static_cast<std::streamsize>(chunk));
+    const auto got = static_cast<std::size_t>(in.gcount());
+    text.resize(before + got);
+    if (text.size() > kMaxInputFileBytes) {
+      throw DataError(
+          file, 0,
+          "file too large (at most " + std::to_string(kMaxInputFileBytes) + " bytes are read)");
+    }
+    if (got < chunk) break;
   }
+  if (in.bad()) throw DataError(file, 0, "cannot read file");
+  std::size_t number = 0;
+  std::size_t begin = 0;
+  while (begin < text.size()) {
+    const std::size_t newline = text.find('\n', begin);
+    const std::size_t end = newline == std::string::npos ? text.size() : newline;
+    std::string_view line(text.data() + begin, end - begin);
+    begin = end + 1;
+    ++number;
+    if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
+    checkLineText(line, file, number);
+    const std::string_view content = trim(line);
+    if (content.empty() || content.front() == '#') continue;
+    f(number, line);
+  }
+}
+
+std::vector<TextLine> readTextLines(const std::filesystem::path& file) {
+  std::vector<TextLine> lines;
+  forEachTextLine(file, [&](std::size_t number, std::string_view text) {
+    lines.push_back({number, std::string(text)});
+  });
   return lines;
 }
 
@@ -222,6 +252,23 @@ std::vector<std::string_view> splitWhitespace(std::string_view text) {
     if (i > start) tokens.push_back(text.substr(start, i - start));
   }
   return tokens;
+}
+
+std::size_t splitWhitespace(std::string_view text, std::span<std::string_view> tokens) {
+  std::size_t count = 0;
+  std::size_t i = 0;
+  const std::size_t n = text.size();
+  const auto blank = [](char c) { return c == ' ' || c == '\t' || c == '\r'; };
+  while (i < n) {
+    while (i < n && blank(text[i])) ++i;
+    const std::size_t start = i;
+    while (i < n && !blank(text[i])) ++i;
+    if (i > start) {
+      if (count < tokens.size()) tokens[count] = text.substr(start, i - start);
+      ++count;
+    }
+  }
+  return count;
 }
 
 std::vector<std::string_view> splitCommas(std::string_view text) {

@@ -1,5 +1,6 @@
 #include "voxmatch/io/trajectory_io.hpp"
 
+#include <array>
 #include <sstream>
 
 #include "voxmatch/core/error.hpp"
@@ -12,31 +13,31 @@ namespace voxmatch::io {
 Trajectory readTumTrajectory(const std::filesystem::path& file) {
   std::vector<double> timestamps_s;
   std::vector<Eigen::Isometry3d> world_from_body;
-  for (const TextLine& line : readTextLines(file)) {
-    const auto tokens = splitWhitespace(line.text);
-    if (tokens.size() != 8) {
-      throw DataError(file, line.number,
-                      "expected 8 fields (timestamp tx ty tz qx qy qz qw), found " +
-                          std::to_string(tokens.size()),
-                      line.text);
+  forEachTextLine(file, [&](std::size_t number, std::string_view text) {
+    std::array<std::string_view, 8> tokens;
+    const std::size_t count = splitWhitespace(text, tokens);
+    if (count != tokens.size()) {
+      throw DataError(
+          file, number,
+          "expected 8 fields (timestamp tx ty tz qx qy qz qw), found " + std::to_string(count),
+          std::string(text));
     }
     static constexpr const char* kNames[8] = {"timestamp", "tx", "ty", "tz",
                                               "qx",        "qy", "qz", "qw"};
     double v[8];
-    for (int i = 0; i < 8; ++i) v[i] = parseDouble(tokens[i], file, line.number, kNames[i]);
+    for (std::size_t i = 0; i < 8; ++i) v[i] = parseDouble(tokens[i], file, number, kNames[i]);
     if (!timestamps_s.empty() && !(v[0] > timestamps_s.back())) {
-      throw DataError(file, line.number, "timestamp not after the previous one",
-                      std::string(tokens[0]));
+      throw DataError(file, number, "timestamp not after the previous one", std::string(tokens[0]));
     }
     const auto rotation = quaternionFromXyzw(v[4], v[5], v[6], v[7]);
     if (!rotation) {
       const double norm = Eigen::Vector4d(v[4], v[5], v[6], v[7]).norm();
-      throw DataError(file, line.number, "quaternion far from unit length",
+      throw DataError(file, number, "quaternion far from unit length",
                       "norm " + formatDouble(norm));
     }
     timestamps_s.push_back(v[0]);
     world_from_body.push_back(makeRigid(*rotation, Eigen::Vector3d(v[1], v[2], v[3])));
-  }
+  });
   if (timestamps_s.empty()) throw DataError(file, 0, "no poses in trajectory");
   return {std::move(timestamps_s), std::move(world_from_body)};
 }

@@ -1,16 +1,20 @@
 #include "voxmatch/mining/frustum.hpp"
 
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <limits>
 #include <utility>
 
 namespace voxmatch::mining {
 
 Frustum makeFrustum(const Camera& camera, const Eigen::Isometry3d& world_from_camera,
                     const Box& box_px) {
-  const std::vector<Eigen::Vector2d> corners =
-      camera.undistort(std::vector<Eigen::Vector2d>{{box_px.x_min, box_px.y_min},
-                                                    {box_px.x_max, box_px.y_min},
-                                                    {box_px.x_max, box_px.y_max},
-                                                    {box_px.x_min, box_px.y_max}});
+  const std::array<Eigen::Vector2d, 4> corners = {
+      camera.undistort(Eigen::Vector2d(box_px.x_min, box_px.y_min)),
+      camera.undistort(Eigen::Vector2d(box_px.x_max, box_px.y_min)),
+      camera.undistort(Eigen::Vector2d(box_px.x_max, box_px.y_max)),
+      camera.undistort(Eigen::Vector2d(box_px.x_min, box_px.y_max))};
   const Eigen::Matrix3d k_inverse = camera.K.inverse();
   std::array<Eigen::Vector3d, 4> rays;
   Eigen::Vector3d centre = Eigen::Vector3d::Zero();
@@ -84,6 +88,108 @@ bool insideBounded(const Frustum& frustum, const FrustumBounds& b, const Eigen::
     if (n.dot(d) < 0.0) return false;
   }
   return true;
+}
+
+namespace {
+
+constexpr double kInfinity = std::numeric_limits<double>::infinity();
+
+// Narrows the interval [lo, hi] of dy to where a · dy ≤ rhs. A NaN leaves it as it is (wider
+// is always safe); a = 0 with rhs < 0 empties it.
+void clipLinear(double a, double rhs, double& lo, double& hi) {
+  if (a > 0.0) {
+    const double t = rhs / a;
+    if (t < hi) hi = t;
+  } else if (a < 0.0) {
+    const double t = rhs / a;
+    if (t > lo) lo = t;
+  } else if (a == 0.0 && rhs < 0.0) {
+    lo = kInfinity;
+    hi = -kInfinity;
+  }
+}
+
+// Relative slack on every bound: a billion times the rounding of the column test's few
+// operations, so the range holds every column the test can accept.
+constexpr double kRelativeSlack = 1e-9;
+
+}  // namespace
+
+FrustumFootprint::FrustumFootprint(const Frustum& frustum, const FrustumBounds& b)
+    : voxel_size_m_(b.voxel_size_m),
+      eye_x_(frustum.eye.x()),
+      eye_y_(frustum.eye.y()),
+      far2_(b.max_depth_m * b.max_depth_m),
+      disc_slack_(kRelativeSlack * b.max_depth_m) {
+  const Eigen::Vector3d& e = frustum.eye;
+  // |dx| and |dy| of the square's columns stay within max depth and two voxels.
+  const double reach = b.max_depth_m + 2.0 * b.voxel_size_m;
+  const auto add = [&](double a, double rhs, double rhs_per_dx) {
+    if (!std::isnan(a)) constraints_[count_++] = {a, rhs, rhs_per_dx};
+  };
+  // The floor-contact band: near ≤ n_x (e_x + dx) + n_y (e_y + dy) ≤ limit.
+  const Eigen::Vector2d& cn = frustum.contact_normal;
+  const double across = cn.x() * e.x() + cn.y() * e.y();
+  const double contact_slack =
+      kRelativeSlack * (std::abs(cn.x()) * (std::abs(e.x()) + reach) +
+                        std::abs(cn.y()) * (std::abs(e.y()) + reach) + 1.0);
+  add(cn.y(), frustum.contact_limit - across + contact_slack, -cn.x());
+  add(-cn.y(), across - frustum.contact_near_limit + contact_slack, cn.x());
+  // Each plane bounds z by a line in dy, z = c0 + c0_per_dx dx + c1 dy, from below (n_z > 0)
+  // or above (n_z < 0); a column has a z interval where every lower line is at most every
+  // upper one. `scale` bounds the magnitude of the terms the column test adds up for the line.
+  struct Line {
+    double c0, c0_per_dx, c1, scale;
+  };
+  std::array<Line, 5> lower{}, upper{};
+  std::size_t lowers = 0, uppers = 0;
+  const double z_floor = b.floor_slab ? b.floor_z_m : e.z() - 1e3;
+  const double z_ceiling = b.floor_slab ? b.floor_z_m + b.slab_height_m : e.z() + 1e3;
+  lower[lowers++] = {z_floor, 0.0, 0.0, std::abs(z_floor)};
+  upper[uppers++] = {z_ceiling, 0.0, 0.0, std::abs(z_ceiling)};
+  for (const Eigen::Vector3d& n : frustum.normals) {
+    if (n.z() == 0.0) {  // a vertical plane: n_x dx + n_y dy ≥ 0
+      add(-n.y(), kRelativeSlack * ((std::abs(n.x()) + std::abs(n.y())) * reach + 1.0), n.x());
+      continue;
+    }
+    const double per_dx = -n.x() / n.z();
+    const double slope = -n.y() / n.z();
+    const Line line{e.z(), per_dx, slope,
+                    std::abs(e.z()) + (std::abs(per_dx) + std::abs(slope)) * reach};
+    if (n.z() > 0.0) {
+      lower[lowers++] = line;
+    } else {
+      upper[uppers++] = line;
+    }
+  }
+  for (std::size_t l = 0; l < lowers; ++l) {
+    for (std::size_t u = 0; u < uppers; ++u) {
+      const double slack = kRelativeSlack * (lower[l].scale + upper[u].scale + 1.0);
+      add(lower[l].c1 - upper[u].c1, upper[u].c0 - lower[l].c0 + slack,
+          upper[u].c0_per_dx - lower[l].c0_per_dx);
+    }
+  }
+}
+
+std::pair<int, int> FrustumFootprint::columns(int i, int j_min, int j_max) const {
+  const double dx = (i + 0.5) * voxel_size_m_ - eye_x_;
+  // The depth disc's chord (the near bound is not convex and is left to the column test).
+  const double chord2 = far2_ - dx * dx;
+  if (chord2 < -kRelativeSlack * far2_) return {j_min, j_min - 1};
+  const double reach = std::sqrt(std::max(chord2, 0.0)) + disc_slack_;
+  double lo = -reach, hi = reach;  // dy = (j + ½) s − e_y
+  for (std::size_t c = 0; c < count_; ++c) {
+    const Constraint& k = constraints_[c];
+    clipLinear(k.a, k.rhs + k.rhs_per_dx * dx, lo, hi);
+  }
+  if (!(lo <= hi)) return {j_min, j_min - 1};
+  // To columns, a column of margin on either side; clamped before converting.
+  const double first = std::floor((lo + eye_y_) / voxel_size_m_ - 0.5) - 1.0;
+  const double last = std::ceil((hi + eye_y_) / voxel_size_m_ - 0.5) + 1.0;
+  const int j_first =
+      first > j_min ? static_cast<int>(std::min<double>(first, j_max + 1.0)) : j_min;
+  const int j_last = last < j_max ? static_cast<int>(std::max<double>(last, j_min - 1.0)) : j_max;
+  return {j_first, j_last};
 }
 
 std::uint64_t countVoxelsInFrustum(const Frustum& frustum, const FrustumBounds& b) {

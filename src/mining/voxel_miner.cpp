@@ -11,6 +11,7 @@
 #include <stdexcept>
 #include <tuple>
 #include <unordered_map>
+#include <utility>
 
 #include "shared_options.hpp"
 #include "voxmatch/core/error.hpp"
@@ -231,6 +232,42 @@ double estimateIncidences(const Episode& episode, const VoxelMinerOptions& o) {
   return total * static_cast<double>(n) / static_cast<double>(samples);
 }
 
+namespace {
+
+// One column of a detection's frustum: voxels (i, j, k0..k1).
+struct FrustumColumn {
+  int i, j, k0, k1;
+  std::uint32_t detection;
+};
+
+int bitsFor(std::int64_t span) {  // bits to hold 0..span
+  int bits = 0;
+  while (bits < 63 && (std::int64_t{1} << bits) <= span) ++bits;
+  return bits;
+}
+
+// Sorts `words` stably by their bits [low, low + bits) — every word is below 2^(low + bits) —
+// least significant digit first, in passes of at most 11 bits.
+void radixSortBits(std::vector<std::uint64_t>& words, int low, int bits) {
+  if (bits == 0 || words.size() < 2) return;
+  const int passes = (bits + 10) / 11;
+  const int digit = (bits + passes - 1) / passes;
+  const std::uint64_t mask = (std::uint64_t{1} << digit) - 1;
+  std::vector<std::uint64_t> sorted(words.size());
+  std::vector<std::size_t> next(std::size_t{1} << digit);
+  for (int pass = 0; pass < passes; ++pass) {
+    const int shift = low + pass * digit;
+    std::fill(next.begin(), next.end(), 0);
+    for (const std::uint64_t w : words) ++next[(w >> shift) & mask];
+    std::size_t sum = 0;
+    for (std::size_t& slot : next) sum += std::exchange(slot, sum);
+    for (const std::uint64_t w : words) sorted[next[(w >> shift) & mask]++] = w;
+    words.swap(sorted);
+  }
+}
+
+}  // namespace
+
 VoxelIncidences enumerateIncidences(const Episode& episode, const VoxelMinerOptions& o,
                                     std::uint64_t max_incidences) {
   const auto& dets = episode.detections();
@@ -238,7 +275,10 @@ VoxelIncidences enumerateIncidences(const Episode& episode, const VoxelMinerOpti
   checkWorldExtent(episode, o);
   VoxelIncidences out;
   out.frame_of.resize(n);
-  std::vector<std::pair<std::uint64_t, std::uint32_t>> incidences;
+  std::vector<FrustumColumn> columns;
+  std::uint64_t total = 0;
+  int i_min = std::numeric_limits<int>::max(), j_min = i_min, k_min = i_min;
+  int i_max = std::numeric_limits<int>::min(), j_max = i_max, k_max = i_max;
   for (std::size_t d = 0; d < n; ++d) {
     out.frame_of[d] = static_cast<std::uint32_t>(*episode.frameIndex(dets[d].frame_id));
     const auto [frustum, bounds] = boundedFrustum(episode, d, o);
@@ -248,8 +288,7 @@ VoxelIncidences enumerateIncidences(const Episode& episode, const VoxelMinerOpti
     const double s = o.voxel_size_m;
     const double z_span = bounds.floor_slab ? bounds.slab_height_m : 2e3;
     const double most = 3.15 * std::pow(o.max_depth_m / s + 2.0, 2) * (z_span / s + 2.0);
-    const double left =
-        static_cast<double>(max_incidences) - static_cast<double>(incidences.size());
+    const double left = static_cast<double>(max_incidences) - static_cast<double>(total);
     if (most > left && static_cast<double>(countVoxelsInFrustum(frustum, bounds)) > left) {
       throw OptionError("max_memory",
                         "episode " + episode.id() + " has more than " +
@@ -260,28 +299,81 @@ VoxelIncidences enumerateIncidences(const Episode& episode, const VoxelMinerOpti
                             "): use larger voxels, a shorter max depth, floor_contact or "
                             "floor_slab, fewer threads, or a larger budget");
     }
-    forEachVoxelInFrustum(frustum, bounds, [&](int i, int j, int k) {
-      checkKeyRange(i, j, k, o.voxel_size_m);
-      incidences.emplace_back(packKey(i, j, k), static_cast<std::uint32_t>(d));
+    forEachColumnInFrustum(frustum, bounds, [&](int i, int j, int k0, int k1) {
+      checkKeyRange(i, j, k0, o.voxel_size_m);
+      checkKeyRange(i, j, k1, o.voxel_size_m);
+      columns.push_back({i, j, k0, k1, static_cast<std::uint32_t>(d)});
+      total += static_cast<std::uint64_t>(k1 - k0 + 1);
+      i_min = std::min(i_min, i), i_max = std::max(i_max, i);
+      j_min = std::min(j_min, j), j_max = std::max(j_max, j);
+      k_min = std::min(k_min, k0), k_max = std::max(k_max, k1);
     });
   }
-  if (incidences.size() > std::numeric_limits<std::uint32_t>::max()) {
+  if (total > std::numeric_limits<std::uint32_t>::max()) {
     throw OptionError("voxel_size_m",
                       "too small for this episode: more than 2^32 voxel incidences (" +
-                          std::to_string(incidences.size()) + ")",
+                          std::to_string(total) + ")",
                       io::formatDouble(o.voxel_size_m));
   }
-  // Sorted by voxel, then detection: a CSR voxel → detections table.
-  std::sort(incidences.begin(), incidences.end());
-  out.detection.resize(incidences.size());
-  for (std::size_t r = 0; r < incidences.size(); ++r) {
-    if (r == 0 || incidences[r].first != incidences[r - 1].first) {
-      out.voxels.push_back(incidences[r].first);
-      out.start.push_back(static_cast<std::uint32_t>(r));
+  // Sorted by voxel, then detection: a CSR voxel → detections table. Each incidence is one
+  // 64-bit word, its voxel's (x, y, z) offsets from the episode's least ones packed above the
+  // detection index, so that the words sort in the order of (voxel key, detection).
+  const int bits_k = columns.empty() ? 0 : bitsFor(std::int64_t{k_max} - k_min);
+  const int bits_j = columns.empty() ? 0 : bitsFor(std::int64_t{j_max} - j_min);
+  const int bits_i = columns.empty() ? 0 : bitsFor(std::int64_t{i_max} - i_min);
+  // OctoMap's key range bounds each offset to 16 bits; when the offsets and the detection
+  // index do not fit in 63 bits, (key, detection) pairs are sorted instead.
+  const int bits_detection = n <= 1 ? 1 : bitsFor(static_cast<std::int64_t>(n - 1));
+  const bool packed = bits_i + bits_j + bits_k + bits_detection < 64;
+  out.detection.resize(total);
+  const auto add_voxel = [&](std::uint64_t key, std::uint32_t row) {
+    out.voxels.push_back(key);
+    out.start.push_back(row);
+  };
+  if (packed) {
+    std::vector<std::uint64_t> words;
+    words.reserve(total);
+    const int shift_k = bits_detection, shift_j = shift_k + bits_k, shift_i = shift_j + bits_j;
+    for (const FrustumColumn& c : columns) {
+      const std::uint64_t column = (static_cast<std::uint64_t>(c.i - i_min) << shift_i) |
+                                   (static_cast<std::uint64_t>(c.j - j_min) << shift_j) |
+                                   c.detection;
+      for (int k = c.k0; k <= c.k1; ++k) {
+        words.push_back(column | (static_cast<std::uint64_t>(k - k_min) << shift_k));
+      }
     }
-    out.detection[r] = incidences[r].second;
+    // Stable by voxel: equal voxels keep the detections in the ascending order they came in.
+    radixSortBits(words, bits_detection, bits_i + bits_j + bits_k);
+    const std::uint64_t detection_mask = (std::uint64_t{1} << bits_detection) - 1;
+    const std::uint64_t k_mask = (std::uint64_t{1} << bits_k) - 1;
+    const std::uint64_t j_mask = (std::uint64_t{1} << bits_j) - 1;
+    std::uint64_t previous = 0;
+    for (std::size_t r = 0; r < words.size(); ++r) {
+      const std::uint64_t voxel = words[r] >> bits_detection;
+      if (r == 0 || voxel != previous) {
+        const auto k = static_cast<int>((words[r] >> shift_k) & k_mask) + k_min;
+        const auto j = static_cast<int>((words[r] >> shift_j) & j_mask) + j_min;
+        const auto i = static_cast<int>(words[r] >> shift_i) + i_min;
+        add_voxel(packKey(i, j, k), static_cast<std::uint32_t>(r));
+        previous = voxel;
+      }
+      out.detection[r] = static_cast<std::uint32_t>(words[r] & detection_mask);
+    }
+  } else {
+    std::vector<std::pair<std::uint64_t, std::uint32_t>> incidences;
+    incidences.reserve(total);
+    for (const FrustumColumn& c : columns) {
+      for (int k = c.k0; k <= c.k1; ++k) incidences.emplace_back(packKey(c.i, c.j, k), c.detection);
+    }
+    std::sort(incidences.begin(), incidences.end());
+    for (std::size_t r = 0; r < incidences.size(); ++r) {
+      if (r == 0 || incidences[r].first != incidences[r - 1].first) {
+        add_voxel(incidences[r].first, static_cast<std::uint32_t>(r));
+      }
+      out.detection[r] = incidences[r].second;
+    }
   }
-  out.start.push_back(static_cast<std::uint32_t>(incidences.size()));
+  out.start.push_back(static_cast<std::uint32_t>(total));
   // Voxels attributed by two or more frames: the only ones that can link detections.
   const std::size_t m = out.voxels.size();
   out.pairable.assign(m, false);
@@ -509,7 +601,7 @@ std::vector<Pair> scoreVoxelPairs(const Episode& episode, const VoxelIncidences&
   }
   // Which incidences count: those of occupied voxels and, with tracks, those their track
   // supports (at least ceil(track_support · members) of its members contain the voxel).
-  std::vector<bool> keep(table.detection.size(), false);
+  std::vector<std::uint8_t> keep(table.detection.size(), 0);
   std::vector<std::uint32_t> members;
   std::vector<std::uint32_t> need;
   if (tracked) {
@@ -527,7 +619,7 @@ std::vector<Pair> scoreVoxelPairs(const Episode& episode, const VoxelIncidences&
   for (std::size_t v = 0; v < m; ++v) {
     if (!occupied[v]) continue;
     if (!tracked) {
-      std::fill(keep.begin() + table.start[v], keep.begin() + table.start[v + 1], true);
+      std::fill(keep.begin() + table.start[v], keep.begin() + table.start[v + 1], 1);
       continue;
     }
     here.clear();
@@ -567,25 +659,71 @@ std::vector<Pair> scoreVoxelPairs(const Episode& episode, const VoxelIncidences&
   for (std::size_t r = 0; r < keep.size(); ++r) {
     if (keep[r]) ++voxels_of[table.detection[r]];
   }
-  // AᵀA off the diagonal, restricted to pairs of frames far enough apart: per voxel, every
-  // pair of the detections covering it.
-  std::unordered_map<std::uint64_t, std::uint32_t> shared;
+  // AᵀA off the diagonal, restricted to pairs of frames far enough apart: for each detection a,
+  // the detections b > a after it in the rows of its occupied pairable voxels, counted in one
+  // dense array; (a, b, count) ascending.
   const std::size_t gap = static_cast<std::size_t>(std::max(1, o.min_frame_gap));
   const auto frameGap = [&](std::uint32_t a, std::uint32_t b) -> std::size_t {
     return frame_of[a] > frame_of[b] ? frame_of[a] - frame_of[b] : frame_of[b] - frame_of[a];
   };
+  struct Incidence {
+    std::uint32_t row, row_end;  // its entry in A and the end of its voxel's row
+  };
+  std::vector<std::uint32_t> first_of(n + 1, 0);
   for (std::size_t v = 0; v < m; ++v) {
     if (!occupied[v] || !table.pairable[v]) continue;
     for (std::uint32_t r = table.start[v]; r < table.start[v + 1]; ++r) {
-      if (!keep[r]) continue;
-      const std::uint32_t a = table.detection[r];
-      for (std::uint32_t q = r + 1; q < table.start[v + 1]; ++q) {
-        if (!keep[q]) continue;
-        const std::uint32_t b = table.detection[q];
-        if (frameGap(a, b) >= gap) ++shared[(static_cast<std::uint64_t>(a) << 32) | b];
+      if (keep[r]) ++first_of[table.detection[r] + 1];
+    }
+  }
+  for (std::size_t d = 0; d < n; ++d) first_of[d + 1] += first_of[d];
+  std::vector<Incidence> incidences_of(first_of[n]);
+  {
+    std::vector<std::uint32_t> next(first_of.begin(), first_of.end() - 1);
+    for (std::size_t v = 0; v < m; ++v) {
+      if (!occupied[v] || !table.pairable[v]) continue;
+      for (std::uint32_t r = table.start[v]; r < table.start[v + 1]; ++r) {
+        if (keep[r]) incidences_of[next[table.detection[r]]++] = {r, table.start[v + 1]};
       }
     }
   }
+  struct Shared {
+    std::uint32_t a, b, count;
+  };
+  std::vector<Shared> shared;
+  {
+    std::vector<std::uint32_t> count(n, 0);
+    std::vector<std::uint32_t> touched;
+    for (std::uint32_t a = 0; a < n; ++a) {
+      // Frames within the gap of a's: [near_first, near_last].
+      const std::size_t frame = frame_of[a];
+      const std::size_t near_first = frame >= gap - 1 ? frame - (gap - 1) : 0;
+      const std::size_t near_last = frame + (gap - 1);
+      for (std::uint32_t e = first_of[a]; e < first_of[a + 1]; ++e) {
+        const Incidence& in = incidences_of[e];
+        for (std::uint32_t q = in.row + 1; q < in.row_end; ++q) {
+          const std::uint32_t b = table.detection[q];
+          const std::size_t other = frame_of[b];
+          if (keep[q] == 0 || (other >= near_first && other <= near_last)) continue;
+          if (count[b]++ == 0) touched.push_back(b);
+        }
+      }
+      std::sort(touched.begin(), touched.end());
+      for (const std::uint32_t b : touched) {
+        shared.push_back({a, b, count[b]});
+        count[b] = 0;
+      }
+      touched.clear();
+    }
+  }
+  const auto sharedVoxels = [&](std::uint32_t a, std::uint32_t b) -> std::uint32_t {
+    const auto it =
+        std::lower_bound(shared.begin(), shared.end(), std::make_pair(a, b),
+                         [](const Shared& x, const std::pair<std::uint32_t, std::uint32_t>& key) {
+                           return std::tie(x.a, x.b) < std::tie(key.first, key.second);
+                         });
+    return it != shared.end() && it->a == a && it->b == b ? it->count : 0;
+  };
   const auto makePair = [&](std::uint32_t a, std::uint32_t b, double score, std::uint32_t count) {
     Pair p;
     p.anchor = dets[a].id;
@@ -603,9 +741,7 @@ std::vector<Pair> scoreVoxelPairs(const Episode& episode, const VoxelIncidences&
     double score;
   };
   std::vector<Candidate> candidates;
-  for (const auto& [key, count] : shared) {
-    const auto a = static_cast<std::uint32_t>(key >> 32);
-    const auto b = static_cast<std::uint32_t>(key & 0xffffffffu);
+  for (const auto& [a, b, count] : shared) {
     if (tracked && track_of[a] == track_of[b]) continue;  // paired below
     if (count < static_cast<std::uint32_t>(o.min_shared)) continue;
     candidates.push_back(
@@ -687,8 +823,7 @@ std::vector<Pair> scoreVoxelPairs(const Episode& episode, const VoxelIncidences&
           const std::uint32_t a = track[i];
           const std::uint32_t b = track[j];
           if (frameGap(a, b) < gap) continue;
-          const auto it = shared.find((static_cast<std::uint64_t>(a) << 32) | b);
-          pairs.push_back(makePair(a, b, 1.0, it == shared.end() ? 0 : it->second));
+          pairs.push_back(makePair(a, b, 1.0, sharedVoxels(a, b)));
         }
       }
     }

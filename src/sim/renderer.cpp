@@ -303,7 +303,7 @@ bool entersSolid(const Solid& box, const LocalOrigin& local, const Eigen::Vector
 // plumb_bob model from `start` (the ideal point of a nearby pixel, moved by the two pixels'
 // offset) or else from the distorted point, checked by reprojection; where it has not
 // converged to 1e-6 px (strong distortion far from the centre), the camera's own
-// undistortion (OpenCV, to convergence).
+// undistortion (OpenCV's iteration, to convergence).
 Eigen::Vector3d rayThrough(const Camera& camera, const Intrinsics& in, const Eigen::Vector2d& px,
                            const Eigen::Vector2d* start = nullptr) {
   const double xd = (px.x() - in.cx) / in.fx, yd = (px.y() - in.cy) / in.fy;

@@ -109,6 +109,53 @@ TEST(Camera, UndistortRecoversThePinholePixel) {
   EXPECT_EQ(pinhole().undistort(ideal), ideal);
 }
 
+// Undistortion is OpenCV's iteration to convergence, to the bit: random cameras with mild and
+// with strong distortion (where the iteration is slow, or stops on the fold-over guard), and
+// pixels over and beyond the image.
+TEST(Camera, UndistortIsOpenCvsIterationBitForBit) {
+  std::mt19937_64 rng(7);
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  const cv::TermCriteria criteria(cv::TermCriteria::COUNT | cv::TermCriteria::EPS, 100, 1e-14);
+  int compared = 0;
+  for (int trial = 0; trial < 40; ++trial) {
+    Camera c = pinhole();
+    c.K(0, 0) = 300 + 700 * unit(rng);
+    c.K(1, 1) = 300 + 700 * unit(rng);
+    c.K(0, 2) = 200 + 400 * unit(rng);
+    c.K(1, 2) = 150 + 300 * unit(rng);
+    const double strength = trial < 20 ? 0.1 : 0.8;
+    c.distortion_model = DistortionModel::kPlumbBob;
+    c.distortion = {strength * (unit(rng) - 0.5), strength * (unit(rng) - 0.5),
+                    0.02 * (unit(rng) - 0.5), 0.02 * (unit(rng) - 0.5),
+                    strength * (unit(rng) - 0.5)};
+    cv::Mat k(3, 3, CV_64F);
+    for (int r = 0; r < 3; ++r) {
+      for (int col = 0; col < 3; ++col) k.at<double>(r, col) = c.K(r, col);
+    }
+    std::vector<cv::Point2d> pixels;
+    std::vector<Eigen::Vector2d> ours;
+    for (int i = 0; i < 250; ++i) {
+      const double x = (1.4 * unit(rng) - 0.2) * 2 * c.K(0, 2);
+      const double y = (1.4 * unit(rng) - 0.2) * 2 * c.K(1, 2);
+      pixels.emplace_back(x, y);
+      ours.emplace_back(x, y);
+    }
+    std::vector<cv::Point2d> expected;
+    cv::undistortPoints(pixels, expected, k,
+                        std::vector<double>(c.distortion.begin(), c.distortion.end()),
+                        cv::noArray(), k, criteria);
+    const std::vector<Eigen::Vector2d> batch = c.undistort(ours);
+    for (std::size_t i = 0; i < pixels.size(); ++i) {
+      const Eigen::Vector2d single = c.undistort(ours[i]);
+      ASSERT_EQ(single.x(), expected[i].x) << "trial " << trial << " pixel " << ours[i].transpose();
+      ASSERT_EQ(single.y(), expected[i].y) << "trial " << trial << " pixel " << ours[i].transpose();
+      ASSERT_EQ(batch[i], single);
+      ++compared;
+    }
+  }
+  EXPECT_EQ(compared, 40 * 250);
+}
+
 TEST(Camera, PrincipalPointUnprojectsToTheOpticalAxis) {
   const Eigen::Vector3d ray = distorted().unproject(Eigen::Vector2d(320, 240));
   EXPECT_NEAR((ray - Eigen::Vector3d::UnitZ()).norm(), 0.0, 1e-12);

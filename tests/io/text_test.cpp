@@ -2,7 +2,9 @@
 
 #include <sys/stat.h>
 
+#include <array>
 #include <cmath>
+#include <stdexcept>
 
 #include "test_util.hpp"
 
@@ -111,6 +113,52 @@ TEST(Text, SplitsOnWhitespaceRuns) {
   EXPECT_EQ(t[0], "a");
   EXPECT_EQ(t[2], "c");
   EXPECT_TRUE(splitWhitespace("   ").empty());
+}
+
+TEST(Text, SplitsIntoAFixedArrayCountingEveryToken) {
+  std::array<std::string_view, 2> t;
+  EXPECT_EQ(splitWhitespace("  a\t b   c ", t), 3u);  // counts all, keeps the first two
+  EXPECT_EQ(t[0], "a");
+  EXPECT_EQ(t[1], "b");
+  EXPECT_EQ(splitWhitespace("x y", t), 2u);
+  EXPECT_EQ(t[1], "y");
+  EXPECT_EQ(splitWhitespace(" \t ", t), 0u);
+  for (const std::string_view text : {"", "one", " 1 2\t3 4 5 ", "a\rb"}) {
+    std::array<std::string_view, 8> fixed;
+    const std::size_t n = splitWhitespace(text, fixed);
+    const auto all = splitWhitespace(text);
+    ASSERT_EQ(n, all.size()) << text;
+    for (std::size_t i = 0; i < n; ++i) EXPECT_EQ(fixed[i], all[i]);
+  }
+}
+
+TEST(Text, EachLineIsReadTextLinesLine) {
+  TempDir dir;
+  test::writeText(dir / "a.txt", "# header\r\n1 2\r\n\n   \n  # indented\n3\t4\nlast");
+  std::vector<TextLine> seen;
+  forEachTextLine(dir / "a.txt", [&](std::size_t number, std::string_view text) {
+    seen.push_back({number, std::string(text)});
+  });
+  const auto lines = readTextLines(dir / "a.txt");
+  ASSERT_EQ(seen.size(), 3u);  // the last line needs no newline
+  ASSERT_EQ(lines.size(), seen.size());
+  for (std::size_t i = 0; i < seen.size(); ++i) {
+    EXPECT_EQ(seen[i].number, lines[i].number);
+    EXPECT_EQ(seen[i].text, lines[i].text);
+  }
+  EXPECT_EQ(seen[2].number, 7u);
+  EXPECT_EQ(seen[2].text, "last");
+  // An exception from the callback stops the reading.
+  int calls = 0;
+  EXPECT_THROW(forEachTextLine(dir / "a.txt",
+                               [&](std::size_t, std::string_view) {
+                                 ++calls;
+                                 throw std::runtime_error("stop");
+                               }),
+               std::runtime_error);
+  EXPECT_EQ(calls, 1);
+  EXPECT_DATA_ERROR(forEachTextLine(dir / "missing.txt", [](std::size_t, std::string_view) {}),
+                    "missing.txt", "file not found");
 }
 
 TEST(Text, SplitsCommaListsKeepingEmptyItems) {

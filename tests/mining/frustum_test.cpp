@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 #include <octomap/OcTree.h>
 
+#include <array>
 #include <cmath>
 #include <optional>
 #include <random>
@@ -88,6 +89,50 @@ TEST(Frustum, ColumnEnumerationEqualsBruteForce) {
     EXPECT_EQ(enumerated, brute) << "trial " << trial << ": " << enumerated.size() << " vs "
                                  << brute.size();
   }
+}
+
+// The footprint scan finds exactly the square scan's columns, in its order, on frusta of
+// every kind: looking level, up, straight down, boxes from a hair to the whole image (and of
+// zero width), eyes near and far from the origin, with and without the slab and the contact.
+TEST(Frustum, FootprintScanFindsTheSquareScansColumns) {
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  const double sizes[4] = {0.01, 0.02, 0.05, 0.2};
+  const double pitches[6] = {-1.5707963267948966, -1.2, -0.4, 0.0, 0.6, 1.5707963267948966};
+  using Column = std::array<int, 4>;
+  std::size_t columns = 0;
+  for (int trial = 0; trial < 3000; ++trial) {
+    FrustumBounds b;
+    b.voxel_size_m = sizes[trial % 4];
+    b.max_depth_m = 0.2 + 2.0 * u(rng);
+    b.near_m = trial % 5 == 0 ? 0.0 : 0.3 * u(rng) * b.max_depth_m;
+    b.floor_slab = trial % 3 != 0;
+    b.floor_z_m = 0.05 * (u(rng) - 0.5);
+    b.slab_height_m = 0.05 + 0.5 * u(rng);
+    const double far = trial % 7 == 0 ? 1000.0 : 2.0;
+    const Eigen::Vector3d eye(far * (2 * u(rng) - 1), far * (2 * u(rng) - 1), -0.2 + 1.5 * u(rng));
+    const Camera c = camera(trial % 2 == 0);
+    const double x0 = 640 * u(rng), y0 = 480 * u(rng);
+    const double w = trial % 11 == 0 ? 0.0 : (trial % 4 == 0 ? 0.01 : 640 - x0) * u(rng);
+    const double h = trial % 13 == 0 ? 0.0 : (trial % 4 == 1 ? 0.01 : 480 - y0) * u(rng);
+    const Box box{x0, y0, x0 + w, y0 + h};
+    const double pitch = trial % 2 == 0 ? pitches[(trial / 2) % 6] : -1.6 + 3.2 * u(rng);
+    Frustum f = makeFrustum(c, pose(eye, 6.28 * u(rng), pitch), box);
+    if (trial % 3 == 1) {
+      boundByFloorContact(f, b.floor_z_m, 0.02 + 0.5 * u(rng),
+                          trial % 2 == 0 ? std::optional<double>(0.2 * u(rng)) : std::nullopt);
+    }
+    std::vector<Column> square, footprint;
+    forEachColumnInFrustum<ColumnScan::kSquare>(f, b, [&](int i, int j, int k0, int k1) {
+      square.push_back({i, j, k0, k1});
+    });
+    forEachColumnInFrustum<ColumnScan::kFootprint>(f, b, [&](int i, int j, int k0, int k1) {
+      footprint.push_back({i, j, k0, k1});
+    });
+    ASSERT_EQ(footprint, square) << "trial " << trial;
+    columns += square.size();
+  }
+  EXPECT_GT(columns, 100000u);  // the trials do reach into frusta
 }
 
 TEST(Frustum, PointsInsideProjectIntoTheBox) {

@@ -6,11 +6,12 @@
 // pixels; the image area is taken as [0, width] × [0, height].
 //
 // Distortion follows ROS camera_info's `plumb_bob` model (OpenCV's 5-coefficient model,
-// coefficients k1 k2 p1 p2 k3); `none` means an ideal pinhole. Undistortion is done by
-// OpenCV (cv::undistortPoints, iterated to convergence); projection evaluates the same
-// closed-form model directly (it is checked against cv::projectPoints in the tests), since it
-// runs per sample point in the simulator and the miners and OpenCV's per-call overhead is
-// ~400× the arithmetic.
+// coefficients k1 k2 p1 p2 k3); `none` means an ideal pinhole. Undistortion is OpenCV's
+// fixed-point iteration (cv::undistortPoints iterated to convergence), evaluated here with the
+// same arithmetic, and projection the same closed-form model evaluated directly (both are
+// checked against OpenCV in the tests: undistortion bit for bit, projection to 1e-9 px),
+// since they run for every box and sample point in the simulator and the miners, and
+// OpenCV's per-call overhead is many times the arithmetic.
 
 #include <Eigen/Geometry>
 #include <array>

@@ -4,7 +4,9 @@
 
 #include <cstdint>
 #include <filesystem>
+#include <functional>
 #include <optional>
+#include <span>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -45,6 +47,12 @@ void checkLineText(std::string_view text, const std::filesystem::path& file, std
 /// cannot be read.
 [[nodiscard]] std::vector<TextLine> readTextLines(const std::filesystem::path& file);
 
+/// Calls f(number, text) for each line readTextLines returns, in order, after the same checks,
+/// from one read of the whole file and without a string per line (`text` lives for the call
+/// only). An exception from f stops the reading and propagates.
+void forEachTextLine(const std::filesystem::path& file,
+                     const std::function<void(std::size_t number, std::string_view text)>& f);
+
 /// Whole file as a string, after requireReadableFile's checks; throws DataError when it
 /// cannot be read or is not UTF-8 (naming the line of the first bad byte).
 [[nodiscard]] std::string readFile(const std::filesystem::path& file);
@@ -74,6 +82,11 @@ struct DuplicateKey {
 
 /// Splits on runs of spaces and tabs.
 [[nodiscard]] std::vector<std::string_view> splitWhitespace(std::string_view text);
+
+/// The same split without allocating: stores the first tokens.size() tokens in `tokens` and
+/// returns how many tokens `text` has (more than tokens.size() when they do not all fit).
+[[nodiscard]] std::size_t splitWhitespace(std::string_view text,
+                                          std::span<std::string_view> tokens);
 
 /// Splits a comma-separated list, keeping empty items ("" is one empty item, "a," two items)
 /// so that callers can reject them.

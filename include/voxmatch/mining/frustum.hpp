@@ -21,6 +21,8 @@
 #include <cstdint>
 #include <limits>
 #include <optional>
+#include <tuple>
+#include <utility>
 #include <vector>
 
 #include "voxmatch/core/camera.hpp"
@@ -94,10 +96,36 @@ void boundByFloorContact(Frustum& frustum, double floor_z_m, double object_depth
 template <typename F>
 void forEachVoxelInFrustum(const Frustum& frustum, const FrustumBounds& b, F&& f);
 
+/// Which columns forEachColumnInFrustum examines: every column of the square of side
+/// 2 max_depth_m around the eye (the definition), or in each row of it only the range that
+/// FrustumFootprint finds can be non-empty (the same columns found, in the same order, at a
+/// cost that grows with the frustum's footprint instead of the square).
+enum class ColumnScan { kSquare, kFootprint };
+
 /// The columns of forEachVoxelInFrustum: g(i, j, k0, k1) for every (i, j) column holding the
-/// voxels k0..k1 (k0 ≤ k1) inside the bounded frustum.
-template <typename G>
+/// voxels k0..k1 (k0 ≤ k1) inside the bounded frustum, rows i ascending, then j ascending.
+template <ColumnScan kScan = ColumnScan::kFootprint, typename G>
 void forEachColumnInFrustum(const Frustum& frustum, const FrustumBounds& b, G&& g);
+
+/// A bounded frustum's footprint on the grid, row by row: columns(i, j_min, j_max) is a range
+/// [first, last] of columns j of row i, within [j_min, j_max], outside which no column's centre
+/// lies in the bounded frustum — the row's chord of the depth disc, of the floor-contact band
+/// and of the region where the four planes and the slab leave a z interval, each widened by far
+/// more than the rounding of forEachColumnInFrustum's column test, and by a column on either
+/// side. Empty when first > last. Rows are those of the square forEachColumnInFrustum scans.
+class FrustumFootprint {
+ public:
+  FrustumFootprint(const Frustum& frustum, const FrustumBounds& b);
+  [[nodiscard]] std::pair<int, int> columns(int i, int j_min, int j_max) const;
+
+ private:
+  struct Constraint {  // a · dy ≤ rhs + rhs_per_dx · dx, dx and dy from the eye
+    double a, rhs, rhs_per_dx;
+  };
+  std::array<Constraint, 16> constraints_{};
+  std::size_t count_ = 0;
+  double voxel_size_m_ = 0.0, eye_x_ = 0.0, eye_y_ = 0.0, far2_ = 0.0, disc_slack_ = 0.0;
+};
 
 /// How many voxels forEachVoxelInFrustum visits, in O(columns).
 [[nodiscard]] std::uint64_t countVoxelsInFrustum(const Frustum& frustum, const FrustumBounds& b);
@@ -115,7 +143,7 @@ void forEachVoxelInFrustum(const Frustum& frustum, const FrustumBounds& b, F&& f
   });
 }
 
-template <typename G>
+template <ColumnScan kScan, typename G>
 void forEachColumnInFrustum(const Frustum& frustum, const FrustumBounds& b, G&& g) {
   const double s = b.voxel_size_m;
   const Eigen::Vector3d& e = frustum.eye;
@@ -128,9 +156,13 @@ void forEachColumnInFrustum(const Frustum& frustum, const FrustumBounds& b, G&& 
   const double z_ceiling = b.floor_slab ? b.floor_z_m + b.slab_height_m : e.z() + 1e3;
   const double near2 = b.near_m * b.near_m;
   const double far2 = b.max_depth_m * b.max_depth_m;
+  [[maybe_unused]] const FrustumFootprint footprint(frustum, b);
   for (int i = i0; i <= i1; ++i) {
     const double dx = (i + 0.5) * s - e.x();
-    for (int j = j0; j <= j1; ++j) {
+    int first = j0, last = j1;
+    if constexpr (kScan == ColumnScan::kFootprint)
+      std::tie(first, last) = footprint.columns(i, j0, j1);
+    for (int j = first; j <= last; ++j) {
       const double dy = (j + 0.5) * s - e.y();
       const double d2 = dx * dx + dy * dy;
       if (d2 < near2 || d2 > far2) continue;
