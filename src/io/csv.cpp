@@ -10,27 +10,31 @@ namespace voxmatch::io {
 
 std::optional<std::vector<std::string>> splitCsvLine(std::string_view line) {
   std::vector<std::string> fields;
+  fields.reserve(8);
   std::string field;
   bool quoted = false;
-  for (std::size_t i = 0; i < line.size(); ++i) {
-    const char c = line[i];
+  std::size_t i = 0;
+  while (i < line.size()) {
+    // Up to the next character that means something here, copied at once.
+    const std::size_t stop = quoted ? line.find('"', i) : line.find_first_of(",\"", i);
+    const std::size_t end = stop == std::string_view::npos ? line.size() : stop;
+    field.append(line.substr(i, end - i));
+    i = end;
+    if (i == line.size()) break;
     if (quoted) {
-      if (c == '"' && i + 1 < line.size() && line[i + 1] == '"') {
+      if (i + 1 < line.size() && line[i + 1] == '"') {  // "" inside quotes: one quote
         field += '"';
         ++i;
-      } else if (c == '"') {
-        quoted = false;
       } else {
-        field += c;
+        quoted = false;
       }
-    } else if (c == '"') {
+    } else if (line[i] == '"') {
       quoted = true;
-    } else if (c == ',') {
+    } else {  // ','
       fields.push_back(std::move(field));
       field.clear();
-    } else {
-      field += c;
     }
+    ++i;
   }
   if (quoted) return std::nullopt;
   fields.push_back(std::move(field));

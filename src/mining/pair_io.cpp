@@ -1,11 +1,13 @@
 #include "voxmatch/mining/pair_io.hpp"
 
 #include <algorithm>
+#include <charconv>
 #include <map>
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <stdexcept>
 #include <unordered_map>
+#include <utility>
 
 #include "voxmatch/core/error.hpp"
 #include "voxmatch/io/atomic_file.hpp"
@@ -45,31 +47,47 @@ void appendGroupsRows(std::ostream& out, const Episode& episode, const PairSet& 
   }
 }
 
-// JSON values as nlohmann::json's dump() writes them (its serializer, through operator<<),
-// without building the objects around them.
-void writeBox(std::ostream& out, const Box& b) {
-  out << '[' << json(b.x_min) << ',' << json(b.y_min) << ',' << json(b.x_max) << ','
-      << json(b.y_max) << ']';
-}
-
-void writeImage(std::ostream& out, const Frame& f) {
-  if (f.image) {
-    out << json(f.image->generic_string());
-  } else {
-    out << "null";
-  }
+// Appends the decimal digits of an integer.
+template <typename Int>
+void appendInt(std::string& out, Int value) {
+  char buffer[24];
+  const auto [end, ec] = std::to_chars(buffer, buffer + sizeof(buffer), value);
+  out.append(buffer, end);
 }
 
 // positives.jsonl lines of episode `e` of `set` (and of `crops`): the bytes dump() gives for the
-// objects of pair_io.hpp, whose keys it writes in sorted order.
-void appendPositives(std::ostream& out, const Episode& episode, const PairSet& set, std::size_t e,
+// objects of pair_io.hpp, whose keys it writes in sorted order. Each value is written by one
+// nlohmann::json serializer (the one dump() and operator<< use, kept for the whole episode
+// instead of one per value), so numbers and strings are its bytes without building the objects
+// around them.
+void appendPositives(std::string& out, const Episode& episode, const PairSet& set, std::size_t e,
                      const io::CropIndex* crops) {
+  nlohmann::detail::serializer<json> serializer(nlohmann::detail::output_adapter<char>(out), ' ');
+  const auto value = [&](const json& j) { serializer.dump(j, false, false, 0); };
+  const auto writeBox = [&](const Box& b) {
+    out += '[';
+    value(b.x_min);
+    out += ',';
+    value(b.y_min);
+    out += ',';
+    value(b.x_max);
+    out += ',';
+    value(b.y_max);
+    out += ']';
+  };
   const auto writeCrop = [&](DetectionId id) {
     const auto path = crops ? crops->path(e, id) : std::nullopt;
     if (path) {
-      out << json(*path);
+      value(*path);
     } else {
-      out << "null";
+      out += "null";
+    }
+  };
+  const auto writeImage = [&](const Frame& f) {
+    if (f.image) {
+      value(f.image->generic_string());
+    } else {
+      out += "null";
     }
   };
   std::unordered_map<DetectionId, const Detection*> by_id;
@@ -79,16 +97,28 @@ void appendPositives(std::ostream& out, const Episode& episode, const PairSet& s
     positives[p.anchor].emplace_back(p.score, p.positive);
     positives[p.positive].emplace_back(p.score, p.anchor);
   }
-  const json episode_id = episode.id();
+  std::string episode_id;
+  {
+    nlohmann::detail::serializer<json> id_serializer(
+        nlohmann::detail::output_adapter<char>(episode_id), ' ');
+    id_serializer.dump(json(episode.id()), false, false, 0);
+  }
   for (const Detection& d : episode.detections()) {
-    out << "{\"box\":";
-    writeBox(out, d.box_px);
-    out << ",\"crop\":";
+    out += "{\"box\":";
+    writeBox(d.box_px);
+    out += ",\"crop\":";
     writeCrop(d.id);
-    out << ",\"detection\":" << d.id.value() << ",\"episode\":" << episode_id
-        << ",\"frame\":" << d.frame_id.value() << ",\"image\":";
-    writeImage(out, episode.frame(d.frame_id));
-    out << ",\"label\":" << json(d.label) << ",\"positives\":[";
+    out += ",\"detection\":";
+    appendInt(out, d.id.value());
+    out += ",\"episode\":";
+    out += episode_id;
+    out += ",\"frame\":";
+    appendInt(out, d.frame_id.value());
+    out += ",\"image\":";
+    writeImage(episode.frame(d.frame_id));
+    out += ",\"label\":";
+    value(d.label);
+    out += ",\"positives\":[";
     auto it = positives.find(d.id);
     if (it != positives.end()) {
       auto& list = it->second;
@@ -98,18 +128,23 @@ void appendPositives(std::ostream& out, const Episode& episode, const PairSet& s
       bool first = true;
       for (const auto& [score, id] : list) {
         const Detection& other = *by_id.at(id);
-        out << (first ? "" : ",") << "{\"box\":";
+        out += first ? "{\"box\":" : ",{\"box\":";
         first = false;
-        writeBox(out, other.box_px);
-        out << ",\"crop\":";
+        writeBox(other.box_px);
+        out += ",\"crop\":";
         writeCrop(id);
-        out << ",\"detection\":" << id.value() << ",\"frame\":" << other.frame_id.value()
-            << ",\"image\":";
-        writeImage(out, episode.frame(other.frame_id));
-        out << ",\"score\":" << json(score) << '}';
+        out += ",\"detection\":";
+        appendInt(out, id.value());
+        out += ",\"frame\":";
+        appendInt(out, other.frame_id.value());
+        out += ",\"image\":";
+        writeImage(episode.frame(other.frame_id));
+        out += ",\"score\":";
+        value(score);
+        out += '}';
       }
     }
-    out << "]}\n";
+    out += "]}\n";
   }
 }
 
@@ -133,11 +168,11 @@ std::string formatGroupsCsv(std::span<const Episode> episodes, const PairSet& se
 
 std::string formatPositivesJsonl(std::span<const Episode> episodes, const PairSet& set,
                                  const io::CropIndex* crops) {
-  std::ostringstream out;
+  std::string out;
   for (std::size_t e = 0; e < episodes.size(); ++e) {
     appendPositives(out, episodes[e], set, e, crops);
   }
-  return out.str();
+  return out;
 }
 
 EpisodeFilesText formatEpisodeFiles(const Episode& episode, const PairSet& set,
@@ -145,11 +180,12 @@ EpisodeFilesText formatEpisodeFiles(const Episode& episode, const PairSet& set,
   if (set.episodes.size() != 1 || set.episodes.front() != episode.id()) {
     throw std::invalid_argument("formatEpisodeFiles: the set must hold this episode alone");
   }
-  std::ostringstream pairs, positives, groups;
+  std::ostringstream pairs, groups;
+  std::string positives;
   appendPairsRows(pairs, set);
   appendPositives(positives, episode, set, 0, crops);
   appendGroupsRows(groups, episode, set, 0);
-  return {pairs.str(), positives.str(), groups.str()};
+  return {pairs.str(), std::move(positives), groups.str()};
 }
 
 MiningFilesWriter::MiningFilesWriter(const std::filesystem::path& folder,

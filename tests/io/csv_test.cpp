@@ -42,6 +42,16 @@ TEST(Csv, RejectsMalformedTables) {
   EXPECT_DATA_ERROR((void)CsvTable::read(dir / "none.csv"), "none.csv", "file not found");
 }
 
+TEST(Csv, SplitsQuotesAnywhereInAField) {
+  using V = std::vector<std::string>;
+  EXPECT_EQ(*splitCsvLine("a\"b,c\"d,e"), (V{"ab,cd", "e"}));  // quotes open and close mid-field
+  EXPECT_EQ(*splitCsvLine("\"x\"\"y\",\"\",,z"), (V{"x\"y", "", "", "z"}));
+  EXPECT_EQ(*splitCsvLine(",,"), (V{"", "", ""}));
+  EXPECT_EQ(*splitCsvLine(" a , b "), (V{" a ", " b "}));
+  EXPECT_FALSE(splitCsvLine("a,\"b"));
+  EXPECT_FALSE(splitCsvLine("\"\"\""));
+}
+
 TEST(Csv, FieldsRoundTripThroughQuoting) {
   for (const std::string s : {"plain", "a,b", "say \"hi\"", " padded ", ""}) {
     const auto fields = splitCsvLine(csvField(s) + "," + csvField("next"));
