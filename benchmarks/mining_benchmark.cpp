@@ -73,9 +73,16 @@ const mining::VoxelIncidences& demoIncidences() {
   return table;
 }
 
+// Carving is off by default; its stage (and the fusion of its misses) is measured with it on.
+mining::VoxelMinerOptions carvingOptions() {
+  mining::VoxelMinerOptions options;
+  options.carve = true;
+  return options;
+}
+
 const std::vector<std::uint32_t>& demoMisses() {
   static const std::vector<std::uint32_t> misses =
-      mining::carveMisses(demoHome().episode, demoIncidences(), mining::VoxelMinerOptions{});
+      mining::carveMisses(demoHome().episode, demoIncidences(), carvingOptions());
   return misses;
 }
 
@@ -124,7 +131,7 @@ BENCHMARK(BM_VoxelIncidences)->Unit(benchmark::kMillisecond);
 // stages); the counter is the misses found.
 void BM_Carving(benchmark::State& state) {
   const Episode& e = demoHome().episode;
-  const mining::VoxelMinerOptions options;
+  const mining::VoxelMinerOptions options = carvingOptions();
   for (auto _ : state) benchmark::DoNotOptimize(mining::carveMisses(e, demoIncidences(), options));
   std::uint64_t misses = 0;
   for (const std::uint32_t m : demoMisses()) misses += m;
@@ -184,7 +191,7 @@ BENCHMARK(BM_StreamCopyIncidenceRecords)->Unit(benchmark::kMillisecond);
 // Stage 3: one log-odds update per distinct voxel into a fresh OcTree. Items: incidences (and
 // misses) folded in, so the rate compares with the per-incidence reference below.
 void BM_FuseIntoOctree(benchmark::State& state) {
-  const mining::VoxelMinerOptions options;
+  const mining::VoxelMinerOptions options = carvingOptions();
   for (auto _ : state) {
     octomap::OcTree tree(options.voxel_size_m);
     benchmark::DoNotOptimize(mining::fuseIntoOctree(demoIncidences(), demoMisses(), options, tree));
@@ -198,7 +205,7 @@ BENCHMARK(BM_FuseIntoOctree)->Unit(benchmark::kMillisecond);
 // Reference: the same evidence inserted the usual OctoMap way, one OcTree::updateNode per
 // incidence (a hit) and per miss, then the inner nodes updated once. Items as above.
 void BM_OctreeUpdateNodePerIncidence(benchmark::State& state) {
-  const mining::VoxelMinerOptions options;
+  const mining::VoxelMinerOptions options = carvingOptions();
   const mining::VoxelIncidences& table = demoIncidences();
   const std::vector<std::uint32_t>& misses = demoMisses();
   std::vector<octomap::OcTreeKey> keys;
@@ -222,13 +229,13 @@ void BM_OctreeUpdateNodePerIncidence(benchmark::State& state) {
 }
 BENCHMARK(BM_OctreeUpdateNodePerIncidence)->Unit(benchmark::kMillisecond);
 
-// Stage 4: shared voxels (AᵀA) and scores over the occupied voxels. Items: incidences.
+// Stage 4: shared voxels (AᵀA) and scores over the occupied voxels, default options (no
+// carving). Items: incidences.
 void BM_ScoreVoxelPairs(benchmark::State& state) {
   const Episode& e = demoHome().episode;
   const mining::VoxelMinerOptions options;
-  octomap::OcTree tree(options.voxel_size_m);
-  const std::vector<bool> occupied =
-      mining::fuseIntoOctree(demoIncidences(), demoMisses(), options, tree);
+  const std::vector<std::uint32_t> no_misses(demoIncidences().voxels.size(), 0);
+  const std::vector<bool> occupied = mining::occupiedVoxels(demoIncidences(), no_misses, options);
   for (auto _ : state) {
     benchmark::DoNotOptimize(mining::scoreVoxelPairs(e, demoIncidences(), occupied, options));
   }

@@ -2,7 +2,8 @@
 # The performance benchmark in one command: the Google Benchmark kernels (inverse perspective
 # mapping, polygon overlap, frustum enumeration, carving, pair scoring, OctoMap fusion and the
 # one-updateNode-per-incidence reference), then end-to-end runs of both miners through
-# `voxmatch compare` on the `paper` preset and on 1, 4 and 16 demo homes (the scaling table).
+# `voxmatch compare` on the `paper` preset and on 1, 4, 16 and 100 demo homes (the scaling table),
+# and the start-up of a voxmatch process.
 # Prints Markdown: the tables of docs/benchmarks.md, with ratios measured in this same run.
 #
 # Usage: benchmarks/run.sh [BUILD_DIR] [WORK_DIR]
@@ -88,9 +89,17 @@ echo "|---|---|---:|---:|---:|---:|---:|---:|---|"
 if [ "${SKIP_PAPER:-0}" != 1 ]; then
   end_to_end paper paper
 fi
-for homes in 1 4 16; do
+for homes in 1 4 16 100; do
   end_to_end "demo-x$homes" demo --homes "$homes" --seed 1
 done
 echo
-echo "The demo rows are the scaling table: 1, 4 and 16 homes of the demo preset (seed 1; one home is the README's demo home),"
-echo "so time should grow linearly with detections. Work folder: $work"
+echo "The demo rows are the scaling table: 1, 4, 16 and 100 homes of the demo preset (seed 1; one home is the README's demo home),"
+echo "so time should grow linearly with detections. \`compare\` runs both miners in its own process, so"
+echo "the times exclude the fixed cost of starting one:"
+echo
+# Start-up of a voxmatch process (loading its libraries), the best of five.
+startup=$(for _ in 1 2 3 4 5; do /usr/bin/time -f '%e %M' "$voxmatch" --version 2>&1 > /dev/null | tail -1; done |
+  sort -n | head -1)
+echo "- process start-up (\`voxmatch --version\`, best of five): ${startup% *} s, ${startup#* } KB resident"
+echo
+echo "Work folder: $work"

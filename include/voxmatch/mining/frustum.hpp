@@ -90,9 +90,9 @@ void boundByFloorContact(Frustum& frustum, double floor_z_m, double object_depth
 
 /// Calls f(i, j, k) once for every voxel whose centre lies inside the bounded frustum,
 /// column by column: for each (i, j) column within max_depth_m of the eye (and inside the
-/// floor-contact bound) the admissible z
-/// interval is solved from the four planes (each linear in z) and the slab, so no voxel
-/// outside is visited. Cost O(columns in the depth square + voxels inside).
+/// floor-contact bound) the admissible z interval is solved from the four planes (each linear
+/// in z) and the slab, so no voxel outside is visited. Cost O(rows of the depth square +
+/// columns of the frustum's footprint + voxels inside).
 template <typename F>
 void forEachVoxelInFrustum(const Frustum& frustum, const FrustumBounds& b, F&& f);
 
