@@ -242,32 +242,35 @@ std::string readFile(const std::filesystem::path& file) {
   return text;
 }
 
-std::vector<std::string_view> splitWhitespace(std::string_view text) {
-  std::vector<std::string_view> tokens;
+namespace {
+
+// Calls f(token) for each run of characters other than spaces, tabs and carriage returns.
+template <typename F>
+void forEachWhitespaceToken(std::string_view text, F&& f) {
+  const auto blank = [](char c) { return c == ' ' || c == '\t' || c == '\r'; };
   std::size_t i = 0;
   while (i < text.size()) {
-    while (i < text.size() && (text[i] == ' ' || text[i] == '\t' || text[i] == '\r')) ++i;
+    while (i < text.size() && blank(text[i])) ++i;
     const std::size_t start = i;
-    while (i < text.size() && text[i] != ' ' && text[i] != '\t' && text[i] != '\r') ++i;
-    if (i > start) tokens.push_back(text.substr(start, i - start));
+    while (i < text.size() && !blank(text[i])) ++i;
+    if (i > start) f(text.substr(start, i - start));
   }
+}
+
+}  // namespace
+
+std::vector<std::string_view> splitWhitespace(std::string_view text) {
+  std::vector<std::string_view> tokens;
+  forEachWhitespaceToken(text, [&](std::string_view token) { tokens.push_back(token); });
   return tokens;
 }
 
 std::size_t splitWhitespace(std::string_view text, std::span<std::string_view> tokens) {
   std::size_t count = 0;
-  std::size_t i = 0;
-  const std::size_t n = text.size();
-  const auto blank = [](char c) { return c == ' ' || c == '\t' || c == '\r'; };
-  while (i < n) {
-    while (i < n && blank(text[i])) ++i;
-    const std::size_t start = i;
-    while (i < n && !blank(text[i])) ++i;
-    if (i > start) {
-      if (count < tokens.size()) tokens[count] = text.substr(start, i - start);
-      ++count;
-    }
-  }
+  forEachWhitespaceToken(text, [&](std::string_view token) {
+    if (count < tokens.size()) tokens[count] = token;
+    ++count;
+  });
   return count;
 }
 

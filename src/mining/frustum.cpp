@@ -143,8 +143,7 @@ FrustumFootprint::FrustumFootprint(const Frustum& frustum, const FrustumBounds& 
   };
   std::array<Line, 5> lower{}, upper{};
   std::size_t lowers = 0, uppers = 0;
-  const double z_floor = b.floor_slab ? b.floor_z_m : e.z() - 1e3;
-  const double z_ceiling = b.floor_slab ? b.floor_z_m + b.slab_height_m : e.z() + 1e3;
+  const auto [z_floor, z_ceiling] = columnZRange(frustum, b);
   lower[lowers++] = {z_floor, 0.0, 0.0, std::abs(z_floor)};
   upper[uppers++] = {z_ceiling, 0.0, 0.0, std::abs(z_ceiling)};
   for (const Eigen::Vector3d& n : frustum.normals) {

@@ -97,12 +97,7 @@ void appendPositives(std::string& out, const Episode& episode, const PairSet& se
     positives[p.anchor].emplace_back(p.score, p.positive);
     positives[p.positive].emplace_back(p.score, p.anchor);
   }
-  std::string episode_id;
-  {
-    nlohmann::detail::serializer<json> id_serializer(
-        nlohmann::detail::output_adapter<char>(episode_id), ' ');
-    id_serializer.dump(json(episode.id()), false, false, 0);
-  }
+  const std::string episode_id = json(episode.id()).dump();
   for (const Detection& d : episode.detections()) {
     out += "{\"box\":";
     writeBox(d.box_px);

@@ -695,16 +695,11 @@ std::vector<Pair> scoreVoxelPairs(const Episode& episode, const VoxelIncidences&
     std::vector<std::uint32_t> count(n, 0);
     std::vector<std::uint32_t> touched;
     for (std::uint32_t a = 0; a < n; ++a) {
-      // Frames within the gap of a's: [near_first, near_last].
-      const std::size_t frame = frame_of[a];
-      const std::size_t near_first = frame >= gap - 1 ? frame - (gap - 1) : 0;
-      const std::size_t near_last = frame + (gap - 1);
       for (std::uint32_t e = first_of[a]; e < first_of[a + 1]; ++e) {
         const Incidence& in = incidences_of[e];
         for (std::uint32_t q = in.row + 1; q < in.row_end; ++q) {
           const std::uint32_t b = table.detection[q];
-          const std::size_t other = frame_of[b];
-          if (keep[q] == 0 || (other >= near_first && other <= near_last)) continue;
+          if (keep[q] == 0 || frameGap(a, b) < gap) continue;
           if (count[b]++ == 0) touched.push_back(b);
         }
       }

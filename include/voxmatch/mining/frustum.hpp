@@ -96,6 +96,14 @@ void boundByFloorContact(Frustum& frustum, double floor_z_m, double object_depth
 template <typename F>
 void forEachVoxelInFrustum(const Frustum& frustum, const FrustumBounds& b, F&& f);
 
+/// The z range a column may span: the floor slab, or without it ±1 km around the eye (finite,
+/// so that the column bounds stay finite).
+[[nodiscard]] inline std::pair<double, double> columnZRange(const Frustum& frustum,
+                                                            const FrustumBounds& b) {
+  if (b.floor_slab) return {b.floor_z_m, b.floor_z_m + b.slab_height_m};
+  return {frustum.eye.z() - 1e3, frustum.eye.z() + 1e3};
+}
+
 /// Which columns forEachColumnInFrustum examines: every column of the square of side
 /// 2 max_depth_m around the eye (the definition), or in each row of it only the range that
 /// FrustumFootprint finds can be non-empty (the same columns found, in the same order, at a
@@ -151,9 +159,7 @@ void forEachColumnInFrustum(const Frustum& frustum, const FrustumBounds& b, G&& 
   const int i1 = static_cast<int>(std::ceil((e.x() + b.max_depth_m) / s - 0.5)) + 1;
   const int j0 = static_cast<int>(std::floor((e.y() - b.max_depth_m) / s - 0.5)) - 1;
   const int j1 = static_cast<int>(std::ceil((e.y() + b.max_depth_m) / s - 0.5)) + 1;
-  // Without the slab the z range is bounded only by the planes; keep it finite anyway.
-  const double z_floor = b.floor_slab ? b.floor_z_m : e.z() - 1e3;
-  const double z_ceiling = b.floor_slab ? b.floor_z_m + b.slab_height_m : e.z() + 1e3;
+  const auto [z_floor, z_ceiling] = columnZRange(frustum, b);
   const double near2 = b.near_m * b.near_m;
   const double far2 = b.max_depth_m * b.max_depth_m;
   [[maybe_unused]] const FrustumFootprint footprint(frustum, b);
