@@ -1,14 +1,15 @@
 // voxmatch info DATASET [--json]: validate a dataset and describe it.
 
 #include <cstdio>
+#include <filesystem>
 #include <iostream>
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <sstream>
 
 #include "commands.hpp"
+#include "voxmatch/core/in_order.hpp"
 #include "voxmatch/core/summary.hpp"
-#include "voxmatch/io/dataset.hpp"
 #include "voxmatch/io/session.hpp"
 
 namespace voxmatch::cli {
@@ -71,13 +72,36 @@ std::string row(const EpisodeSummary& s, std::size_t dropped_frames) {
   return buffer;
 }
 
+// What info keeps of a session: its summary, its detections per object and its report.
+struct SessionInfo {
+  EpisodeSummary summary;
+  std::vector<std::size_t> detections_per_object;
+  io::SessionReport report;
+};
+
 int runInfo(const InfoArgs& args) {
-  const io::Dataset dataset = io::loadDataset(args.dataset, args.read);
-  const std::vector<Episode>& episodes = dataset.episodes;
-  const std::vector<io::SessionReport>& reports = dataset.sessions;
+  args.read.validate();
+  // Sessions are read and summarised on every core and let go in order, so memory is bounded
+  // by the sessions in flight, not by the dataset.
+  const std::vector<std::filesystem::path> sessions = io::listSessions(args.dataset);
   std::vector<EpisodeSummary> summaries;
-  for (const Episode& e : episodes) summaries.push_back(summarize(e));
-  const EpisodeSummary total = summarizeTotal(episodes);
+  std::vector<io::SessionReport> reports;
+  SummaryTotal totals;
+  forEachInOrder(
+      sessions.size(), args.read.threads,
+      [&](std::size_t i) {
+        SessionInfo info;
+        const Episode episode = io::readSession(sessions[i], args.read, &info.report);
+        info.summary = summarize(episode);
+        info.detections_per_object = detectionsPerObject(episode);
+        return info;
+      },
+      [&](std::size_t, SessionInfo& info) {
+        totals.add(info.summary, info.detections_per_object);
+        summaries.push_back(std::move(info.summary));
+        reports.push_back(std::move(info.report));
+      });
+  const EpisodeSummary total = totals.total();
   std::size_t dropped_total = 0;
   std::size_t dropped_detections_total = 0;
   for (const auto& r : reports) {
@@ -98,8 +122,8 @@ int runInfo(const InfoArgs& args) {
     j["total"]["dropped_detections"] = dropped_detections_total;
     out << j.dump(2) << '\n';
   } else {
-    out << "dataset " << args.dataset << ": " << episodes.size() << " episode"
-        << (episodes.size() == 1 ? "" : "s") << ", valid\n\n";
+    out << "dataset " << args.dataset << ": " << summaries.size() << " episode"
+        << (summaries.size() == 1 ? "" : "s") << ", valid\n\n";
     char header[512];
     std::snprintf(header, sizeof(header), "%-24s %7s %10s %9s %9s %6s %4s %9s %7s %5s %9s %8s",
                   "episode", "frames", "detections", "span_s", "path_m", "boxes/", "max", "objects",

@@ -18,20 +18,6 @@ double percentile(const std::vector<std::size_t>& sorted, double q) {
   return (1.0 - frac) * static_cast<double>(sorted[lo]) + frac * static_cast<double>(sorted[hi]);
 }
 
-// Detections per real object of one episode, and the number of false positives.
-void countObjects(const Episode& episode, std::vector<std::size_t>& per_object,
-                  std::size_t& false_positives) {
-  std::map<ObjectId, std::size_t> counts;
-  for (const Detection& d : episode.detections()) {
-    if (*d.object_id == kFalsePositiveObject) {
-      ++false_positives;
-    } else {
-      ++counts[*d.object_id];
-    }
-  }
-  for (const auto& [id, n] : counts) per_object.push_back(n);
-}
-
 GroundTruthSummary groundTruth(std::vector<std::size_t> per_object, std::size_t false_positives) {
   std::sort(per_object.begin(), per_object.end());
   GroundTruthSummary truth;
@@ -71,41 +57,65 @@ EpisodeSummary summarize(const Episode& episode) {
     s.boxes_per_frame_mean = static_cast<double>(s.detections) / static_cast<double>(s.frames);
   }
   if (episode.hasGroundTruth()) {
-    std::vector<std::size_t> per_object;
     std::size_t false_positives = 0;
-    countObjects(episode, per_object, false_positives);
-    s.ground_truth = groundTruth(per_object, false_positives);
+    for (const Detection& d : episode.detections()) {
+      false_positives += *d.object_id == kFalsePositiveObject ? 1 : 0;
+    }
+    s.ground_truth = groundTruth(detectionsPerObject(episode), false_positives);
   }
   return s;
 }
 
-EpisodeSummary summarizeTotal(std::span<const Episode> episodes) {
-  EpisodeSummary total;
-  total.episode = "total";
-  total.episodes = episodes.size();
+std::vector<std::size_t> detectionsPerObject(const Episode& episode) {
   std::vector<std::size_t> per_object;
-  std::size_t false_positives = 0;
-  bool all_truth = !episodes.empty();
-  for (const Episode& episode : episodes) {
-    const EpisodeSummary s = summarize(episode);
-    total.frames += s.frames;
-    total.detections += s.detections;
-    total.time_span_s += s.time_span_s;
-    total.path_length_m += s.path_length_m;
-    total.frames_with_detections += s.frames_with_detections;
-    total.boxes_per_frame_max = std::max(total.boxes_per_frame_max, s.boxes_per_frame_max);
-    if (episode.hasGroundTruth()) {
-      countObjects(episode, per_object, false_positives);
-    } else {
-      all_truth = false;
-    }
+  if (!episode.hasGroundTruth()) return per_object;
+  std::map<ObjectId, std::size_t> counts;
+  for (const Detection& d : episode.detections()) {
+    if (*d.object_id != kFalsePositiveObject) ++counts[*d.object_id];
   }
-  if (total.frames > 0) {
-    total.boxes_per_frame_mean =
-        static_cast<double>(total.detections) / static_cast<double>(total.frames);
+  per_object.reserve(counts.size());
+  for (const auto& [id, n] : counts) per_object.push_back(n);
+  return per_object;
+}
+
+SummaryTotal::SummaryTotal() {
+  total_.episode = "total";
+  total_.episodes = 0;
+}
+
+void SummaryTotal::add(const EpisodeSummary& episode,
+                       std::span<const std::size_t> detections_per_object) {
+  ++total_.episodes;
+  total_.frames += episode.frames;
+  total_.detections += episode.detections;
+  total_.time_span_s += episode.time_span_s;
+  total_.path_length_m += episode.path_length_m;
+  total_.frames_with_detections += episode.frames_with_detections;
+  total_.boxes_per_frame_max = std::max(total_.boxes_per_frame_max, episode.boxes_per_frame_max);
+  if (episode.ground_truth) {
+    per_object_.insert(per_object_.end(), detections_per_object.begin(),
+                       detections_per_object.end());
+    false_positives_ += episode.ground_truth->false_positive_detections;
+  } else {
+    all_truth_ = false;
   }
-  if (all_truth) total.ground_truth = groundTruth(per_object, false_positives);
+}
+
+EpisodeSummary SummaryTotal::total() const {
+  EpisodeSummary total = total_;
+  total.boxes_per_frame_mean =
+      total.frames > 0 ? static_cast<double>(total.detections) / static_cast<double>(total.frames)
+                       : 0.0;
+  if (all_truth_ && total.episodes > 0)
+    total.ground_truth = groundTruth(per_object_, false_positives_);
   return total;
+}
+
+EpisodeSummary summarizeTotal(std::span<const Episode> episodes) {
+  SummaryTotal total;
+  for (const Episode& episode : episodes)
+    total.add(summarize(episode), detectionsPerObject(episode));
+  return total.total();
 }
 
 }  // namespace voxmatch

@@ -714,6 +714,34 @@ TEST(Cli, BadDataGivesOneErrorLineAndNoOutput) {
                                           "frames.csv) (9)"));
 }
 
+TEST(Cli, InfoOnManySessionsReportsTheFirstBadOneInOrder) {
+  // info reads sessions on every core while it summarises them; the error is still that of the
+  // first bad session in the dataset's order, and nothing is printed before it.
+  TempDir dir;
+  const test::SessionFiles good = test::validSessionFiles();
+  test::SessionFiles bad = good;
+  bad.detections_csv.replace(bad.detections_csv.find("3,2,420"), 7, "3,9,420");
+  for (int i = 0; i < 6; ++i) {
+    test::writeSessionFiles(dir / "data" / ("ep" + std::to_string(i)),
+                            i == 3 || i == 5 ? bad : good);
+  }
+  const Result r = run("info " + (dir / "data").string(), dir);
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_EQ(r.out, "");
+  EXPECT_EQ(lines(r.err), 1u);
+  EXPECT_THAT(r.err, ::testing::HasSubstr("ep3/detections.csv:5: unknown frame_id"));
+
+  std::filesystem::remove_all(dir / "data" / "ep3");
+  std::filesystem::remove_all(dir / "data" / "ep5");
+  const Result ok = run("info --json " + (dir / "data").string(), dir);
+  ASSERT_EQ(ok.exit_code, 0) << ok.err;
+  const auto j = nlohmann::json::parse(ok.out);
+  ASSERT_EQ(j["episodes"].size(), 4u);
+  EXPECT_EQ(j["episodes"][3]["episode"], "ep4");
+  EXPECT_EQ(j["total"]["episodes"], 4);
+  EXPECT_EQ(j["total"]["detections"].get<int>(), 4 * j["episodes"][0]["detections"].get<int>());
+}
+
 TEST(Cli, BadImportLeavesNoOutput) {
   TempDir dir;
   const auto root = dir / "kitti";

@@ -73,5 +73,42 @@ TEST(Summary, TotalSumsEpisodesAndPoolsObjects) {
   EXPECT_FALSE(summarizeTotal(mixed).ground_truth);
 }
 
+TEST(Summary, DetectionsPerObjectInObjectIdOrder) {
+  EXPECT_EQ(detectionsPerObject(episode("e", true)), (std::vector<std::size_t>{2, 1, 1}));
+  EXPECT_TRUE(detectionsPerObject(episode("e", false)).empty());
+}
+
+TEST(Summary, TotalBuiltEpisodeByEpisodeIsTheTotalOfTheEpisodes) {
+  const std::vector<Episode> episodes = {episode("a", true), episode("b", true),
+                                         episode("c", true)};
+  SummaryTotal running;
+  EXPECT_EQ(running.total().episode, "total");
+  EXPECT_EQ(running.total().episodes, 0u);
+  EXPECT_FALSE(running.total().ground_truth);  // nothing added: no ground truth to speak of
+  for (const Episode& e : episodes) running.add(summarize(e), detectionsPerObject(e));
+  const EpisodeSummary t = running.total();
+  const EpisodeSummary whole = summarizeTotal(episodes);
+  EXPECT_EQ(t.episodes, 3u);
+  EXPECT_EQ(t.frames, whole.frames);
+  EXPECT_EQ(t.detections, whole.detections);
+  EXPECT_DOUBLE_EQ(t.time_span_s, 4.5);
+  EXPECT_DOUBLE_EQ(t.path_length_m, 21.0);
+  EXPECT_DOUBLE_EQ(t.boxes_per_frame_mean, 1.25);
+  EXPECT_EQ(t.boxes_per_frame_max, 3u);
+  EXPECT_EQ(t.frames_with_detections, 9u);
+  ASSERT_TRUE(t.ground_truth);
+  EXPECT_EQ(t.ground_truth->objects, 9u);
+  // Nine objects' counts {2, 1, 1} × 3: p90 at position 7.2 of {1 ×6, 2 ×3} sorted.
+  EXPECT_DOUBLE_EQ(t.ground_truth->detections_per_object_median, 1.0);
+  EXPECT_DOUBLE_EQ(t.ground_truth->detections_per_object_p90, 2.0);
+  EXPECT_DOUBLE_EQ(t.ground_truth->detections_per_object_p25, 1.0);
+  EXPECT_EQ(t.ground_truth->false_positive_detections, 3u);
+  EXPECT_DOUBLE_EQ(whole.ground_truth->detections_per_object_p90, 2.0);
+
+  running.add(summarize(episode("d", false)), {});
+  EXPECT_FALSE(running.total().ground_truth);  // one episode without ground truth
+  EXPECT_EQ(running.total().episodes, 4u);
+}
+
 }  // namespace
 }  // namespace voxmatch

@@ -41,8 +41,30 @@ struct EpisodeSummary {
 
 [[nodiscard]] EpisodeSummary summarize(const Episode& episode);
 
-/// Dataset total: counts, spans and lengths are summed; per-object figures are over every
-/// (episode, object) pair; ground truth is present only when every episode has it.
+/// Detections of each real object (object_id ≥ 0) of an episode with ground truth, in object
+/// id order; empty without ground truth.
+[[nodiscard]] std::vector<std::size_t> detectionsPerObject(const Episode& episode);
+
+/// The dataset total, built one episode at a time, so that a dataset can be summarised while
+/// it is read and its episodes let go: counts, spans and lengths are summed; per-object
+/// figures are over every (episode, object) pair; ground truth is present only when every
+/// episode added has it (and there is at least one). Memory: one count per object.
+class SummaryTotal {
+ public:
+  SummaryTotal();
+  /// Adds an episode's summary (summarize) and its detectionsPerObject.
+  void add(const EpisodeSummary& episode, std::span<const std::size_t> detections_per_object);
+  /// The total of the episodes added so far, with episode "total".
+  [[nodiscard]] EpisodeSummary total() const;
+
+ private:
+  EpisodeSummary total_;
+  std::vector<std::size_t> per_object_;
+  std::size_t false_positives_ = 0;
+  bool all_truth_ = true;
+};
+
+/// The SummaryTotal of the episodes.
 [[nodiscard]] EpisodeSummary summarizeTotal(std::span<const Episode> episodes);
 
 }  // namespace voxmatch
