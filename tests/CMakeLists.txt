@@ -4,6 +4,7 @@ add_executable(voxmatch_tests
   test_util.cpp
   core/camera_test.cpp
   core/episode_test.cpp
+  core/id_index_test.cpp
   core/error_test.cpp
   core/image_border_test.cpp
   core/in_order_test.cpp

@@ -1,7 +1,6 @@
 #include "voxmatch/core/episode.hpp"
 
 #include <stdexcept>
-#include <unordered_set>
 #include <utility>
 
 namespace voxmatch {
@@ -13,20 +12,19 @@ Episode::Episode(std::string id, Camera camera, std::vector<Frame> frames,
       frames_(std::move(frames)),
       detections_(std::move(detections)) {
   camera_.validate();
-  frame_index_.reserve(frames_.size());
   for (std::size_t i = 0; i < frames_.size(); ++i) {
     if (i > 0 && !(frames_[i].timestamp_s > frames_[i - 1].timestamp_s)) {
       throw std::invalid_argument("Episode " + id_ + ": frame timestamps not strictly increasing");
     }
-    if (!frame_index_.emplace(frames_[i].id, i).second) {
+    if (!frame_index_.add(frames_[i].id)) {
       throw std::invalid_argument("Episode " + id_ + ": duplicate frame id " +
                                   std::to_string(frames_[i].id.value()));
     }
   }
-  std::unordered_set<DetectionId> seen;
+  IdIndex<DetectionId> seen;
   std::size_t with_truth = 0;
   for (const Detection& d : detections_) {
-    if (!seen.insert(d.id).second) {
+    if (!seen.add(d.id)) {
       throw std::invalid_argument("Episode " + id_ + ": duplicate detection id " +
                                   std::to_string(d.id.value()));
     }
@@ -42,11 +40,7 @@ Episode::Episode(std::string id, Camera camera, std::vector<Frame> frames,
   has_ground_truth_ = with_truth == detections_.size();
 }
 
-std::optional<std::size_t> Episode::frameIndex(FrameId id) const {
-  const auto it = frame_index_.find(id);
-  if (it == frame_index_.end()) return std::nullopt;
-  return it->second;
-}
+std::optional<std::size_t> Episode::frameIndex(FrameId id) const { return frame_index_.find(id); }
 
 const Frame& Episode::frame(FrameId id) const {
   const auto index = frameIndex(id);

@@ -1,5 +1,6 @@
 #include "voxmatch/io/csv.hpp"
 
+#include <algorithm>
 #include <fstream>
 #include <unordered_set>
 
@@ -16,8 +17,13 @@ std::optional<std::vector<std::string>> splitCsvLine(std::string_view line) {
   std::size_t i = 0;
   while (i < line.size()) {
     // Up to the next character that means something here, copied at once.
-    const std::size_t stop = quoted ? line.find('"', i) : line.find_first_of(",\"", i);
-    const std::size_t end = stop == std::string_view::npos ? line.size() : stop;
+    // (A plain scan: find_first_of would call memchr on its set for every character.)
+    std::size_t end = i;
+    if (quoted) {
+      end = std::min(line.find('"', i), line.size());
+    } else {
+      while (end < line.size() && line[end] != ',' && line[end] != '"') ++end;
+    }
     field.append(line.substr(i, end - i));
     i = end;
     if (i == line.size()) break;
@@ -55,22 +61,14 @@ std::string csvField(std::string_view text) {
 }
 
 CsvTable CsvTable::read(const std::filesystem::path& file) {
-  requireReadableFile(file);
-  std::ifstream in(file, std::ios::binary);
-  if (!in) throw DataError(file, 0, "cannot open file");
   CsvTable table;
   table.file_ = file;
-  std::string text;
-  std::size_t number = 0;
   bool have_header = false;
-  while (std::getline(in, text)) {
-    ++number;
-    if (!text.empty() && text.back() == '\r') text.pop_back();
-    if (number == 1 && text.rfind("\xEF\xBB\xBF", 0) == 0) text.erase(0, 3);  // UTF-8 BOM
-    checkLineText(text, file, number);
-    if (text.find_first_not_of(" \t") == std::string::npos) continue;
+  forEachLine(file, [&](std::size_t number, std::string_view text) {
+    if (number == 1 && text.starts_with("\xEF\xBB\xBF")) text.remove_prefix(3);  // UTF-8 BOM
+    if (text.find_first_not_of(" \t") == std::string_view::npos) return;
     auto fields = splitCsvLine(text);
-    if (!fields) throw DataError(file, number, "unterminated quote", text);
+    if (!fields) throw DataError(file, number, "unterminated quote", std::string(text));
     if (!have_header) {
       std::unordered_set<std::string> names;
       for (auto& name : *fields) {
@@ -82,16 +80,16 @@ CsvTable CsvTable::read(const std::filesystem::path& file) {
       table.header_ = std::move(*fields);
       table.header_line_ = number;
       have_header = true;
-      continue;
+      return;
     }
     if (fields->size() != table.header_.size()) {
       throw DataError(file, number,
                       "expected " + std::to_string(table.header_.size()) + " fields, found " +
                           std::to_string(fields->size()),
-                      text);
+                      std::string(text));
     }
     table.rows_.push_back({number, std::move(*fields)});
-  }
+  });
   if (!have_header) throw DataError(file, 0, "empty file: no header row");
   return table;
 }

@@ -10,6 +10,7 @@
 #include <unordered_set>
 
 #include "voxmatch/core/error.hpp"
+#include "voxmatch/core/id_index.hpp"
 #include "voxmatch/core/in_order.hpp"
 #include "voxmatch/io/atomic_file.hpp"
 #include "voxmatch/io/camera_yaml.hpp"
@@ -36,14 +37,14 @@ std::vector<FrameRecord> readFramesCsv(const fs::path& file) {
   const std::size_t c_time = table.column("timestamp");
   const auto c_image = table.findColumn("image");
   std::vector<FrameRecord> frames;
-  std::unordered_set<FrameId> ids;
+  IdIndex<FrameId> ids;
   for (const auto& row : table.rows()) {
     FrameRecord f;
     f.line = row.line;
     f.id = FrameId(parseInt(row.fields[c_id], file, row.line, "frame_id"));
     f.timestamp_s = parseDouble(row.fields[c_time], file, row.line, "timestamp");
     if (c_image && !row.fields[*c_image].empty()) f.image = fs::path(row.fields[*c_image]);
-    if (!ids.insert(f.id).second) {
+    if (!ids.add(f.id)) {
       throw DataError(file, row.line, "duplicate frame_id", row.fields[c_id]);
     }
     if (!frames.empty() && !(f.timestamp_s > frames.back().timestamp_s)) {
@@ -187,9 +188,9 @@ Episode readSession(const fs::path& folder, const ReadOptions& options, SessionR
   };
   const std::vector<DetectionRecord> records = have_csv ? readDetectionsCsv(csv_file) : readJson();
 
-  std::unordered_set<FrameId> known;
-  for (const FrameRecord& r : frame_records) known.insert(r.id);
-  std::unordered_set<DetectionId> ids;
+  IdIndex<FrameId> known;
+  for (const FrameRecord& r : frame_records) known.add(r.id);
+  IdIndex<DetectionId> ids;
   std::vector<Detection> detections;
   detections.reserve(records.size());
   std::size_t dropped_detections = 0;
@@ -198,7 +199,7 @@ Episode readSession(const fs::path& folder, const ReadOptions& options, SessionR
     const auto where = [&](const std::string& message) {
       return r.location.empty() ? message : r.location + ": " + message;
     };
-    if (!ids.insert(r.detection.id).second) {
+    if (!ids.add(r.detection.id)) {
       throw DataError(detections_file, r.line, where("duplicate detection_id"),
                       std::to_string(r.detection.id.value()));
     }

@@ -17,11 +17,16 @@
 namespace voxmatch::io {
 namespace {
 
+// Spaces, tabs and carriage returns: what trim strips and what separates whitespace tokens.
+bool blank(char c) { return c == ' ' || c == '\t' || c == '\r'; }
+
 std::string_view trim(std::string_view text) {
-  const auto first = text.find_first_not_of(" \t\r");
-  if (first == std::string_view::npos) return {};
-  const auto last = text.find_last_not_of(" \t\r");
-  return text.substr(first, last - first + 1);
+  // A plain scan: find_first_not_of would call memchr on its set for every character.
+  std::size_t first = 0;
+  std::size_t end = text.size();
+  while (first < end && blank(text[first])) ++first;
+  while (end > first && blank(text[end - 1])) --end;
+  return text.substr(first, end - first);
 }
 
 std::ifstream openOrThrow(const std::filesystem::path& file) {
@@ -120,8 +125,8 @@ void checkLineText(std::string_view text, const std::filesystem::path& file, std
   }
 }
 
-void forEachTextLine(const std::filesystem::path& file,
-                     const std::function<void(std::size_t number, std::string_view text)>& f) {
+void forEachLine(const std::filesystem::path& file,
+                 const std::function<void(std::size_t number, std::string_view text)>& f) {
   const std::uintmax_t size = requireReadableFile(file);
   std::ifstream in(file, std::ios::binary);
   if (!in) throw DataError(file, 0, "cannot open file");
@@ -152,10 +157,16 @@ void forEachTextLine(const std::filesystem::path& file,
     ++number;
     if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
     checkLineText(line, file, number);
-    const std::string_view content = trim(line);
-    if (content.empty() || content.front() == '#') continue;
     f(number, line);
   }
+}
+
+void forEachTextLine(const std::filesystem::path& file,
+                     const std::function<void(std::size_t number, std::string_view text)>& f) {
+  forEachLine(file, [&](std::size_t number, std::string_view line) {
+    const std::string_view content = trim(line);
+    if (!content.empty() && content.front() != '#') f(number, line);
+  });
 }
 
 std::vector<TextLine> readTextLines(const std::filesystem::path& file) {
@@ -247,7 +258,6 @@ namespace {
 // Calls f(token) for each run of characters other than spaces, tabs and carriage returns.
 template <typename F>
 void forEachWhitespaceToken(std::string_view text, F&& f) {
-  const auto blank = [](char c) { return c == ' ' || c == '\t' || c == '\r'; };
   std::size_t i = 0;
   while (i < text.size()) {
     while (i < text.size() && blank(text[i])) ++i;

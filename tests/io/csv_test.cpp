@@ -20,6 +20,17 @@ TEST(Csv, ReadsHeaderAndRowsWithLineNumbers) {
   EXPECT_DATA_ERROR((void)t.column("z"), "t.csv:1", "missing column (z)");
 }
 
+TEST(Csv, ARowMayStartWithAHash) {
+  // '#' starts a comment in trajectories, not in CSV: such a row is data.
+  TempDir dir;
+  test::writeText(dir / "t.csv", "label,n\n#1,2\n  \n# x,3");
+  const CsvTable t = CsvTable::read(dir / "t.csv");
+  ASSERT_EQ(t.rows().size(), 2u);
+  EXPECT_EQ(t.rows()[0].fields[0], "#1");
+  EXPECT_EQ(t.rows()[1].line, 4u);
+  EXPECT_EQ(t.rows()[1].fields[0], "# x");
+}
+
 TEST(Csv, IgnoresAUtf8ByteOrderMark) {
   TempDir dir;
   test::writeText(dir / "bom.csv",

@@ -161,6 +161,28 @@ TEST(Text, EachLineIsReadTextLinesLine) {
                     "missing.txt", "file not found");
 }
 
+TEST(Text, EveryLineBlankAndCommentOnesIncluded) {
+  TempDir dir;
+  test::writeText(dir / "a.txt", "# header\r\n1 2\r\n\n   \n3\nlast");
+  std::vector<TextLine> seen;
+  forEachLine(dir / "a.txt", [&](std::size_t number, std::string_view text) {
+    seen.push_back({number, std::string(text)});
+  });
+  ASSERT_EQ(seen.size(), 6u);
+  const std::vector<std::string> texts = {"# header", "1 2", "", "   ", "3", "last"};
+  for (std::size_t i = 0; i < seen.size(); ++i) {
+    EXPECT_EQ(seen[i].number, i + 1);
+    EXPECT_EQ(seen[i].text, texts[i]);  // '\r' removed
+  }
+  test::writeText(dir / "b.txt", "x\n");
+  std::size_t count = 0;
+  forEachLine(dir / "b.txt", [&](std::size_t, std::string_view) { ++count; });
+  EXPECT_EQ(count, 1u);  // nothing after the final newline
+  test::writeText(dir / "c.txt", "ok\nb\rad\n");
+  EXPECT_DATA_ERROR(forEachLine(dir / "c.txt", [](std::size_t, std::string_view) {}), "c.txt:2",
+                    "carriage return inside a line");
+}
+
 TEST(Text, SplitsCommaListsKeepingEmptyItems) {
   using V = std::vector<std::string_view>;
   EXPECT_EQ(splitCommas("a,b,c"), (V{"a", "b", "c"}));

@@ -6,10 +6,10 @@
 #include <filesystem>
 #include <optional>
 #include <string>
-#include <unordered_map>
 #include <vector>
 
 #include "voxmatch/core/camera.hpp"
+#include "voxmatch/core/id_index.hpp"
 #include "voxmatch/core/ids.hpp"
 
 namespace voxmatch {
@@ -91,7 +91,7 @@ class Episode {
   Camera camera_;
   std::vector<Frame> frames_;
   std::vector<Detection> detections_;
-  std::unordered_map<FrameId, std::size_t> frame_index_;
+  IdIndex<FrameId> frame_index_;
   bool has_ground_truth_ = false;
 };
 

@@ -47,6 +47,15 @@ void checkLineText(std::string_view text, const std::filesystem::path& file, std
 /// cannot be read.
 [[nodiscard]] std::vector<TextLine> readTextLines(const std::filesystem::path& file);
 
+/// Calls f(number, text) for every line of a text file, in order — blank and '#' lines
+/// included, a trailing '\r' removed, each checked by checkLineText — from one read of the
+/// whole file (requireReadableFile's checks first) and without a string per line (`text`
+/// lives for the call only). A final line without '\n' is a line; nothing after a final '\n'
+/// is. Throws DataError when the file cannot be read; an exception from f stops the reading
+/// and propagates.
+void forEachLine(const std::filesystem::path& file,
+                 const std::function<void(std::size_t number, std::string_view text)>& f);
+
 /// Calls f(number, text) for each line readTextLines returns, in order, after the same checks,
 /// from one read of the whole file and without a string per line (`text` lives for the call
 /// only). An exception from f stops the reading and propagates.
