@@ -1,5 +1,8 @@
 #include "run_app.hpp"
 
+#include <malloc.h>
+
+#include <cstdlib>
 #include <exception>
 #include <filesystem>
 #include <iostream>
@@ -36,10 +39,22 @@ int report(const std::exception_ptr& error) {
   return kExitBadInput;
 }
 
+// Every worker allocates and frees the same few megabytes for each episode it reads and mines.
+// glibc hands large freed blocks back to the system, and the next episode then faults in fresh
+// zeroed pages (on the paper preset a third of `info`'s time and a tenth of `mine`'s). Keeping
+// blocks up to 64 MiB in the heap and trimming it only past 256 MiB free keeps them for reuse;
+// peak memory is still that of the episodes in flight. GLIBC_TUNABLES, when set, decides.
+void keepFreedMemoryForReuse() {
+  if (std::getenv("GLIBC_TUNABLES") != nullptr) return;
+  mallopt(M_MMAP_THRESHOLD, 64 << 20);
+  mallopt(M_TRIM_THRESHOLD, 256 << 20);
+}
+
 }  // namespace
 
 int runApp(CLI::App& app, Runner& runner, int argc, char** argv,
            const std::set<std::string>& scale_out) {
+  keepFreedMemoryForReuse();
   dist::Cluster* cluster = nullptr;
   try {
     cluster = &dist::Cluster::world();

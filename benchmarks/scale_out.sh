@@ -2,7 +2,9 @@
 # Strong scaling of `voxmatch mine` on one machine: both miners with 1 and 2 threads in one
 # process and with 1 and 2 MPI ranks of one thread, on the same dataset, maps off; each figure
 # the median wall time of REPEATS runs (default 3), and each output compared byte for byte
-# with the one-thread run's. Also the gathered bytes per detection (the cost model's v).
+# with the one-thread run's. Also the gathered bytes per detection (the cost model's v), and
+# the machine's own limit: two independent one-thread runs at once, each against itself alone
+# (on a VM whose cores share caches, memory or clock, two processes do not get two cores' work).
 # Prints the Markdown table of docs/scale-out.md.
 #
 # Usage: benchmarks/scale_out.sh [BUILD_DIR] [DATASET] [WORK_DIR]
@@ -61,3 +63,23 @@ for method in polygon voxel; do
 done
 echo
 cat "$work/volume.txt"
+echo
+# Two independent one-thread runs at once: the speed-up this machine allows any two workers.
+for method in polygon voxel; do
+  common=(mine "$data" --method "$method" --no-maps --threads 1)
+  alone=$(timed "$voxmatch" "${common[@]}")
+  pairs=()
+  for _ in $(seq "${REPEATS:-3}"); do
+    rm -rf "$work/a" "$work/b"
+    start=$(date +%s.%N)
+    "$voxmatch" "${common[@]}" --out "$work/a" > /dev/null 2>&1 &
+    first=$!
+    "$voxmatch" "${common[@]}" --out "$work/b" > /dev/null 2>&1
+    wait "$first"
+    end=$(date +%s.%N)
+    pairs+=("$(echo "$end - $start" | bc -l)")
+  done
+  pair=$(printf "%s\n" "${pairs[@]}" | sort -g | sed -n "$(( (${#pairs[@]} + 1) / 2 ))p")
+  printf '%s: one run alone %.1f s, two at once %.1f s: this machine allows at most %.2fx from two workers\n' \
+    "$method" "$alone" "$pair" "$(echo "2 * $alone / $pair" | bc -l)"
+done
