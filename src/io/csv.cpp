@@ -1,7 +1,6 @@
 #include "voxmatch/io/csv.hpp"
 
 #include <algorithm>
-#include <fstream>
 #include <unordered_set>
 
 #include "voxmatch/core/error.hpp"

@@ -31,13 +31,20 @@ struct FrameRecord {
   std::size_t line = 0;
 };
 
-std::vector<FrameRecord> readFramesCsv(const fs::path& file) {
+// frames.csv: its rows in order, and the index of their ids (which also finds duplicates).
+struct FramesCsv {
+  std::vector<FrameRecord> records;
+  IdIndex<FrameId> ids;
+};
+
+FramesCsv readFramesCsv(const fs::path& file) {
   const CsvTable table = CsvTable::read(file);
   const std::size_t c_id = table.column("frame_id");
   const std::size_t c_time = table.column("timestamp");
   const auto c_image = table.findColumn("image");
-  std::vector<FrameRecord> frames;
-  IdIndex<FrameId> ids;
+  FramesCsv result;
+  std::vector<FrameRecord>& frames = result.records;
+  IdIndex<FrameId>& ids = result.ids;
   for (const auto& row : table.rows()) {
     FrameRecord f;
     f.line = row.line;
@@ -53,7 +60,7 @@ std::vector<FrameRecord> readFramesCsv(const fs::path& file) {
     }
     frames.push_back(std::move(f));
   }
-  return frames;
+  return result;
 }
 
 std::vector<DetectionRecord> readDetectionsCsv(const fs::path& file) {
@@ -148,7 +155,8 @@ Episode readSession(const fs::path& folder, const ReadOptions& options, SessionR
   const fs::path trajectory_file = folder / "trajectory.txt";
   const Trajectory trajectory = readTumTrajectory(trajectory_file);
   const fs::path frames_file = folder / "frames.csv";
-  const std::vector<FrameRecord> frame_records = readFramesCsv(frames_file);
+  const FramesCsv frames_csv = readFramesCsv(frames_file);
+  const std::vector<FrameRecord>& frame_records = frames_csv.records;
   if (frame_records.empty()) throw DataError(frames_file, 0, "no frames");
 
   std::vector<Frame> frames;
@@ -188,8 +196,7 @@ Episode readSession(const fs::path& folder, const ReadOptions& options, SessionR
   };
   const std::vector<DetectionRecord> records = have_csv ? readDetectionsCsv(csv_file) : readJson();
 
-  IdIndex<FrameId> known;
-  for (const FrameRecord& r : frame_records) known.add(r.id);
+  const IdIndex<FrameId>& known = frames_csv.ids;  // every frame of frames.csv, dropped or not
   IdIndex<DetectionId> ids;
   std::vector<Detection> detections;
   detections.reserve(records.size());
