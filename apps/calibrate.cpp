@@ -46,7 +46,11 @@ const std::set<std::string> kRefinerFlags = {"floor_residual",
                                              "drift_position_fraction",
                                              "drift_heading_deg_per_m",
                                              "guided_rounds",
-                                             "drop_predicted_truncated"};
+                                             "drop_predicted_truncated",
+                                             "verify_gate",
+                                             "jackknife",
+                                             "model_sigma_deg",
+                                             "model_sigma_m"};
 
 struct CalibrateArgs {
   std::string dataset;

@@ -105,7 +105,7 @@ voxmatch_module(calib
   calib/observability.cpp
   calib/problem.cpp
   PUBLIC voxmatch_mining
-  PRIVATE Ceres::ceres nlohmann_json::nlohmann_json)
+  PRIVATE Ceres::ceres nlohmann_json::nlohmann_json TBB::tbb)
 voxmatch_module(eval
   SOURCES
   eval/comparison.cpp

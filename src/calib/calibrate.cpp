@@ -14,10 +14,16 @@
 namespace voxmatch::calib {
 namespace {
 
-std::string formatAxis(std::size_t i, const std::optional<double>& v) {
+nlohmann::json orNull(const std::optional<double>& v) {
+  return v ? nlohmann::json(*v) : nlohmann::json();
+}
+
+// An axis value in degrees or cm, signed (a change) or not (a 1σ); "-" when there is none.
+std::string formatAxis(std::size_t i, const std::optional<double>& v, bool sign = true) {
   if (!v) return "-";
   char text[32];
-  std::snprintf(text, sizeof(text), i < 3 ? "%+.3f deg" : "%+.2f cm", i < 3 ? *v : *v * 100.0);
+  const char* format = i < 3 ? (sign ? "%+.3f deg" : "%.3f deg") : (sign ? "%+.2f cm" : "%.2f cm");
+  std::snprintf(text, sizeof(text), format, i < 3 ? *v : *v * 100.0);
   return text;
 }
 
@@ -103,6 +109,8 @@ CalibrationReport calibrate(std::span<const Episode> episodes, const mining::Min
     if (progress) progress(round + 1, what);
   };
   CalibrationReport report;
+  RefinerOptions refiner = options.refiner;
+  refiner.threads = options.threads;
   Eigen::Isometry3d current = camera.body_from_camera;
   for (int round = 0; round < options.rounds; ++round) {
     say(round, "mining");
@@ -116,10 +124,14 @@ CalibrationReport calibrate(std::span<const Episode> episodes, const mining::Min
     for (std::size_t e = 0; e < episodes.size(); ++e) {
       associations.push_back({&episodes[e], std::move(groups[e])});
     }
-    // From the previous round's estimate (the nominal stays the logged extrinsic).
-    report.refinement =
-        refineExtrinsic(associations, options.refiner,
-                        round == 0 ? std::nullopt : std::optional<Eigen::Isometry3d>(current));
+    // From the previous round's estimate (the nominal stays the logged extrinsic). The
+    // leave-one-out solves only in the round that can be the last; a round that settles
+    // earlier is refined again with them (the same estimate: the refinement is deterministic).
+    const std::optional<Eigen::Isometry3d> start =
+        round == 0 ? std::nullopt : std::optional<Eigen::Isometry3d>(current);
+    RefinerOptions this_round = refiner;
+    this_round.jackknife = refiner.jackknife && round + 1 == options.rounds;
+    report.refinement = refineExtrinsic(associations, this_round, start);
     ++report.rounds;
     if (!report.refinement.ok()) {
       say(round, "no estimate");
@@ -135,7 +147,12 @@ CalibrationReport calibrate(std::span<const Episode> episodes, const mining::Min
       say(round, "the estimate moved " + moved.str());
     }
     current = r.refined;
-    if (moved_deg < options.converged_deg && moved_m < options.converged_m) break;
+    if (moved_deg < options.converged_deg && moved_m < options.converged_m) {
+      if (refiner.jackknife && !this_round.jackknife) {
+        report.refinement = refineExtrinsic(associations, refiner, start);
+      }
+      break;
+    }
   }
   report.check = checkCalibration(report.refinement, options.check);
   return report;
@@ -167,6 +184,7 @@ std::string reportJson(const CalibrationReport& report, const CalibrationOptions
   j["rms_after_px"] = result.rms_after_px;
   j["guided_rounds"] = result.guided_rounds;
   j["near_border_views"] = result.near_border_views;
+  j["disagreeing_views"] = result.disagreeing_views;
   j["drift_knots"] = result.drift_knots;
   j["max_drift_m"] = result.max_drift_m;
   j["max_drift_deg"] = result.max_drift_deg;
@@ -177,8 +195,24 @@ std::string reportJson(const CalibrationReport& report, const CalibrationOptions
                         {"held", result.held[i]},
                         {"status", toString(check.axes[i])}};
     axis["delta"] = result.delta[i] ? nlohmann::json(*result.delta[i]) : nlohmann::json();
-    axis["sigma"] = result.sigma[i] ? nlohmann::json(*result.sigma[i]) : nlohmann::json();
+    axis["sigma"] = orNull(result.sigma[i]);
+    axis["sigma_formal"] = orNull(result.sigma_formal[i]);
+    axis["sigma_jackknife"] = orNull(result.sigma_jackknife[i]);
     j["axes"].push_back(axis);
+  }
+  // Each object: which detections, where, how well it fits, and its pull on each axis.
+  j["landmark_details"] = nlohmann::json::array();
+  for (const LandmarkReport& l : result.landmark_reports) {
+    nlohmann::json detections = nlohmann::json::array();
+    for (const DetectionId d : l.detections) detections.push_back(d.value());
+    nlohmann::json pull;
+    for (std::size_t i = 0; i < 6; ++i) pull[kAxisNames[i]] = orNull(l.pull[i]);
+    j["landmark_details"].push_back(
+        {{"episode", l.episode_id},
+         {"detections", detections},
+         {"centre_world", {l.centre_world.x(), l.centre_world.y(), l.centre_world.z()}},
+         {"rms_px", l.rms_px},
+         {"pull", pull}});
   }
   const Eigen::Quaterniond q(result.refined.linear());
   j["body_from_camera"] = {{"translation",
@@ -225,12 +259,40 @@ std::string reportText(const CalibrationReport& report, const CalibrationOptions
     if (result.near_border_views > 0) {
       out << ", " << result.near_border_views << " views left out near the image border";
     }
-    out << "\n\n";
-    out << "  axis    change from logged      1 sigma     status\n";
+    out << "\n";
+    if (result.disagreeing_views > 0) {
+      out << "verification: " << result.disagreeing_views
+          << " views disagreed with their object's fit and were left out\n";
+    }
+    out << "\n";
+    out << "  axis    change from logged      1 sigma  (covariance,  jackknife)     status\n";
     for (std::size_t i = 0; i < 6; ++i) {
-      std::snprintf(line, sizeof(line), "  %-6s %19s %12s     %s\n", kAxisNames[i],
+      std::snprintf(line, sizeof(line), "  %-6s %19s %12s  %11s  %11s      %s\n", kAxisNames[i],
                     result.held[i] ? "held (unobservable)" : formatAxis(i, result.delta[i]).c_str(),
-                    formatAxis(i, result.sigma[i]).c_str(), toString(check.axes[i]));
+                    formatAxis(i, result.sigma[i], false).c_str(),
+                    formatAxis(i, result.sigma_formal[i], false).c_str(),
+                    formatAxis(i, result.sigma_jackknife[i], false).c_str(),
+                    toString(check.axes[i]));
+      out << line;
+    }
+    // The object that moves each axis most: what a user looks at first when an axis fails.
+    bool header = false;
+    for (std::size_t i = 0; i < 6; ++i) {
+      const LandmarkReport* most = nullptr;
+      for (const LandmarkReport& l : result.landmark_reports) {
+        if (l.pull[i] && (most == nullptr || std::abs(*l.pull[i]) > std::abs(*most->pull[i]))) {
+          most = &l;
+        }
+      }
+      if (most == nullptr) continue;
+      if (!header) {
+        out << "\n  largest pull of one object (the estimate less the estimate without it):\n";
+        header = true;
+      }
+      std::snprintf(
+          line, sizeof(line), "  %-6s %19s   %s, %zu views from detection %lld\n", kAxisNames[i],
+          formatAxis(i, most->pull[i]).c_str(), most->episode_id.c_str(), most->detections.size(),
+          static_cast<long long>(most->detections.empty() ? -1 : most->detections.front().value()));
       out << line;
     }
   }

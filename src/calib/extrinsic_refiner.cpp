@@ -1,6 +1,8 @@
 #include "voxmatch/calib/extrinsic_refiner.hpp"
 
 #include <ceres/ceres.h>
+#include <tbb/parallel_for.h>
+#include <tbb/task_arena.h>
 
 #include <Eigen/Dense>
 #include <algorithm>
@@ -21,6 +23,7 @@
 #include "residuals.hpp"
 #include "voxmatch/core/error.hpp"
 #include "voxmatch/core/image_border.hpp"
+#include "voxmatch/core/threads.hpp"
 #include "voxmatch/core/transform.hpp"
 #include "voxmatch/io/text.hpp"
 
@@ -45,6 +48,10 @@ namespace {
 constexpr int kHeadingStarts = 3;         // cuboid headings 0°, 30°, 60° (fitLandmarks)
 constexpr double kHeadingPriorRad = 2.0;  // σ of a cuboid's heading prior (FootprintPrior)
 constexpr int kPolishPasses = 3;          // polishLandmarks after the solve, at most
+constexpr int kVerifyPasses = 3;          // dropDisagreeing and a solve, at most
+// Solver iterations of a leave-one-out solve, which starts at the estimate with one landmark
+// gone: its pull is wanted to a few per cent, not to the last digit of the estimate.
+constexpr int kLeaveOneOutIterations = 20;
 
 // EigenQuaternionManifold with some tangent axes held at zero. Ceres' quaternion tangent is
 // the left (body-frame) rotation vector at half angle, so tangent axis i is body axis i.
@@ -154,6 +161,7 @@ struct SolveRequest {
   bool landmarks_only = false;
   std::array<bool, 6> held{};  ///< axes held at q, t (when the extrinsic moves)
   bool covariance = false;     ///< compute the covariance of the free axes
+  int max_iterations = 0;      ///< 0: RefinerOptions::max_iterations
 };
 
 // A solve from (q, t, landmarks, knots), everything free.
@@ -294,7 +302,8 @@ Solution solve(const Data& data, const RefinerOptions& o, SolveRequest request) 
     if (problem.HasParameterBlock(k.data())) ordering->AddElementToGroup(k.data(), 1);
   }
   options.linear_solver_ordering = ordering;
-  options.max_num_iterations = o.max_iterations;
+  options.max_num_iterations =
+      request.max_iterations > 0 ? request.max_iterations : o.max_iterations;
   // Started from the landmarks' best fit to the nominal extrinsic, the first steps change the
   // cost little: Ceres' default tolerances (1e-6 relative) stop there, before the extrinsic
   // has moved.
@@ -442,38 +451,47 @@ std::optional<Solution> polishLandmarks(const Data& data, const RefinerOptions& 
   return solve(data, o, startingAt(s.q, s.t, refit.landmarks, s.knots));
 }
 
-// RMS pixel error of the residuals the refinement uses: top edge and floor contact with the
-// floor residual, box centre without it.
-double rmsPx(const Data& data, const RefinerOptions& o, const Solution& s) {
-  double sum = 0.0;
-  std::size_t count = 0;
+// Each landmark's squared pixel errors of the residuals the refinement uses (top edge and floor
+// contact, the cuboid's box edges, or the box centre), summed, and how many image points they
+// are (two box edges count as one).
+struct SquaredErrors {
+  double sum_px2 = 0.0;
+  std::size_t points = 0;
+};
+std::vector<SquaredErrors> squaredErrorsPx(const Data& data, const RefinerOptions& o,
+                                           const Solution& s) {
+  std::vector<SquaredErrors> out(s.landmarks.size());
   for (const Observation& obs : data.observations) {
     const double* l = s.landmarks[obs.landmark].data();
     forEachResidual(obs, o, [&](const auto& residual) {
       constexpr int kSize = std::decay_t<decltype(residual)>::kSize;
       std::array<double, kSize> r;
       if (!evaluateOn(residual, obs, s, l, r.data())) return;
-      for (const double v : r) sum += v * v * residual.model.sigma_px * residual.model.sigma_px;
-      count += kSize / 2;  // pixels: an (x, y) pair, or two box edges
+      SquaredErrors& e = out[obs.landmark];
+      for (const double v : r)
+        e.sum_px2 += v * v * residual.model.sigma_px * residual.model.sigma_px;
+      e.points += kSize / 2;  // pixels: an (x, y) pair, or two box edges
     });
   }
-  return count > 0 ? std::sqrt(sum / static_cast<double>(count)) : 0.0;
+  return out;
 }
 
-// Leaves out the landmarks with an observation that cannot be evaluated at `state` (its
-// extrinsic and drift, the data's own initial landmarks): Ceres stops when the first
-// evaluation fails. A rebuilt problem starts from a solution, the first from the logged
-// extrinsic and trajectory.
-void dropUnevaluable(Data& data, const RefinerOptions& o, Solution state) {
-  state.landmarks = data.landmarks;
-  std::vector<bool> keep(data.landmarks.size(), true);
-  for (const Observation& obs : data.observations) {
-    const double* l = data.landmarks[obs.landmark].data();
-    forEachResidual(obs, o, [&](const auto& residual) {
-      std::array<double, std::decay_t<decltype(residual)>::kSize> r;
-      if (!evaluateOn(residual, obs, state, l, r.data())) keep[obs.landmark] = false;
-    });
+double rmsOf(const SquaredErrors& e) {
+  return e.points > 0 ? std::sqrt(e.sum_px2 / static_cast<double>(e.points)) : 0.0;
+}
+
+// RMS pixel error of the residuals the refinement uses, over every landmark.
+double rmsPx(const Data& data, const RefinerOptions& o, const Solution& s) {
+  SquaredErrors total;
+  for (const SquaredErrors& e : squaredErrorsPx(data, o, s)) {
+    total.sum_px2 += e.sum_px2;
+    total.points += e.points;
   }
+  return rmsOf(total);
+}
+
+// Keeps the landmarks l with keep[l] and their observations, renumbered in order.
+void keepLandmarks(Data& data, const std::vector<bool>& keep) {
   std::vector<std::size_t> index(data.landmarks.size(), 0);
   std::vector<LandmarkVector> landmarks;
   std::vector<std::size_t> landmark_episode;
@@ -492,6 +510,135 @@ void dropUnevaluable(Data& data, const RefinerOptions& o, Solution state) {
   data.landmarks = std::move(landmarks);
   data.landmark_episode = std::move(landmark_episode);
   data.observations = std::move(observations);
+}
+
+// Leaves out the landmarks with an observation that cannot be evaluated at `state` (its
+// extrinsic and drift, the data's own initial landmarks): Ceres stops when the first
+// evaluation fails. A rebuilt problem starts from a solution, the first from the logged
+// extrinsic and trajectory.
+void dropUnevaluable(Data& data, const RefinerOptions& o, Solution state) {
+  state.landmarks = data.landmarks;
+  std::vector<bool> keep(data.landmarks.size(), true);
+  for (const Observation& obs : data.observations) {
+    const double* l = data.landmarks[obs.landmark].data();
+    forEachResidual(obs, o, [&](const auto& residual) {
+      std::array<double, std::decay_t<decltype(residual)>::kSize> r;
+      if (!evaluateOn(residual, obs, state, l, r.data())) keep[obs.landmark] = false;
+    });
+  }
+  keepLandmarks(data, keep);
+}
+
+// Verification: an observation whose whitened RMS at `s` (per image point) exceeds
+// o.verify_gate leaves its landmark; a landmark left with fewer than o.min_observations views,
+// or with fewer than half of those it had, goes (its members disagree: two objects joined, or
+// an object that moved). Changes `data` and `s.landmarks` alike; returns the observations
+// dropped (those of dropped landmarks included).
+std::size_t dropDisagreeing(Data& data, const RefinerOptions& o, Solution& s) {
+  const std::size_t n = data.landmarks.size();
+  std::vector<bool> agrees(data.observations.size(), true);
+  std::vector<int> views(n, 0), agreeing(n, 0);
+  for (std::size_t i = 0; i < data.observations.size(); ++i) {
+    const Observation& obs = data.observations[i];
+    double squares = 0.0;
+    int points = 0;
+    bool evaluable = true;
+    forEachResidual(obs, o, [&](const auto& residual) {
+      constexpr int kSize = std::decay_t<decltype(residual)>::kSize;
+      std::array<double, kSize> r;
+      if (!evaluateOn(residual, obs, s, s.landmarks[obs.landmark].data(), r.data())) {
+        evaluable = false;
+        return;
+      }
+      for (const double v : r) squares += v * v;
+      points += kSize / 2;
+    });
+    agrees[i] = evaluable && points > 0 &&
+                squares <= o.verify_gate * o.verify_gate * static_cast<double>(points);
+    ++views[obs.landmark];
+    if (agrees[i]) ++agreeing[obs.landmark];
+  }
+  std::vector<bool> keep(n, false);
+  for (std::size_t l = 0; l < n; ++l) {
+    keep[l] = agreeing[l] >= o.min_observations && 2 * agreeing[l] >= views[l];
+  }
+  std::vector<Observation> observations;
+  for (std::size_t i = 0; i < data.observations.size(); ++i) {
+    if (agrees[i]) observations.push_back(data.observations[i]);
+  }
+  const std::size_t dropped = data.observations.size() - observations.size() + [&] {
+    std::size_t c = 0;
+    for (const Observation& obs : observations) c += !keep[obs.landmark];
+    return c;
+  }();
+  data.observations = std::move(observations);
+  std::vector<LandmarkVector> landmarks;
+  for (std::size_t l = 0; l < n; ++l) {
+    if (keep[l]) landmarks.push_back(s.landmarks[l]);
+  }
+  keepLandmarks(data, keep);
+  s.landmarks = std::move(landmarks);
+  return dropped;
+}
+
+// The estimate of `s` less the nominal on each axis not held: degrees about the body axes,
+// metres along them.
+AxisValues deltasOf(const Eigen::Isometry3d& nominal, const Solution& s,
+                    const std::array<bool, 6>& held) {
+  const Eigen::Vector3d rotation = rotationDeltaBody(nominal, makeRigid(s.q, s.t));
+  const Eigen::Vector3d translation = s.t - nominal.translation();
+  AxisValues delta;
+  for (int i = 0; i < 6; ++i) {
+    if (!held[i]) delta[i] = i < 3 ? rotation(i) / kDeg : translation(i - 3);
+  }
+  return delta;
+}
+
+// Leave-one-out: for each landmark, the deltas of the problem solved without it (its
+// observations and its footprint prior gone), from `s` with the same axes held. The solves
+// are independent, run in parallel, and each is single-threaded: the same deltas for any
+// number of threads.
+std::vector<AxisValues> leaveOneOut(const Data& data, const RefinerOptions& o, const Solution& s,
+                                    const std::array<bool, 6>& held,
+                                    const Eigen::Isometry3d& nominal) {
+  const std::size_t n = data.landmarks.size();
+  std::vector<AxisValues> without(n);
+  tbb::task_arena arena(workerThreads(o.threads));
+  arena.execute([&] {
+    tbb::parallel_for(std::size_t{0}, n, [&](std::size_t left_out) {
+      Data rest = data;
+      std::vector<bool> keep(n, true);
+      keep[left_out] = false;
+      keepLandmarks(rest, keep);
+      std::vector<LandmarkVector> start = s.landmarks;
+      start.erase(start.begin() + static_cast<std::ptrdiff_t>(left_out));
+      SolveRequest request = startingAt(s.q, s.t, std::move(start), s.knots);
+      request.held = held;
+      request.max_iterations = kLeaveOneOutIterations;
+      without[left_out] = deltasOf(nominal, solve(rest, o, std::move(request)), held);
+    });
+  });
+  return without;
+}
+
+// The jackknife 1σ of each axis from the leave-one-out deltas: √((n−1)/n Σ (δ₍ᵢ₎ − δ̄)²).
+AxisValues jackknifeSigma(const std::vector<AxisValues>& without) {
+  AxisValues sigma;
+  const auto n = static_cast<double>(without.size());
+  for (int i = 0; i < 6; ++i) {
+    double sum = 0.0;
+    bool all = !without.empty();
+    for (const AxisValues& d : without) {
+      all = all && d[i].has_value();
+      if (d[i]) sum += *d[i];
+    }
+    if (!all) continue;
+    const double mean = sum / n;
+    double squares = 0.0;
+    for (const AxisValues& d : without) squares += (*d[i] - mean) * (*d[i] - mean);
+    sigma[i] = std::sqrt((n - 1.0) / n * squares);
+  }
+  return sigma;
 }
 
 }  // namespace
@@ -587,6 +734,20 @@ const io::OptionSchema<RefinerOptions>& refinerOptionSchema() {
     add(io::fieldSpec("sparse_linear_algebra", "sparse", "",
                       "SuiteSparse (SPARSE_SCHUR, SPARSE_QR) rather than dense solvers", {},
                       &O::sparse_linear_algebra));
+    add(io::fieldSpec("verify_gate", "verify-gate", "",
+                      "after the solve a view whose whitened RMS exceeds this leaves its object, "
+                      "and an object left with under half its views goes (0: no verification)",
+                      non_negative, &O::verify_gate));
+    add(io::fieldSpec("model_sigma_deg", "model-sigma-deg", "deg",
+                      "model-error term added in quadrature to each rotation axis's 1 sigma",
+                      non_negative, &O::model_sigma_deg));
+    add(io::fieldSpec("model_sigma_m", "model-sigma", "m",
+                      "model-error term added in quadrature to each translation axis's 1 sigma",
+                      non_negative, &O::model_sigma_m));
+    add(io::fieldSpec("jackknife", "jackknife", "",
+                      "leave each landmark out once: its pull on each axis, and the jackknife 1 "
+                      "sigma the check uses when it exceeds the covariance's",
+                      {}, &O::jackknife));
     return s;
   }();
   return schema;
@@ -684,7 +845,30 @@ RefinementResult refineExtrinsic(std::span<const Associations> associations,
     all_free = std::move(*polished);
     iterations += all_free.iterations;
   }
-  if (result.guided_rounds > 0) {
+  // Verification of every landmark's members at the estimate, then the problem solved again
+  // without those that disagree.
+  bool verified_away = false;
+  for (int pass = 0; options.verify_gate > 0.0 && pass < kVerifyPasses; ++pass) {
+    Data verified = data;
+    Solution kept = all_free;
+    const std::size_t dropped = dropDisagreeing(verified, options, kept);
+    if (dropped == 0) break;
+    result.disagreeing_views += dropped;
+    if (too_few(verified)) {
+      result.landmarks = verified.landmarks.size();
+      result.observations = verified.observations.size();
+      result.failure = "too few objects agree: " + std::to_string(verified.landmarks.size()) +
+                       " landmarks left after verification (" +
+                       std::to_string(options.min_landmarks) + " needed)";
+      return result;
+    }
+    all_free =
+        solve(verified, options, startingAt(kept.q, kept.t, std::move(kept.landmarks), kept.knots));
+    iterations += all_free.iterations;
+    data = std::move(verified);
+    verified_away = true;
+  }
+  if (result.guided_rounds > 0 || verified_away) {
     // From the refined landmarks (their footprints' headings are settled); one whose refined
     // footprint reaches behind a logged camera starts from its rebuilt initial value, which
     // is evaluable there.
@@ -730,12 +914,49 @@ RefinementResult refineExtrinsic(std::span<const Associations> associations,
     result.max_drift_m = std::max(result.max_drift_m, s.knots[k].head<2>().norm());
     result.max_drift_deg = std::max(result.max_drift_deg, std::abs(s.knots[k].z()) / kDeg);
   }
-  const Eigen::Vector3d rotation = rotationDeltaBody(result.nominal, result.refined);
-  const Eigen::Vector3d translation = s.t - t_nominal;
+  result.delta = deltasOf(result.nominal, s, result.held);
   for (int i = 0; i < 6; ++i) {
-    if (result.held[i]) continue;
-    result.delta[i] = i < 3 ? rotation(i) / kDeg : translation(i - 3);
-    if (s.sigma[i]) result.sigma[i] = significant(i < 3 ? *s.sigma[i] / kDeg : *s.sigma[i]);
+    if (!result.held[i] && s.sigma[i]) {
+      result.sigma_formal[i] = significant(i < 3 ? *s.sigma[i] / kDeg : *s.sigma[i]);
+    }
+  }
+  // Each landmark: its views, where it is, how well it fits; with the jackknife, its pull.
+  const std::vector<SquaredErrors> errors = squaredErrorsPx(data, options, s);
+  result.landmark_reports.resize(data.landmarks.size());
+  for (std::size_t l = 0; l < data.landmarks.size(); ++l) {
+    result.landmark_reports[l].episode = data.landmark_episode[l];
+    result.landmark_reports[l].episode_id = associations[data.landmark_episode[l]].episode->id();
+    result.landmark_reports[l].centre_world = s.landmarks[l].head<3>();
+    result.landmark_reports[l].rms_px = rmsOf(errors[l]);
+  }
+  for (const Observation& obs : data.observations) {
+    LandmarkReport& report = result.landmark_reports[obs.landmark];
+    report.detections.push_back(
+        associations[report.episode].episode->detections()[obs.detection].id);
+  }
+  if (options.jackknife && data.landmarks.size() >= 3) {
+    const std::vector<AxisValues> without =
+        leaveOneOut(data, options, s, result.held, result.nominal);
+    for (std::size_t l = 0; l < without.size(); ++l) {
+      for (int i = 0; i < 6; ++i) {
+        if (result.delta[i] && without[l][i]) {
+          result.landmark_reports[l].pull[i] = significant(*result.delta[i] - *without[l][i]);
+        }
+      }
+    }
+    const AxisValues jackknife = jackknifeSigma(without);
+    for (int i = 0; i < 6; ++i) {
+      if (jackknife[i]) result.sigma_jackknife[i] = significant(*jackknife[i]);
+    }
+  }
+  for (int i = 0; i < 6; ++i) {
+    std::optional<double> larger;
+    for (const AxisValues* source : {&result.sigma_formal, &result.sigma_jackknife}) {
+      if ((*source)[i]) larger = std::max(larger.value_or(0.0), *(*source)[i]);
+    }
+    if (!larger) continue;
+    const double model = i < 3 ? options.model_sigma_deg : options.model_sigma_m;
+    result.sigma[i] = significant(std::hypot(*larger, model));
   }
   return result;
 }

@@ -126,6 +126,7 @@ Data collect(std::span<const Associations> associations, const Camera& camera,
         const Frame& frame = e.frame(det.frame_id);
         Observation obs = observationOf(camera, frame, det.box_px, o);
         obs.landmark = index;
+        obs.detection = d;
         const double eye_z = (frame.world_from_body * body_from_camera).translation().z();
         obs.top_side = eye_z < 2.0 * landmark->z() - obs.floor_z_m ? -1.0 : 1.0;
         if (o.model_drift) placeOnKnots(data, episode_index, frame.timestamp_s, obs);

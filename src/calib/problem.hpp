@@ -19,6 +19,7 @@ constexpr double kInitialRadiusM = 0.05;  ///< a landmark's footprint to start w
 
 struct Observation {
   std::size_t landmark = 0;
+  std::size_t detection = 0;  ///< index in its episode's detections (for the landmark report)
   ObservationModel centre;
   ObservationModel bottom;
   ObservationModel top;         ///< the box's top centre

@@ -883,7 +883,9 @@ TEST(Cli, CalibratesASimulatedHomeAndChecksIt) {
   const auto camera = dir / "refined.yaml";
   // One mine-and-refine round: the alternation itself is tested in the library
   // (Calibrate.AlternatesMiningWithTheCurrentEstimateUntilItSettlesAndFindsTheBump).
-  Result r = run("calibrate --rounds 1 " + data.string() + " --out " + camera.string(), dir);
+  // The leave-one-out solves only where their figures are looked at (the JSON check below).
+  Result r = run(
+      "calibrate --rounds 1 --no-jackknife " + data.string() + " --out " + camera.string(), dir);
   ASSERT_EQ(r.exit_code, 0) << r.err;
   // Off a terminal, stderr holds the progress summary alone.
   EXPECT_THAT(r.err,
@@ -905,6 +907,11 @@ TEST(Cli, CalibratesASimulatedHomeAndChecksIt) {
   EXPECT_GT(j["axes"][1]["delta"].get<double>(), 1.0);
   EXPECT_EQ(j["verdict"], r.exit_code == 3 ? "FAIL" : "INCONCLUSIVE");
   EXPECT_GT(j["landmarks"].get<int>(), 3);
+  EXPECT_TRUE(j["axes"][1]["sigma_jackknife"].is_number());
+  EXPECT_GE(j["axes"][1]["sigma"].get<double>(), j["axes"][1]["sigma_formal"].get<double>());
+  EXPECT_EQ(j["landmark_details"].size(), j["landmarks"].get<std::size_t>());
+  EXPECT_TRUE(j["landmark_details"][0]["pull"]["pitch"].is_number());
+  EXPECT_TRUE(j["disagreeing_views"].is_number());
   // No associations (no pair can share a million voxels): no estimate, exit 4, no file.
   test::writeText(dir / "none.yaml", "voxel:\n  min_shared: 1000000\n");
   r = run("calibrate --check " + data.string() + " --config " + (dir / "none.yaml").string() +
@@ -925,6 +932,8 @@ TEST(Cli, CalibratesASimulatedHomeAndChecksIt) {
            {" --drift-position-fraction 0", "option --drift-position-fraction: must be positive"},
            {" --drift-heading-deg-per-m nan", "option --drift-heading-deg-per-m: not finite (nan)"},
            {" --loss-scale -1", "option --loss-scale: must be positive (-1)"},
+           {" --verify-gate -1", "option --verify-gate"},
+           {" --model-sigma-deg nan", "option --model-sigma-deg: not finite (nan)"},
            {" --whole-box-loss --edge-wise-loss",
             "option --edge-wise-loss/--whole-box-loss: choose one"}}) {
     r = run("calibrate " + data.string() + args, dir);
@@ -935,7 +944,7 @@ TEST(Cli, CalibratesASimulatedHomeAndChecksIt) {
   }
   // One round with each option below; `defaults` is the one with none.
   const auto report = [&](const std::string& args) {
-    const Result d = run("calibrate --json --rounds 1 " + data.string() + args, dir);
+    const Result d = run("calibrate --json --rounds 1 --no-jackknife " + data.string() + args, dir);
     EXPECT_EQ(d.exit_code, 0) << args << d.err;
     return d.exit_code == 0 ? nlohmann::json::parse(d.out) : nlohmann::json::object();
   };
@@ -1095,7 +1104,7 @@ TEST(Cli, MineMethodFlagOverridesTheConfig) {
   EXPECT_THAT(r.out, ::testing::HasSubstr("with voxel matching"));
 }
 
-TEST(Cli, KittiCalibrationPassesAsPublishedAndFailsWithOneDegreeOfYaw) {
+TEST(Cli, KittiCalibrationDoesNotFailThePublishedOneAndFailsOneDegreeOfPitch) {
   const auto root = test::sharedKitti();
   if (root.empty()) GTEST_SKIP() << "shared KITTI data not present";
   TempDir dir;
@@ -1105,27 +1114,40 @@ TEST(Cli, KittiCalibrationPassesAsPublishedAndFailsWithOneDegreeOfYaw) {
       " --config " + config +
       " --max-depth 30 --no-floor-residual --no-drift-model --guided-rounds 0 --check --axes "
       "rotation --json";
-  for (const auto& [perturbation, verdict] : std::vector<std::pair<std::string, std::string>>{
-           {"", "PASS"}, {" --perturb-rotation 0,0,1", "FAIL"}}) {
-    const auto data = dir / (verdict == "PASS" ? "published" : "yawed");
-    ASSERT_EQ(run("import-kitti " + root.string() + " --sequence 0001 --static-only --out " +
+  const auto calibrate = [&](const std::string& name, const std::string& perturbation) {
+    const auto data = dir / name;
+    EXPECT_EQ(run("import-kitti " + root.string() + " --sequence 0001 --static-only --out " +
                       data.string() + perturbation,
                   dir)
                   .exit_code,
               0);
-    const Result r = run("calibrate " + (data / "kitti_0001").string() + check, dir);
-    ASSERT_EQ(r.exit_code, verdict == "PASS" ? 0 : 3) << r.out << r.err;
-    const auto j = nlohmann::json::parse(r.out);
-    EXPECT_EQ(j["verdict"], verdict);
-    EXPECT_EQ(j["axes"][3]["status"], "not checked");
-    const double yaw = j["axes"][2]["delta"].get<double>();
-    if (verdict == "PASS") {
-      EXPECT_LT(std::abs(yaw), 0.5);
-    } else {
-      // The refinement finds the published yaw again: about 1° back from the logged one.
-      EXPECT_NEAR(yaw, -1.0, 0.4);
-    }
-  }
+    return run("calibrate " + (data / "kitti_0001").string() + check, dir);
+  };
+  const auto delta = [](const nlohmann::json& j, int axis) {
+    return j["axes"][axis]["delta"].get<double>();
+  };
+  // As published: not FAILed (the objects' spread in yaw may leave it INCONCLUSIVE).
+  const Result published = calibrate("published", "");
+  ASSERT_NE(published.exit_code, 3) << published.out << published.err;
+  const auto p = nlohmann::json::parse(published.out);
+  EXPECT_NE(p["verdict"], "FAIL");
+  EXPECT_EQ(p["axes"][3]["status"], "not checked");
+  EXPECT_LT(std::abs(delta(p, 1)), 0.5);
+  EXPECT_LT(std::abs(delta(p, 2)), 0.5);
+  ASSERT_FALSE(p["landmark_details"].empty());
+  EXPECT_TRUE(p["landmark_details"][0]["pull"].contains("yaw"));
+  EXPECT_EQ(p["landmark_details"][0]["episode"], "kitti_0001");
+  // One degree of pitch added to the logged extrinsic: FAIL on pitch, about 1° back.
+  const Result pitched = calibrate("pitched", " --perturb-rotation 0,1,0");
+  ASSERT_EQ(pitched.exit_code, 3) << pitched.out << pitched.err;
+  const auto q = nlohmann::json::parse(pitched.out);
+  EXPECT_EQ(q["axes"][1]["status"], "fail");
+  EXPECT_NEAR(delta(q, 1), -1.0, 0.4);
+  // One degree of yaw: found about 1° back, and not PASSed.
+  const Result yawed = calibrate("yawed", " --perturb-rotation 0,0,1");
+  const auto y = nlohmann::json::parse(yawed.out);
+  EXPECT_NE(y["verdict"], "PASS");
+  EXPECT_NEAR(delta(y, 2), -1.0, 0.4);
 }
 
 TEST(Cli, TracksTheKittiSampleAndExplainsItsWrongPairs) {

@@ -54,6 +54,7 @@ enum class Shape { kCuboid, kPointFootprint };
 struct Scene {
   Episode episode;
   std::vector<std::size_t> group;
+  std::vector<Eigen::Vector3d> centres;  ///< each object's, world frame
 };
 
 Scene makeScene(const Eigen::Isometry3d& true_mounting, bool straight, std::uint32_t seed,
@@ -170,7 +171,9 @@ Scene makeScene(const Eigen::Isometry3d& true_mounting, bool straight, std::uint
       group.push_back(l);
     }
   }
-  return {Episode("e", nominal, frames, dets), group};
+  std::vector<Eigen::Vector3d> centres;
+  for (const Object& o : objects) centres.push_back(o.centre);
+  return {Episode("e", nominal, frames, dets), group, centres};
 }
 
 // The estimate's largest error against the aim of 0.2° and 1 cm per axis (1: at the aim).
@@ -180,9 +183,13 @@ double worstOfAim(const Eigen::Isometry3d& truth, const RefinementResult& r) {
   return std::max(rotation.maxCoeff() / 0.2, translation.maxCoeff() / 0.01);
 }
 
-RefinementResult refine(const Scene& s, RefinerOptions o = {}, double sigma_px = 0.5) {
+// The leave-one-out solves (RefinerOptions::jackknife) change no estimate, only the 1σ: they
+// are off unless a test turns them on (`jackknife`).
+RefinementResult refine(const Scene& s, RefinerOptions o = {}, double sigma_px = 0.5,
+                        bool jackknife = false) {
   o.sigma_box_fraction = 0.0;  // the test's noise does not grow with the box
   o.sigma_px = sigma_px;
+  o.jackknife = jackknife;
   const std::vector<Associations> a = {{&s.episode, s.group}};
   return refineExtrinsic(a, o);
 }
@@ -533,10 +540,11 @@ TEST(ExtrinsicRefiner, SparseAndDenseLinearAlgebraGiveTheSameEstimateAndSigma) {
   // piecewise smooth: the two stop at slightly different points, and polish the footprints
   // differently), and the same 1σ.
   for (std::size_t axis = 0; axis < 6; ++axis) {
-    ASSERT_TRUE(sparse.sigma[axis] && dense.sigma[axis]) << kAxisNames[axis];
-    EXPECT_NEAR(*sparse.delta[axis], *dense.delta[axis], 0.2 * *dense.sigma[axis])
+    ASSERT_TRUE(sparse.sigma_formal[axis] && dense.sigma_formal[axis]) << kAxisNames[axis];
+    EXPECT_NEAR(*sparse.delta[axis], *dense.delta[axis], 0.2 * *dense.sigma_formal[axis])
         << kAxisNames[axis];
-    EXPECT_NEAR(*sparse.sigma[axis], *dense.sigma[axis], 0.02 * *dense.sigma[axis])
+    EXPECT_NEAR(*sparse.sigma_formal[axis], *dense.sigma_formal[axis],
+                0.02 * *dense.sigma_formal[axis])
         << kAxisNames[axis];
   }
 }
@@ -599,6 +607,9 @@ TEST(ExtrinsicRefiner, TheCylinderModelRecoversAMountingFromItsOwnBoxes) {
   const Scene s = makeScene(truth, false, 7, 0.5, 0.0, 0.0, Shape::kPointFootprint);
   RefinerOptions o;
   o.box_model = BoxModel::kCylinder;
+  // Every view agrees with its object here; verification at its gate would also take out the
+  // noise's tail (about a tenth of the views), which this scene's aim is not set for.
+  o.verify_gate = 0.0;
   const RefinementResult r = refine(s, o);
   ASSERT_TRUE(r.ok()) << r.failure;
   EXPECT_TRUE(r.covariance_ok);
@@ -736,6 +747,161 @@ TEST(ExtrinsicRefiner, WithoutTheFloorResidualTheHeightIsUnobservable) {
   EXPECT_FALSE(refine(s).held[5]);  // with it, the height is estimated
 }
 
+TEST(ExtrinsicRefiner, TheJackknifeGivesEachLandmarksPullAndTheSpreadOfThem) {
+  const Eigen::Isometry3d truth =
+      perturbed(vacuum().body_from_camera, {1.0, 2.0, 1.5}, {0.03, 0, 0});
+  const Scene s = makeScene(truth, false, 7);
+  RefinerOptions o;
+  o.guided_rounds = 0;  // the landmarks are the given groups
+  const RefinementResult r = refine(s, o, 0.5, true);
+  ASSERT_TRUE(r.ok()) << r.failure;
+  ASSERT_EQ(r.landmark_reports.size(), r.landmarks);
+  std::size_t views = 0;
+  for (const LandmarkReport& l : r.landmark_reports) {
+    views += l.detections.size();
+    EXPECT_EQ(l.episode_id, "e");
+    EXPECT_LT(l.rms_px, 3.0);
+    for (std::size_t i = 0; i < 6; ++i) EXPECT_TRUE(l.pull[i].has_value()) << kAxisNames[i];
+  }
+  EXPECT_EQ(views, r.observations);
+  const auto n = static_cast<double>(r.landmarks);
+  for (std::size_t i = 0; i < 6; ++i) {
+    // The estimate without landmark l is δ − pull(l): their spread is the jackknife's σ.
+    double mean = 0.0, squares = 0.0;
+    for (const LandmarkReport& l : r.landmark_reports) mean += *l.pull[i] / n;
+    for (const LandmarkReport& l : r.landmark_reports) {
+      squares += (*l.pull[i] - mean) * (*l.pull[i] - mean);
+    }
+    ASSERT_TRUE(r.sigma_jackknife[i] && r.sigma_formal[i] && r.sigma[i]) << kAxisNames[i];
+    EXPECT_NEAR(*r.sigma_jackknife[i], std::sqrt((n - 1) / n * squares),
+                1e-6 * *r.sigma_jackknife[i])
+        << kAxisNames[i];
+    // The σ the check uses: the larger of the two, with the model term in quadrature.
+    const double model = i < 3 ? o.model_sigma_deg : o.model_sigma_m;
+    EXPECT_NEAR(*r.sigma[i], std::hypot(std::max(*r.sigma_formal[i], *r.sigma_jackknife[i]), model),
+                1e-8 * *r.sigma[i])
+        << kAxisNames[i];
+  }
+  // A pull is the estimate less the estimate without that landmark: refined again with the
+  // first landmark's detections left out (and no verification, so that the views are the same
+  // but for those), the estimate moves by its pull.
+  o.verify_gate = 0.0;
+  const RefinementResult all = refine(s, o, 0.5, true);
+  ASSERT_TRUE(all.ok()) << all.failure;
+  Scene without = s;
+  const std::size_t first_group =
+      s.group[static_cast<std::size_t>(all.landmark_reports.front().detections.front().value())];
+  for (std::size_t d = 0; d < without.group.size(); ++d) {
+    if (without.group[d] == first_group) without.group[d] = 1000 + d;  // a group of one
+  }
+  const RefinementResult rest = refine(without, o);
+  ASSERT_TRUE(rest.ok()) << rest.failure;
+  EXPECT_EQ(rest.landmarks + 1, all.landmarks);
+  for (std::size_t i = 0; i < 6; ++i) {
+    EXPECT_NEAR(*all.delta[i] - *rest.delta[i], *all.landmark_reports.front().pull[i],
+                0.2 * *all.sigma_formal[i])
+        << kAxisNames[i];
+  }
+}
+
+// The boxes of `objects` moved by independent noise of `noise_px` on each edge: each such
+// landmark's views disagree with one another (an object that moved, boxes of two objects).
+Scene withDisagreeingViews(const Scene& s, const std::vector<std::int64_t>& objects,
+                           double noise_px) {
+  std::mt19937 rng(5);
+  std::normal_distribution<double> n(0.0, noise_px);
+  std::vector<Detection> dets = s.episode.detections();
+  for (Detection& d : dets) {
+    if (std::find(objects.begin(), objects.end(), d.object_id->value()) == objects.end()) continue;
+    const double dx = n(rng), dy = n(rng);
+    d.box_px = {d.box_px.x_min + dx, d.box_px.y_min + dy, d.box_px.x_max + dx, d.box_px.y_max + dy};
+  }
+  Scene out = s;
+  out.episode = Episode(s.episode.id(), s.episode.camera(), s.episode.frames(), dets);
+  return out;
+}
+
+// The objects of the first `count` landmarks of a refinement of `s`.
+std::vector<std::int64_t> landmarkObjects(const Scene& s, std::size_t count) {
+  RefinerOptions o;
+  o.guided_rounds = 0;
+  const RefinementResult r = refine(s, o);
+  std::vector<std::int64_t> objects;
+  for (std::size_t l = 0; l < count && l < r.landmark_reports.size(); ++l) {
+    const DetectionId d = r.landmark_reports[l].detections.front();
+    objects.push_back(
+        s.episode.detections()[static_cast<std::size_t>(d.value())].object_id->value());
+  }
+  return objects;
+}
+
+TEST(ExtrinsicRefiner, VerificationDropsALandmarkWhoseViewsDisagree) {
+  const Eigen::Isometry3d nominal = vacuum().body_from_camera;
+  // Two landmarks' objects boxed 25 px off at random in every view (the test's σ is 0.5 px).
+  const Scene scene = makeScene(nominal, false, 9);
+  const std::vector<std::int64_t> moved = landmarkObjects(scene, 2);
+  ASSERT_EQ(moved.size(), 2u);
+  const Scene s = withDisagreeingViews(scene, moved, 25.0);
+  RefinerOptions o;
+  o.guided_rounds = 0;  // guided matching would regroup the views
+  RefinerOptions off = o;
+  off.verify_gate = 0.0;
+  const RefinementResult kept_in = refine(s, off);
+  const RefinementResult r = refine(s, o);
+  ASSERT_TRUE(r.ok() && kept_in.ok()) << r.failure << kept_in.failure;
+  EXPECT_EQ(r.landmarks + 2, kept_in.landmarks);
+  EXPECT_EQ(kept_in.disagreeing_views, 0u);
+  EXPECT_GT(r.disagreeing_views, 0u);
+  for (const LandmarkReport& l : r.landmark_reports) {
+    for (const DetectionId d : l.detections) {
+      const std::int64_t object =
+          s.episode.detections()[static_cast<std::size_t>(d.value())].object_id->value();
+      EXPECT_EQ(std::count(moved.begin(), moved.end(), object), 0);
+    }
+  }
+  EXPECT_LT(worstOfAim(nominal, r), 1.0);
+  EXPECT_NE(checkCalibration(r, CheckOptions{}).verdict, Verdict::kFail);
+}
+
+TEST(ExtrinsicRefiner, TooFewLandmarksLeftByVerificationIsInconclusive) {
+  const Scene scene = makeScene(vacuum().body_from_camera, false, 9);
+  const Scene s = withDisagreeingViews(scene, landmarkObjects(scene, 1), 25.0);
+  RefinerOptions o;
+  o.guided_rounds = 0;
+  RefinerOptions off = o;
+  off.verify_gate = 0.0;
+  const RefinementResult kept_in = refine(s, off);
+  ASSERT_TRUE(kept_in.ok()) << kept_in.failure;
+  o.min_landmarks = static_cast<int>(kept_in.landmarks);  // every one must agree
+  const RefinementResult r = refine(s, o);
+  EXPECT_FALSE(r.ok());
+  EXPECT_NE(r.failure.find("agree"), std::string::npos) << r.failure;
+  EXPECT_EQ(checkCalibration(r, CheckOptions{}).verdict, Verdict::kInconclusive);
+}
+
+TEST(ExtrinsicRefiner, TheSigmaCoversTheErrorOnSimulatedSessions) {
+  // Every axis of a bumped mounting on noisy scenes of several seeds, drifting and not: at
+  // least 90 % of the estimates lie within 2σ of the truth.
+  const Eigen::Isometry3d truth =
+      perturbed(vacuum().body_from_camera, {1.0, 2.0, 1.5}, {0.03, 0, 0});
+  int covered = 0, estimates = 0;
+  for (const std::uint32_t seed : {11u, 12u, 13u, 14u}) {
+    const Scene s = makeScene(truth, false, seed, 1.0, seed % 2 == 0 ? 3.0 : 0.0, 0.04);
+    const RefinementResult r = refine(s, {}, 1.0, true);
+    ASSERT_TRUE(r.ok()) << r.failure;
+    const Eigen::Vector3d rotation = rotationDeltaBody(truth, r.refined) / kDeg;
+    const Eigen::Vector3d translation = r.refined.translation() - truth.translation();
+    for (std::size_t i = 0; i < 6; ++i) {
+      ASSERT_TRUE(r.sigma[i]) << kAxisNames[i];
+      const double error = i < 3 ? rotation(static_cast<Eigen::Index>(i))
+                                 : translation(static_cast<Eigen::Index>(i - 3));
+      ++estimates;
+      covered += std::abs(error) <= 2.0 * *r.sigma[i];
+    }
+  }
+  EXPECT_GE(covered, 0.9 * estimates) << covered << " of " << estimates;
+}
+
 TEST(ExtrinsicRefiner, TooFewObjectsIsAnAnswerNotAnEstimate) {
   Scene s = makeScene(vacuum().body_from_camera, false, 9);
   // Every detection its own group: no landmark has three views.
@@ -771,6 +937,9 @@ TEST(RefinerOptions, ValidateRejectsBadValues) {
   rejects([](RefinerOptions& o) { o.guided_rounds = -1; }, "guided_rounds");
   rejects([](RefinerOptions& o) { o.guided_gate = 0; }, "guided_gate");
   rejects([](RefinerOptions& o) { o.predicted_border_sigmas = -1; }, "predicted_border_sigmas");
+  rejects([](RefinerOptions& o) { o.verify_gate = -1; }, "verify_gate");
+  rejects([](RefinerOptions& o) { o.model_sigma_deg = NAN; }, "model_sigma_deg");
+  rejects([](RefinerOptions& o) { o.model_sigma_m = -0.01; }, "model_sigma_m");
 }
 
 }  // namespace

@@ -1,12 +1,13 @@
 #pragma once
 // The calibration check: a verdict on a logged (nominal) extrinsic from its refinement.
 //
-// Per axis: `unobservable` when the refinement held it; `uncertain` when its 1σ exceeds the
-// tolerance (the data cannot tell); `fail` when the estimate differs from the nominal by more
-// than the tolerance; `pass` otherwise. The verdict is FAIL when any axis fails, else
-// INCONCLUSIVE when any axis is unobservable or uncertain (or there is no estimate: too few
-// objects), else PASS. Axes left out of CheckOptions::axes are reported `not checked` and do not
-// count (a road rig's translation, for instance, is not observable from landmarks tens of
+// Per axis: `unobservable` when the refinement held it; `uncertain` when its 1σ
+// (RefinementResult::sigma: the covariance's or the jackknife's, whichever is larger, with the
+// model-error term) exceeds the tolerance (the data cannot tell); `fail` when the estimate differs
+// from the nominal by more than the tolerance; `pass` otherwise. The verdict is FAIL when any axis
+// fails, else INCONCLUSIVE when any axis is unobservable or uncertain (or there is no estimate: too
+// few objects), else PASS. Axes left out of CheckOptions::axes are reported `not checked` and do
+// not count (a road rig's translation, for instance, is not observable from landmarks tens of
 // metres away: check its rotation alone).
 
 #include <array>

@@ -134,9 +134,33 @@ struct RefinerOptions {
   /// SuiteSparse.
   bool sparse_linear_algebra = true;
 
+  /// Verification of each landmark's members after the solve (and guided matching): a view
+  /// whose whitened RMS at the estimate exceeds verify_gate (per image point) leaves its
+  /// landmark; a landmark left with fewer than min_observations views, or with fewer than half
+  /// of its views, goes — its members disagree (two objects joined, an object that moved) — and
+  /// the problem is solved again without them (at most three passes). 0 turns it off.
+  double verify_gate = 2.0;
+  /// Leave-one-out over the landmarks after the final solve: the problem solved again without
+  /// each landmark (same held axes) gives its pull on every axis
+  /// (RefinementResult::landmark_reports), and the spread of those estimates the jackknife 1σ.
+  /// The covariance's 1σ covers the boxes' noise under the model; the jackknife's also what
+  /// moves the estimate from one object to the next (a wrong association, an object the model
+  /// fits worse). Costs one solve per landmark, in parallel.
+  bool jackknife = true;
+  /// A model-error term added in quadrature to every rotation axis's (and translation axis's)
+  /// 1σ: what biases every landmark alike — a box centre that is not the projection of the
+  /// object's centre, a heading bias of the logged poses — neither the covariance nor the
+  /// jackknife sees, since it does not vary from one object to the next.
+  double model_sigma_deg = 0.1;
+  double model_sigma_m = 0.0;
+  /// Threads for the leave-one-out solves (0: every core). Not an option of the schema:
+  /// `calibrate` sets it from its --threads. Any value gives the same result.
+  int threads = 0;
+
   /// Throws OptionError naming the field outside its range in refinerOptionSchema()
   /// (max_footprint_radius_m in (0, 10] m, σ, scales, gates and drift priors positive,
-  /// sigma_box_fraction, border_px, min_baseline_m and predicted_border_sigmas ≥ 0,
+  /// sigma_box_fraction, border_px, min_baseline_m, predicted_border_sigmas, verify_gate,
+  /// model_sigma_deg and model_sigma_m ≥ 0,
   /// min_observations ≥ 2, min_landmarks ≥ 1, max_iterations ≥ 1, guided_rounds ≥ 0,
   /// floor_z_m finite).
   void validate() const;
@@ -158,14 +182,38 @@ inline constexpr double kAssociationMinScore = 0.7;
 /// The axes, in report order.
 inline constexpr std::array<const char*, 6> kAxisNames = {"roll", "pitch", "yaw", "x", "y", "z"};
 
+/// A value per axis (roll, pitch, yaw in degrees; x, y, z in metres); std::nullopt for a held
+/// axis (or one that has none).
+using AxisValues = std::array<std::optional<double>, 6>;
+
+/// One landmark (an object) of the refinement, for a user to see which objects drive an
+/// estimate.
+struct LandmarkReport {
+  std::size_t episode = 0;              ///< index into the associations given
+  std::string episode_id;               ///< that episode's id
+  std::vector<DetectionId> detections;  ///< its views, in the order of the episode's detections
+  Eigen::Vector3d centre_world = Eigen::Vector3d::Zero();  ///< refined centre, world frame
+  double rms_px = 0.0;  ///< RMS pixel error of its residuals at the estimate
+  /// The estimate less the estimate without this landmark (RefinerOptions::jackknife), on each
+  /// axis not held; empty values without the jackknife.
+  AxisValues pull;
+};
+
 struct RefinementResult {
   Eigen::Isometry3d nominal = Eigen::Isometry3d::Identity();  ///< body_from_camera given
   Eigen::Isometry3d refined = Eigen::Isometry3d::Identity();  ///< estimate (held axes nominal)
   /// Per axis (roll, pitch, yaw in degrees about the body axes; x, y, z in metres along them):
-  /// the estimate less the nominal, and its 1σ (to 9 significant digits, so that it does not
-  /// carry the linear algebra's rounding); std::nullopt for a held axis.
-  std::array<std::optional<double>, 6> delta;
-  std::array<std::optional<double>, 6> sigma;
+  /// the estimate less the nominal; std::nullopt for a held axis.
+  AxisValues delta;
+  /// The 1σ the check uses: the larger of sigma_formal and sigma_jackknife (either alone when
+  /// the other is missing), with the model-error term (RefinerOptions::model_sigma_deg,
+  /// model_sigma_m) added in quadrature. Every σ to 9 significant digits, so that it does not
+  /// carry the linear algebra's rounding.
+  AxisValues sigma;
+  AxisValues sigma_formal;     ///< from the covariance (ceres::Covariance) at the estimate
+  AxisValues sigma_jackknife;  ///< from the leave-one-out estimates (RefinerOptions::jackknife)
+  /// Every landmark of the final solve, in the order of the associations' episodes and groups.
+  std::vector<LandmarkReport> landmark_reports;
   std::array<bool, 6> held{};
   std::size_t landmarks = 0;
   std::size_t observations = 0;  ///< detections used
@@ -181,6 +229,9 @@ struct RefinementResult {
   /// Views guided matching left out in its last round because their predicted box nears an
   /// image border (RefinerOptions::drop_predicted_truncated), though they matched a landmark.
   std::size_t near_border_views = 0;
+  /// Views verification took out of their landmarks, those of the landmarks it dropped
+  /// included (RefinerOptions::verify_gate).
+  std::size_t disagreeing_views = 0;
   std::size_t drift_knots = 0;  ///< trajectory knots of the drift model (0 without it)
   double max_drift_m = 0.0;     ///< largest drift correction at a knot: shift (m) …
   double max_drift_deg = 0.0;   ///< … and heading (degrees)
