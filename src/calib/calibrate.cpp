@@ -194,7 +194,7 @@ std::string reportJson(const CalibrationReport& report, const CalibrationOptions
                         {"unit", i < 3 ? "deg" : "m"},
                         {"held", result.held[i]},
                         {"status", toString(check.axes[i])}};
-    axis["delta"] = result.delta[i] ? nlohmann::json(*result.delta[i]) : nlohmann::json();
+    axis["delta"] = orNull(result.delta[i]);
     axis["sigma"] = orNull(result.sigma[i]);
     axis["sigma_formal"] = orNull(result.sigma_formal[i]);
     axis["sigma_jackknife"] = orNull(result.sigma_jackknife[i]);

@@ -451,9 +451,39 @@ std::optional<Solution> polishLandmarks(const Data& data, const RefinerOptions& 
   return solve(data, o, startingAt(s.q, s.t, refit.landmarks, s.knots));
 }
 
-// Each landmark's squared pixel errors of the residuals the refinement uses (top edge and floor
-// contact, the cuboid's box edges, or the box centre), summed, and how many image points they
-// are (two box edges count as one).
+// An observation's errors at `s` over the residuals the refinement uses (top edge and floor
+// contact, the cuboid's box edges, or the box centre), those that can be evaluated: squared
+// in whitened units and in pixels, and how many image points they are (two box edges count as
+// one); `evaluable` when every one could be. The pixel sum continues `px2` (a running sum over
+// a landmark's observations, added to term by term).
+struct ObservationError {
+  bool evaluable = true;
+  double whitened2 = 0.0;
+  double px2 = 0.0;
+  std::size_t points = 0;
+};
+ObservationError errorOf(const Observation& obs, const RefinerOptions& o, const Solution& s,
+                         double px2 = 0.0) {
+  ObservationError e;
+  e.px2 = px2;
+  const double* l = s.landmarks[obs.landmark].data();
+  forEachResidual(obs, o, [&](const auto& residual) {
+    constexpr int kSize = std::decay_t<decltype(residual)>::kSize;
+    std::array<double, kSize> r;
+    if (!evaluateOn(residual, obs, s, l, r.data())) {
+      e.evaluable = false;
+      return;
+    }
+    for (const double v : r) {
+      e.whitened2 += v * v;
+      e.px2 += v * v * residual.model.sigma_px * residual.model.sigma_px;
+    }
+    e.points += kSize / 2;  // pixels: an (x, y) pair, or two box edges
+  });
+  return e;
+}
+
+// Each landmark's squared pixel errors (errorOf), summed, and how many image points they are.
 struct SquaredErrors {
   double sum_px2 = 0.0;
   std::size_t points = 0;
@@ -462,16 +492,10 @@ std::vector<SquaredErrors> squaredErrorsPx(const Data& data, const RefinerOption
                                            const Solution& s) {
   std::vector<SquaredErrors> out(s.landmarks.size());
   for (const Observation& obs : data.observations) {
-    const double* l = s.landmarks[obs.landmark].data();
-    forEachResidual(obs, o, [&](const auto& residual) {
-      constexpr int kSize = std::decay_t<decltype(residual)>::kSize;
-      std::array<double, kSize> r;
-      if (!evaluateOn(residual, obs, s, l, r.data())) return;
-      SquaredErrors& e = out[obs.landmark];
-      for (const double v : r)
-        e.sum_px2 += v * v * residual.model.sigma_px * residual.model.sigma_px;
-      e.points += kSize / 2;  // pixels: an (x, y) pair, or two box edges
-    });
+    SquaredErrors& sum = out[obs.landmark];
+    const ObservationError e = errorOf(obs, o, s, sum.sum_px2);
+    sum.sum_px2 = e.px2;
+    sum.points += e.points;
   }
   return out;
 }
@@ -520,11 +544,7 @@ void dropUnevaluable(Data& data, const RefinerOptions& o, Solution state) {
   state.landmarks = data.landmarks;
   std::vector<bool> keep(data.landmarks.size(), true);
   for (const Observation& obs : data.observations) {
-    const double* l = data.landmarks[obs.landmark].data();
-    forEachResidual(obs, o, [&](const auto& residual) {
-      std::array<double, std::decay_t<decltype(residual)>::kSize> r;
-      if (!evaluateOn(residual, obs, state, l, r.data())) keep[obs.landmark] = false;
-    });
+    if (!errorOf(obs, o, state).evaluable) keep[obs.landmark] = false;
   }
   keepLandmarks(data, keep);
 }
@@ -536,46 +556,30 @@ void dropUnevaluable(Data& data, const RefinerOptions& o, Solution state) {
 // dropped (those of dropped landmarks included).
 std::size_t dropDisagreeing(Data& data, const RefinerOptions& o, Solution& s) {
   const std::size_t n = data.landmarks.size();
-  std::vector<bool> agrees(data.observations.size(), true);
+  std::vector<bool> agrees(data.observations.size());
   std::vector<int> views(n, 0), agreeing(n, 0);
   for (std::size_t i = 0; i < data.observations.size(); ++i) {
     const Observation& obs = data.observations[i];
-    double squares = 0.0;
-    int points = 0;
-    bool evaluable = true;
-    forEachResidual(obs, o, [&](const auto& residual) {
-      constexpr int kSize = std::decay_t<decltype(residual)>::kSize;
-      std::array<double, kSize> r;
-      if (!evaluateOn(residual, obs, s, s.landmarks[obs.landmark].data(), r.data())) {
-        evaluable = false;
-        return;
-      }
-      for (const double v : r) squares += v * v;
-      points += kSize / 2;
-    });
-    agrees[i] = evaluable && points > 0 &&
-                squares <= o.verify_gate * o.verify_gate * static_cast<double>(points);
+    const ObservationError e = errorOf(obs, o, s);
+    agrees[i] = e.evaluable && e.points > 0 &&
+                e.whitened2 <= o.verify_gate * o.verify_gate * static_cast<double>(e.points);
     ++views[obs.landmark];
     if (agrees[i]) ++agreeing[obs.landmark];
   }
-  std::vector<bool> keep(n, false);
+  std::vector<bool> keep(n);
+  std::vector<LandmarkVector> landmarks;
   for (std::size_t l = 0; l < n; ++l) {
     keep[l] = agreeing[l] >= o.min_observations && 2 * agreeing[l] >= views[l];
+    if (keep[l]) landmarks.push_back(s.landmarks[l]);
   }
   std::vector<Observation> observations;
   for (std::size_t i = 0; i < data.observations.size(); ++i) {
-    if (agrees[i]) observations.push_back(data.observations[i]);
+    if (agrees[i] && keep[data.observations[i].landmark]) {
+      observations.push_back(data.observations[i]);
+    }
   }
-  const std::size_t dropped = data.observations.size() - observations.size() + [&] {
-    std::size_t c = 0;
-    for (const Observation& obs : observations) c += !keep[obs.landmark];
-    return c;
-  }();
+  const std::size_t dropped = data.observations.size() - observations.size();
   data.observations = std::move(observations);
-  std::vector<LandmarkVector> landmarks;
-  for (std::size_t l = 0; l < n; ++l) {
-    if (keep[l]) landmarks.push_back(s.landmarks[l]);
-  }
   keepLandmarks(data, keep);
   s.landmarks = std::move(landmarks);
   return dropped;
