@@ -4,14 +4,16 @@
 # seeds 101, 202, 303, 404 and 505 at both clutter levels, at the paper's 0.7 m, beside polygon
 # matching (its defaults).
 #
-# The grid: carving on or off, contact_margin_m, height_agreement_power, label_mismatch_factor,
-# frame_exclusivity_power and neighbourhood_agreement_power. Each setting is mined once with min_score 0; its operating point is
-# the score threshold of highest recall whose precision on seed 1 reaches 0.95 (from
-# evaluate's precision-recall curve), rounded up to two significant digits. The setting with the highest recall
-# there is chosen, with that threshold as its min_score. The held-out homes are mined with the
-# chosen setting and with the previous defaults (no agreement factors, carving on, margin
-# 0.05, min_score 0.3), and with the chosen setting plus tracks (gap 10, support 0.5).
-# About 8 minutes on 2 cores.
+# The grid, in two stages: first carving on or off, contact_margin_m, height_agreement_power,
+# label_mismatch_factor, frame_exclusivity_power and neighbourhood_agreement_power without
+# completion; then completion_weight 0.03 / 0.1 / 0.3 / 1 on top of the best of those. Each
+# setting is mined once with min_score 0; its operating point is the score threshold of highest
+# recall whose precision on seed 1 reaches 0.95 (from evaluate's precision-recall curve),
+# rounded up to two significant digits. The setting with the highest recall there is chosen,
+# with that threshold as its min_score (a completion weight only when it beats the first
+# stage's best). The held-out homes are mined with the chosen setting, with the first stage's
+# best alone (no completion, its own threshold), and with the chosen setting plus tracks (gap
+# 10, support 0.5). About 10 minutes on 2 cores.
 #
 # Usage: benchmarks/homes_cv.sh [BUILD_DIR] [WORK_DIR]
 set -euo pipefail
@@ -23,7 +25,6 @@ mkdir -p "$work"
 work=$(cd "$work" && pwd)
 depth=0.7
 seeds=(101 202 303 404 505)
-previous="--carve --contact-margin 0.05 --height-agreement-power 0 --label-mismatch-factor 1 --frame-exclusivity-power 0 --neighbourhood-agreement-power 0 --min-score 0.3"
 tracks="--track --track-max-frame-gap 10 --track-support 0.5"
 grid=()
 for carve in --carve --no-carve; do
@@ -32,7 +33,7 @@ for carve in --carve --no-carve; do
       for label in 1 0.1; do
         for exclusivity in 0 4; do
           for neighbourhood in 0 2; do
-            grid+=("$carve --contact-margin $margin --height-agreement-power $power --label-mismatch-factor $label --frame-exclusivity-power $exclusivity --neighbourhood-agreement-power $neighbourhood")
+            grid+=("$carve --contact-margin $margin --height-agreement-power $power --label-mismatch-factor $label --frame-exclusivity-power $exclusivity --neighbourhood-agreement-power $neighbourhood --completion-weight 0")
           done
         done
       done
@@ -82,10 +83,28 @@ for i in "${!grid[@]}"; do
   fi
   rm -rf "$work/run-$i"
 done
-chosen="${grid[$best]} --min-score $best_threshold"
+factors="${grid[$best]} --min-score $best_threshold"
+factors_recall=$best_recall
+# Second stage: completion on top of the first stage's best.
+base=${grid[$best]% --completion-weight 0}
+chosen=$factors
+for weight in 0.03 0.1 0.3 1; do
+  # shellcheck disable=SC2086
+  "$voxmatch" mine "$train" --method voxel $base --completion-weight $weight --min-score 0 \
+    --no-maps --out "$work/run-completion" --force > /dev/null 2>&1
+  read -r threshold recall < <(operating_point "$train" "$work/run-completion")
+  echo "seed 1 completion $weight ($base): threshold $threshold, recall $recall at precision 0.95" \
+    >> "$work/grid.log"
+  if awk -v r="$recall" -v b="$best_recall" 'BEGIN {exit !(r > b)}'; then
+    best_recall=$recall
+    chosen="$base --completion-weight $weight --min-score $threshold"
+  fi
+  rm -rf "$work/run-completion"
+done
+echo "First stage's best on seed 1 (cluttered): \`$factors\` (recall $factors_recall at precision 0.95 there)"
 echo "Chosen on seed 1 (cluttered): \`$chosen\` (recall $best_recall at precision 0.95 there)"
 echo
-echo "| seed | clutter | polygon P / R | polygon R@P0.95 | previous voxel P / R | chosen voxel P / R | chosen R@P0.95 | chosen + tracks P / R |"
+echo "| seed | clutter | polygon P / R | polygon R@P0.95 | first stage P / R | chosen voxel P / R | chosen R@P0.95 | chosen + tracks P / R |"
 echo "|---:|---|---|---:|---|---|---:|---|"
 for seed in "${seeds[@]}"; do
   for clutter in cluttered sparse; do
@@ -93,7 +112,7 @@ for seed in "${seeds[@]}"; do
     out="$work/test-$seed-$clutter"
     "$voxmatch" mine "$data" --method polygon --out "$out-polygon" --force > /dev/null 2>&1
     # shellcheck disable=SC2086
-    "$voxmatch" mine "$data" --method voxel $previous --no-track --no-maps --out "$out-previous" \
+    "$voxmatch" mine "$data" --method voxel $factors --no-track --no-maps --out "$out-factors" \
       --force > /dev/null 2>&1
     # shellcheck disable=SC2086
     "$voxmatch" mine "$data" --method voxel $chosen --no-track --no-maps --out "$out-voxel" \
@@ -102,10 +121,10 @@ for seed in "${seeds[@]}"; do
     "$voxmatch" mine "$data" --method voxel $chosen $tracks --no-maps --out "$out-tracks" \
       --force > /dev/null 2>&1
     read -r pp pr prp _ < <(score "$data" "$out-polygon")
-    read -r op or _ _ < <(score "$data" "$out-previous")
+    read -r fp fr _ _ < <(score "$data" "$out-factors")
     read -r vp vr vrp _ < <(score "$data" "$out-voxel")
     read -r tp tr _ _ < <(score "$data" "$out-tracks")
-    echo "| $seed | $clutter | $pp / $pr | $prp | $op / $or | $vp / $vr | $vrp | $tp / $tr |"
+    echo "| $seed | $clutter | $pp / $pr | $prp | $fp / $fr | $vp / $vr | $vrp | $tp / $tr |"
   done
 done
 echo

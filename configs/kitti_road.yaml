@@ -30,3 +30,4 @@ voxel:
   label_mismatch_factor: 1
   frame_exclusivity_power: 0
   neighbourhood_agreement_power: 0
+  completion_weight: 0

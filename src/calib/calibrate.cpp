@@ -37,6 +37,7 @@ mining::VoxelMinerOptions associationVoxelOptions(mining::VoxelMinerOptions base
   base.label_mismatch_factor = 1.0;
   base.frame_exclusivity_power = 0.0;
   base.neighbourhood_agreement_power = 0.0;
+  base.completion_weight = 0.0;
   return base;
 }
 

@@ -131,6 +131,10 @@ const io::OptionSchema<VoxelMinerOptions>& voxelMinerOptionSchema() {
                       "voxel: score factor (weighted Dice overlap of the two detections' "
                       "neighbourhoods among the candidate pairs) to this power (0: off)",
                       {0.0, 16.0}, &O::neighbourhood_agreement_power));
+    add(io::fieldSpec("completion_weight", "completion-weight", "",
+                      "voxel: pair detections that share candidates but no voxels with the "
+                      "score weight · D², D their neighbourhoods' weighted Dice overlap (0: off)",
+                      {0.0, 1.0}, &O::completion_weight));
     add(io::fieldSpec("min_score", "min-score", "",
                       "voxel: minimum score (shared / min(voxels) times the agreement factors)",
                       {0.0, 1.0}, &O::min_score));
@@ -764,25 +768,31 @@ std::vector<Pair> scoreVoxelPairs(const Episode& episode, const VoxelIncidences&
                  std::pow(c.score / best_in_frame.at(slot(c.b, c.a)), o.frame_exclusivity_power);
     }
   }
-  // Neighbourhood agreement: the weighted Dice overlap of the two detections' neighbourhoods in
-  // the candidate graph (edge weights: the scores so far), the pair's own edge counted on both
-  // sides. Candidates and neighbours in index order, so that every sum has one order.
-  if (o.neighbourhood_agreement_power > 0.0) {
-    std::sort(candidates.begin(), candidates.end(), [](const Candidate& x, const Candidate& y) {
-      return std::tie(x.a, x.b) < std::tie(y.a, y.b);
-    });
-    std::vector<std::vector<std::pair<std::uint32_t, double>>> neighbours(n);
+  // The graph of candidate pairs: each detection's candidates in index order with their scores
+  // (copies, so that a candidate's score can be replaced as it is computed), and the sum of
+  // its scores.
+  std::sort(candidates.begin(), candidates.end(), [](const Candidate& x, const Candidate& y) {
+    return std::tie(x.a, x.b) < std::tie(y.a, y.b);
+  });
+  std::vector<std::vector<std::pair<std::uint32_t, double>>> neighbours;
+  std::vector<double> weight_of;
+  const auto buildGraph = [&] {
+    neighbours.assign(n, {});
+    weight_of.assign(n, 0.0);
     for (const Candidate& c : candidates) {
       neighbours[c.a].emplace_back(c.b, c.score);
       neighbours[c.b].emplace_back(c.a, c.score);
     }
-    std::vector<double> weight_of(n, 0.0);
     for (std::size_t d = 0; d < n; ++d) {
       std::sort(neighbours[d].begin(), neighbours[d].end());
       for (const auto& [other, w] : neighbours[d]) weight_of[d] += w;
     }
-    // The neighbour lists hold their own copies of the scores, so each candidate's score can
-    // be replaced as it is computed.
+  };
+  // Neighbourhood agreement: the weighted Dice overlap of the two detections' neighbourhoods in
+  // the candidate graph (edge weights: the scores so far), the pair's own edge counted on both
+  // sides. Candidates and neighbours in index order, so that every sum has one order.
+  if (o.neighbourhood_agreement_power > 0.0) {
+    buildGraph();
     for (Candidate& c : candidates) {
       const auto& x = neighbours[c.a];
       const auto& y = neighbours[c.b];
@@ -807,6 +817,44 @@ std::vector<Pair> scoreVoxelPairs(const Episode& episode, const VoxelIncidences&
   for (const Candidate& c : candidates) {
     if (c.score < o.min_score) continue;
     pairs.push_back(makePair(c.a, c.b, c.score, c.count));
+  }
+  // Completion: two detections that are no candidate but share candidates — the opposite sides
+  // of one object, whose bands do not meet — are paired with the score w · D², D the weighted
+  // Dice overlap of their neighbourhoods in the graph of the final candidate scores. For each
+  // detection a, the detections c > a two steps away are accumulated over the paths a–b–c in
+  // the order of b, so that every sum has one order.
+  if (o.completion_weight > 0.0) {
+    buildGraph();
+    std::vector<double> common(n, 0.0);
+    std::vector<std::uint8_t> state(n, 0);  // 1: a or a neighbour of a; 2: reached from a
+    std::vector<std::uint32_t> reached;
+    for (std::uint32_t a = 0; a < n; ++a) {
+      if (neighbours[a].empty()) continue;
+      state[a] = 1;
+      for (const auto& [b, s_ab] : neighbours[a]) state[b] = 1;
+      for (const auto& [b, s_ab] : neighbours[a]) {
+        for (const auto& [c, s_bc] : neighbours[b]) {
+          if (c <= a || state[c] == 1 || frameGap(a, c) < gap) continue;
+          if (tracked && track_of[a] == track_of[c]) continue;  // paired as a track
+          if (state[c] == 0) {
+            state[c] = 2;
+            reached.push_back(c);
+          }
+          common[c] += std::min(s_ab, s_bc);
+        }
+      }
+      std::sort(reached.begin(), reached.end());
+      for (const std::uint32_t c : reached) {
+        const double dice = 2.0 * common[c] / (weight_of[a] + weight_of[c]);
+        const double score = o.completion_weight * dice * dice;
+        if (score >= o.min_score) pairs.push_back(makePair(a, c, score, sharedVoxels(a, c)));
+        common[c] = 0.0;
+        state[c] = 0;
+      }
+      reached.clear();
+      state[a] = 0;
+      for (const auto& [b, s_ab] : neighbours[a]) state[b] = 0;
+    }
   }
   if (tracked) {
     // Every two members of a track, with their shared voxels for the record.

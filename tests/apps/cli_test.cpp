@@ -423,26 +423,32 @@ TEST(Cli, MinesWithTheAgreementFactorsAndRejectsBadOnes) {
   for (const char* line :
        {"\n  height_agreement_power: 4\n", "\n  label_mismatch_factor: 0.1\n",
         "\n  frame_exclusivity_power: 4\n", "\n  neighbourhood_agreement_power: 2\n",
-        "\n  min_score: 0.0015\n", "\n  carve: false\n"}) {
+        "\n  completion_weight: 0.1\n", "\n  min_score: 0.0015\n", "\n  carve: false\n"}) {
     EXPECT_THAT(manifest, ::testing::HasSubstr(line));
   }
-  // Without the factors, at min_score 0, the candidates are the same pairs with other scores.
+  // Without the factors, at min_score 0, the candidates are the same pairs with other scores;
+  // completion adds pairs that share no voxel.
   const std::string off =
       " --height-agreement-power 0 --label-mismatch-factor 1 --frame-exclusivity-power 0"
-      " --neighbourhood-agreement-power 0 --min-score 0";
+      " --neighbourhood-agreement-power 0 --completion-weight 0 --min-score 0";
   ASSERT_EQ(mine(off, "plain").exit_code, 0);
-  ASSERT_EQ(mine(" --min-score 0", "agreed").exit_code, 0);
+  ASSERT_EQ(mine(" --completion-weight 0 --min-score 0", "agreed").exit_code, 0);
+  ASSERT_EQ(mine(" --min-score 0", "completed").exit_code, 0);
   const std::string plain = test::readText(dir / "plain" / "pairs.csv");
   const std::string agreed = test::readText(dir / "agreed" / "pairs.csv");
+  const std::string completed = test::readText(dir / "completed" / "pairs.csv");
   EXPECT_EQ(lines(plain), lines(agreed));
   EXPECT_NE(plain, agreed);
+  EXPECT_GT(lines(completed), lines(agreed));
+  EXPECT_THAT(completed, ::testing::HasSubstr(",voxel,0\n"));
   // Bad values: one line naming the option, nothing written.
   for (const auto& [options, message] : std::vector<std::pair<std::string, std::string>>{
            {" --height-agreement-power 17", "option --height-agreement-power: must be in [0, 16]"},
            {" --label-mismatch-factor -0.1", "option --label-mismatch-factor: must be in [0, 1]"},
            {" --frame-exclusivity-power nan", "--frame-exclusivity-power"},
            {" --neighbourhood-agreement-power -1",
-            "option --neighbourhood-agreement-power: must be in [0, 16]"}}) {
+            "option --neighbourhood-agreement-power: must be in [0, 16]"},
+           {" --completion-weight 2", "option --completion-weight: must be in [0, 1]"}}) {
     r = mine(options, "bad");
     EXPECT_EQ(r.exit_code, 1) << options;
     EXPECT_THAT(r.err, ::testing::HasSubstr(message)) << options;

@@ -74,6 +74,7 @@ TEST(MiningOptions, EveryOptionOfBothMinersIsInTheTable) {
                           "label_mismatch_factor",
                           "frame_exclusivity_power",
                           "neighbourhood_agreement_power",
+                          "completion_weight",
                           "min_score",
                           "track",
                           "track_min_iou",
@@ -81,7 +82,7 @@ TEST(MiningOptions, EveryOptionOfBothMinersIsInTheTable) {
                           "track_support"}) {
     EXPECT_NE(table.find(key), nullptr) << key;
   }
-  EXPECT_EQ(table.entries().size(), 30u);
+  EXPECT_EQ(table.entries().size(), 31u);
 }
 
 TEST(MiningOptions, TheManifestIsAConfigThatReproducesTheOptions) {

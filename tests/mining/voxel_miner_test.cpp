@@ -85,6 +85,7 @@ VoxelMinerOptions options(bool carve, bool floor_contact = false) {
   o.label_mismatch_factor = 1.0;
   o.frame_exclusivity_power = 0.0;
   o.neighbourhood_agreement_power = 0.0;
+  o.completion_weight = 0.0;
   o.min_score = 0.0;
   return o;
 }
@@ -518,6 +519,7 @@ TEST(VoxelMiner, NeighbourhoodAgreementOnAHomeEqualsItsDefinition) {
   const Episode e = sim::simulateHome(sim::SimulatorOptions::preset(sim::Preset::kTiny), 0).episode;
   VoxelMinerOptions o;
   o.neighbourhood_agreement_power = 0.0;
+  o.completion_weight = 0.0;
   o.min_score = 0.0;
   const auto plain = VoxelMiner(o).mineEpisode(e);
   ASSERT_GT(plain.size(), 20u);
@@ -545,6 +547,106 @@ TEST(VoxelMiner, NeighbourhoodAgreementOnAHomeEqualsItsDefinition) {
     const double s = plain[k].score;
     const double dice = 2 * (common + s) / (sum(a) + sum(b) + 2 * s);
     EXPECT_NEAR(agreed[k].score, s * dice * dice, 1e-12) << a << " " << b;
+  }
+}
+
+// One 10 cm cube at (1, 0) seen from the front (frame 0), the side (frame 1) and the back
+// (frame 2), each 0.5 m away. With the contact band 4 cm deep (no margin), the front and back
+// bands hold opposite faces of the cube and share no voxel; the side band meets both.
+Episode oneCubeFrontSideBack() {
+  return episodeOf({{bodyAt(0.5, 0, 0), {{{1, 0}, 0}}},
+                    {bodyAt(1, -0.5, M_PI / 2), {{{1, 0}, 0}}},
+                    {bodyAt(1.5, 0, M_PI), {{{1, 0}, 0}}}});
+}
+
+VoxelMinerOptions thinBands() {
+  VoxelMinerOptions o = options(false, true);
+  o.max_object_depth_m = 0.04;
+  o.contact_margin_m = 0.0;
+  return o;
+}
+
+TEST(VoxelMiner, CompletionPairsOppositeViewsThroughTheirCommonNeighbour) {
+  const Episode e = oneCubeFrontSideBack();
+  const VoxelMinerOptions plain_options = thinBands();
+  const auto plain = VoxelMiner(plain_options).mineEpisode(e);
+  ASSERT_EQ(plain.size(), 2u);  // 0-1 and 1-2; 0 and 2 share no voxel
+  const double s01 = scoreOf(plain, 0, 1);
+  const double s12 = scoreOf(plain, 1, 2);
+  ASSERT_GT(s01, 0.0);
+  ASSERT_GT(s12, 0.0);
+  VoxelMinerOptions o = plain_options;
+  o.completion_weight = 0.3;
+  const auto completed = VoxelMiner(o).mineEpisode(e);
+  ASSERT_EQ(completed.size(), 3u);
+  // S_0 = s01, S_2 = s12, one common neighbour: D = 2 min(s01, s12) / (s01 + s12).
+  const double dice = 2 * std::min(s01, s12) / (s01 + s12);
+  EXPECT_NEAR(scoreOf(completed, 0, 2), 0.3 * dice * dice, 1e-15);
+  EXPECT_EQ(scoreOf(completed, 0, 1), s01);  // candidates keep their scores
+  EXPECT_EQ(scoreOf(completed, 1, 2), s12);
+  const auto it = std::find_if(completed.begin(), completed.end(), [](const Pair& p) {
+    return p.positive == DetectionId(2) && p.anchor == DetectionId(0);
+  });
+  ASSERT_NE(it, completed.end());
+  EXPECT_EQ(it->extra, 0u);  // shared voxels, for the record
+  // Below min_score it is dropped; pairs too close in time are never completed.
+  o.min_score = 0.3 * dice * dice * 1.01;
+  EXPECT_TRUE(std::isnan(scoreOf(VoxelMiner(o).mineEpisode(e), 0, 2)));
+  o.min_score = 0.0;
+  o.min_frame_gap = 2;
+  EXPECT_TRUE(std::isnan(scoreOf(VoxelMiner(o).mineEpisode(e), 0, 2)));
+}
+
+TEST(VoxelMiner, CompletionOnAHomeEqualsItsDefinition) {
+  // On a simulated home, the pairs with completion are the pairs without it plus, for every
+  // two detections of different frames that are no pair but share pairs, w · D² with D from
+  // the pairs without it (VoxelMinerOptions::completion_weight); the candidates keep their
+  // scores.
+  const Episode e = sim::simulateHome(sim::SimulatorOptions::preset(sim::Preset::kTiny), 0).episode;
+  VoxelMinerOptions o;
+  o.completion_weight = 0.0;
+  o.min_score = 0.0;
+  const auto plain = VoxelMiner(o).mineEpisode(e);
+  ASSERT_GT(plain.size(), 20u);
+  std::map<std::int64_t, std::map<std::int64_t, double>> graph;
+  for (const Pair& p : plain) {
+    graph[p.anchor.value()][p.positive.value()] = p.score;
+    graph[p.positive.value()][p.anchor.value()] = p.score;
+  }
+  std::map<std::int64_t, std::int64_t> frame_of;
+  for (const Detection& d : e.detections()) frame_of[d.id.value()] = d.frame_id.value();
+  const auto sum = [&](std::int64_t d) {
+    double total = 0.0;
+    for (const auto& [other, w] : graph[d]) total += w;
+    return total;
+  };
+  std::map<std::pair<std::int64_t, std::int64_t>, double> expected;
+  for (const Pair& p : plain) expected[{p.anchor.value(), p.positive.value()}] = p.score;
+  std::size_t completions = 0;
+  for (const auto& [a, na] : graph) {
+    for (const auto& [c, nc] : graph) {
+      if (c <= a || frame_of[a] == frame_of[c] || na.count(c)) continue;
+      double common = 0.0;
+      for (const auto& [b, w] : na) {
+        const auto it = nc.find(b);
+        if (it != nc.end()) common += std::min(w, it->second);
+      }
+      if (common == 0.0) continue;
+      const double dice = 2 * common / (sum(a) + sum(c));
+      expected[{a, c}] = 0.1 * dice * dice;
+      ++completions;
+    }
+  }
+  ASSERT_GT(completions, 10u);
+  o.completion_weight = 0.1;
+  const auto completed = VoxelMiner(o).mineEpisode(e);
+  ASSERT_EQ(completed.size(), expected.size());
+  auto want = expected.begin();
+  for (const Pair& p : completed) {
+    EXPECT_EQ(p.anchor.value(), want->first.first);
+    EXPECT_EQ(p.positive.value(), want->first.second);
+    EXPECT_NEAR(p.score, want->second, 1e-12) << p.anchor.value() << " " << p.positive.value();
+    ++want;
   }
 }
 
@@ -581,6 +683,9 @@ TEST(VoxelMinerOptions, ValidateRejectsBadValues) {
           "frame_exclusivity_power");
   rejects([](VoxelMinerOptions& o) { o.neighbourhood_agreement_power = 16.5; },
           "neighbourhood_agreement_power");
+  rejects([](VoxelMinerOptions& o) { o.completion_weight = -0.1; }, "completion_weight");
+  rejects([](VoxelMinerOptions& o) { o.completion_weight = 1.5; }, "completion_weight");
+  rejects([](VoxelMinerOptions& o) { o.completion_weight = std::nan(""); }, "completion_weight");
   rejects([](VoxelMinerOptions& o) { o.track_support = 0; }, "track_support");
   rejects([](VoxelMinerOptions& o) { o.track_support = 1.01; }, "track_support");
   rejects([](VoxelMinerOptions& o) { o.tracker.min_iou = -1; }, "track_min_iou");

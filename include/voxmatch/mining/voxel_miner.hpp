@@ -95,6 +95,15 @@ struct VoxelMinerOptions {
   /// both: in (0, 1), ½ when neither has another match, near 1 when they share many matches.
   /// 0 turns it off.
   double neighbourhood_agreement_power = 2.0;
+  /// Completion: views of one object from opposite sides often share no voxel — each box's
+  /// band reaches only max_object_depth_m past its own contact — but share the views between
+  /// them. Two detections a, c of frames at least the frame gap apart (and of different tracks)
+  /// that are no candidate pair but share candidates get the score completion_weight · D², D =
+  /// 2 Σ_b min(s_ab, s_cb) / (S_a + S_c) over the detections b paired with both, with the final
+  /// candidate scores (after every factor above, before min_score) as edge weights. Such a pair
+  /// scores at most completion_weight, below any candidate of the same neighbourhoods when
+  /// completion_weight is small. 0 turns it off.
+  double completion_weight = 0.1;
   double min_score = 0.0015;  ///< the score (voxel score times the factors) a pair needs
   int min_frame_gap = 0;      ///< as in polygon matching
   /// Temporal continuity: link detections into 2D tracks (tracker.hpp), pair every two members
@@ -109,7 +118,7 @@ struct VoxelMinerOptions {
   /// voxel size not in (0, 1] m, near negative, max depth not in (0, 100] m, slab height,
   /// object depth not positive, contact margin negative, prob_hit not in (0.5, 1), prob_miss
   /// not in (0, 0.5), threshold and clamping not in (0, 1), min_shared < 1, min_score not in
-  /// [0, 1], height_agreement_power, frame_exclusivity_power or
+  /// [0, 1], completion_weight not in [0, 1], height_agreement_power, frame_exclusivity_power or
   /// neighbourhood_agreement_power not in [0, 16],
   /// label_mismatch_factor not in [0, 1],
   /// min_frame_gap < 0, track_support not in (0, 1], the tracker's options
