@@ -423,7 +423,7 @@ TEST(Cli, MinesWithTheAgreementFactorsAndRejectsBadOnes) {
   for (const char* line :
        {"\n  height_agreement_power: 4\n", "\n  label_mismatch_factor: 0.1\n",
         "\n  frame_exclusivity_power: 4\n", "\n  neighbourhood_agreement_power: 2\n",
-        "\n  completion_weight: 0.1\n", "\n  min_score: 0.0015\n", "\n  carve: false\n"}) {
+        "\n  completion_weight: 0.1\n", "\n  min_score: 0.0023\n", "\n  carve: false\n"}) {
     EXPECT_THAT(manifest, ::testing::HasSubstr(line));
   }
   // Without the factors, at min_score 0, the candidates are the same pairs with other scores;

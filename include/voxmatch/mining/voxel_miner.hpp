@@ -18,6 +18,9 @@
 //    surviving entries of its column, times the pair's cross-view consistency factors
 //    (height agreement, label agreement, exclusivity within a frame, neighbourhood agreement:
 //    VoxelMinerOptions).
+// 5. Completion: two detections that are no such pair but share pairs — views of one object
+//    from opposite sides, whose bands share no voxel — are paired by how much their
+//    neighbourhoods overlap (VoxelMinerOptions::completion_weight).
 // With `track` on, a 2D tracker (tracker.hpp) first links detections of nearby frames into
 // tracks. Every two members of a track become a pair of score 1; a voxel counts for a member
 // only when at least ceil(track_support · n) of its track's n members contain it, so that a
@@ -100,11 +103,11 @@ struct VoxelMinerOptions {
   /// them. Two detections a, c of frames at least the frame gap apart (and of different tracks)
   /// that are no candidate pair but share candidates get the score completion_weight · D², D =
   /// 2 Σ_b min(s_ab, s_cb) / (S_a + S_c) over the detections b paired with both, with the final
-  /// candidate scores (after every factor above, before min_score) as edge weights. Such a pair
-  /// scores at most completion_weight, below any candidate of the same neighbourhoods when
-  /// completion_weight is small. 0 turns it off.
+  /// candidate scores (after every factor above, before min_score) as edge weights; its record
+  /// (Pair::extra) keeps the voxels it shares, fewer than min_shared (so 0 by default). Such a
+  /// pair scores at most completion_weight. 0 turns it off.
   double completion_weight = 0.1;
-  double min_score = 0.0015;  ///< the score (voxel score times the factors) a pair needs
+  double min_score = 0.0023;  ///< the score (voxel score times the factors) a pair needs
   int min_frame_gap = 0;      ///< as in polygon matching
   /// Temporal continuity: link detections into 2D tracks (tracker.hpp), pair every two members
   /// of a track with score 1, and score voxels only between tracks (see the top of this file).
