@@ -513,6 +513,22 @@ TEST(VoxelMiner, NeighbourhoodAgreementIsTheWeightedDiceOfThePairsNeighbourhoods
   EXPECT_DOUBLE_EQ(scoreOf(VoxelMiner(bounded).mineEpisode(lone), 0, 1), alone / 8);
 }
 
+// The graph of `pairs`: each detection's neighbours with the pairs' scores.
+std::map<std::int64_t, std::map<std::int64_t, double>> pairGraph(const std::vector<Pair>& pairs) {
+  std::map<std::int64_t, std::map<std::int64_t, double>> graph;
+  for (const Pair& p : pairs) {
+    graph[p.anchor.value()][p.positive.value()] = p.score;
+    graph[p.positive.value()][p.anchor.value()] = p.score;
+  }
+  return graph;
+}
+
+double weightOf(const std::map<std::int64_t, double>& neighbours) {
+  double total = 0.0;
+  for (const auto& [other, w] : neighbours) total += w;
+  return total;
+}
+
 TEST(VoxelMiner, NeighbourhoodAgreementOnAHomeEqualsItsDefinition) {
   // On a simulated home, every pair's score is its plain score times D^2, with D computed from
   // the plain pairs by the definition (VoxelMinerOptions::neighbourhood_agreement_power).
@@ -523,16 +539,8 @@ TEST(VoxelMiner, NeighbourhoodAgreementOnAHomeEqualsItsDefinition) {
   o.min_score = 0.0;
   const auto plain = VoxelMiner(o).mineEpisode(e);
   ASSERT_GT(plain.size(), 20u);
-  std::map<std::int64_t, std::map<std::int64_t, double>> graph;
-  for (const Pair& p : plain) {
-    graph[p.anchor.value()][p.positive.value()] = p.score;
-    graph[p.positive.value()][p.anchor.value()] = p.score;
-  }
-  const auto sum = [&](std::int64_t d) {
-    double total = 0.0;
-    for (const auto& [other, w] : graph[d]) total += w;
-    return total;
-  };
+  auto graph = pairGraph(plain);
+  const auto sum = [&](std::int64_t d) { return weightOf(graph[d]); };
   o.neighbourhood_agreement_power = 2.0;
   const auto agreed = VoxelMiner(o).mineEpisode(e);
   ASSERT_EQ(agreed.size(), plain.size());
@@ -608,18 +616,10 @@ TEST(VoxelMiner, CompletionOnAHomeEqualsItsDefinition) {
   o.min_score = 0.0;
   const auto plain = VoxelMiner(o).mineEpisode(e);
   ASSERT_GT(plain.size(), 20u);
-  std::map<std::int64_t, std::map<std::int64_t, double>> graph;
-  for (const Pair& p : plain) {
-    graph[p.anchor.value()][p.positive.value()] = p.score;
-    graph[p.positive.value()][p.anchor.value()] = p.score;
-  }
+  auto graph = pairGraph(plain);
   std::map<std::int64_t, std::int64_t> frame_of;
   for (const Detection& d : e.detections()) frame_of[d.id.value()] = d.frame_id.value();
-  const auto sum = [&](std::int64_t d) {
-    double total = 0.0;
-    for (const auto& [other, w] : graph[d]) total += w;
-    return total;
-  };
+  const auto sum = [&](std::int64_t d) { return weightOf(graph[d]); };
   std::map<std::pair<std::int64_t, std::int64_t>, double> expected;
   for (const Pair& p : plain) expected[{p.anchor.value(), p.positive.value()}] = p.score;
   std::size_t completions = 0;
