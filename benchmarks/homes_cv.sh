@@ -4,16 +4,17 @@
 # seeds 101, 202, 303, 404 and 505 at both clutter levels, at the paper's 0.7 m, beside polygon
 # matching (its defaults).
 #
-# The grid, in two stages: first carving on or off, contact_margin_m, height_agreement_power,
-# label_mismatch_factor, frame_exclusivity_power and neighbourhood_agreement_power without
-# completion; then completion_weight 0.03 / 0.1 / 0.3 / 1 on top of the best of those. Each
-# setting is mined once with min_score 0; its operating point is the score threshold of highest
-# recall whose precision on seed 1 reaches 0.95 (from evaluate's precision-recall curve),
-# rounded up to two significant digits. The setting with the highest recall there is chosen,
-# with that threshold as its min_score (a completion weight only when it beats the first
-# stage's best). The held-out homes are mined with the chosen setting, with the first stage's
-# best alone (no completion, its own threshold), and with the chosen setting plus tracks (gap
-# 10, support 0.5). About 10 minutes on 2 cores.
+# The grid, in three stages: first carving on or off, contact_margin_m, height_agreement_power,
+# label_mismatch_factor, frame_exclusivity_power and neighbourhood_agreement_power, with neither
+# completion nor the position factor; then completion_weight 0.03 / 0.1 / 0.3 / 1 on top of the
+# best of those; then position_agreement_sigma_m 0.05 / 0.1 / 0.15 / 0.2 / 0.3 on top of the best
+# so far. Each setting is mined once with min_score 0; its operating point is the threshold that
+# benchmarks/operating_point.py finds on seed 1 — the lowest at which nine in ten draws of ten
+# seed-1 homes reach precision 0.95 — and the recall it keeps there. The setting with the highest
+# recall is chosen, with that threshold as its min_score (a later stage's setting only when it
+# beats the best before it). The held-out homes are mined with the chosen setting, with the best
+# of each earlier stage (its own threshold), and with the chosen setting plus tracks (gap 10,
+# support 0.5). About 20 minutes on 2 cores.
 #
 # Usage: benchmarks/homes_cv.sh [BUILD_DIR] [WORK_DIR]
 set -euo pipefail
@@ -33,7 +34,7 @@ for carve in --carve --no-carve; do
       for label in 1 0.1; do
         for exclusivity in 0 4; do
           for neighbourhood in 0 2; do
-            grid+=("$carve --contact-margin $margin --height-agreement-power $power --label-mismatch-factor $label --frame-exclusivity-power $exclusivity --neighbourhood-agreement-power $neighbourhood --completion-weight 0")
+            grid+=("$carve --contact-margin $margin --height-agreement-power $power --label-mismatch-factor $label --frame-exclusivity-power $exclusivity --neighbourhood-agreement-power $neighbourhood --completion-weight 0 --position-agreement-sigma 0")
           done
         done
       done
@@ -51,18 +52,8 @@ score() {  # dataset, run folder: precision recall recall_at_precision average_p
     awk -F, '{v[$1] = $2} END {printf "%.3f %.3f %.3f %.3f\n", v["precision"], v["recall"],
               v["recall_at_precision"], v["average_precision"]}'
 }
-operating_point() {  # dataset, run folder: threshold (rounded up to 2 digits) and its recall
-  "$voxmatch" evaluate "$1" --pairs "$2/pairs.csv" --max-depth "$depth" --json |
-    python3 -c '
-import json, math, sys
-curve = json.load(sys.stdin)["pr_curve"]
-best = max((p for p in curve if p["precision"] >= 0.95), key=lambda p: p["recall"], default=None)
-if best is None:
-    print("1.00 0.000")
-else:
-    t = best["threshold"]
-    step = 10.0 ** (math.floor(math.log10(t)) - 1) if t > 0 else 1.0
-    print("%.2g %.3f" % (math.ceil(t / step - 1e-9) * step, best["recall"]))'
+operating_point() {  # dataset, run folder: threshold and the recall it keeps there
+  benchmarks/operating_point.py "$1" "$2" 0.95 0.9 10
 }
 train=$(simulate 1 cluttered 20)
 best=-1
@@ -74,7 +65,7 @@ for i in "${!grid[@]}"; do
   "$voxmatch" mine "$train" --method voxel ${grid[$i]} --min-score 0 --no-maps \
     --out "$work/run-$i" --force > /dev/null 2>&1
   read -r threshold recall < <(operating_point "$train" "$work/run-$i")
-  echo "seed 1 setting $i (${grid[$i]}): threshold $threshold, recall $recall at precision 0.95" \
+  echo "seed 1 setting $i (${grid[$i]}): threshold $threshold, recall $recall" \
     >> "$work/grid.log"
   if awk -v r="$recall" -v b="$best_recall" 'BEGIN {exit !(r > b)}'; then
     best=$i
@@ -85,27 +76,39 @@ for i in "${!grid[@]}"; do
 done
 factors="${grid[$best]} --min-score $best_threshold"
 factors_recall=$best_recall
-# Second stage: completion on top of the first stage's best.
-base=${grid[$best]% --completion-weight 0}
-chosen=$factors
-for weight in 0.03 0.1 0.3 1; do
+# A later stage's values on top of the best so far (settings without --min-score): its best
+# replaces `chosen` only when it beats the recall so far.
+base=${grid[$best]% --completion-weight 0 --position-agreement-sigma 0}
+stage() {  # label, settings: mines seed 1 and keeps the setting if it beats the best so far
   # shellcheck disable=SC2086
-  "$voxmatch" mine "$train" --method voxel $base --completion-weight $weight --min-score 0 \
-    --no-maps --out "$work/run-completion" --force > /dev/null 2>&1
-  read -r threshold recall < <(operating_point "$train" "$work/run-completion")
-  echo "seed 1 completion $weight ($base): threshold $threshold, recall $recall at precision 0.95" \
-    >> "$work/grid.log"
+  "$voxmatch" mine "$train" --method voxel $2 --min-score 0 --no-maps --out "$work/run-stage" \
+    --force > /dev/null 2>&1
+  read -r threshold recall < <(operating_point "$train" "$work/run-stage")
+  echo "seed 1 $1 ($2): threshold $threshold, recall $recall" >> "$work/grid.log"
   if awk -v r="$recall" -v b="$best_recall" 'BEGIN {exit !(r > b)}'; then
     best_recall=$recall
-    chosen="$base --completion-weight $weight --min-score $threshold"
+    best_setting=$2
+    best_threshold=$threshold
   fi
-  rm -rf "$work/run-completion"
+  rm -rf "$work/run-stage"
+}
+best_setting="$base --completion-weight 0 --position-agreement-sigma 0"
+for weight in 0.03 0.1 0.3 1; do
+  stage "completion $weight" "$base --completion-weight $weight --position-agreement-sigma 0"
 done
-echo "First stage's best on seed 1 (cluttered): \`$factors\` (recall $factors_recall at precision 0.95 there)"
-echo "Chosen on seed 1 (cluttered): \`$chosen\` (recall $best_recall at precision 0.95 there)"
+completed="$best_setting --min-score $best_threshold"
+completed_recall=$best_recall
+base=${best_setting% --position-agreement-sigma 0}
+for sigma in 0.05 0.1 0.15 0.2 0.3; do
+  stage "position $sigma" "$base --position-agreement-sigma $sigma"
+done
+chosen="$best_setting --min-score $best_threshold"
+echo "First stage's best on seed 1 (cluttered): \`$factors\` (recall $factors_recall at its threshold there)"
+echo "Second stage's best on seed 1 (cluttered): \`$completed\` (recall $completed_recall there)"
+echo "Chosen on seed 1 (cluttered): \`$chosen\` (recall $best_recall there)"
 echo
-echo "| seed | clutter | polygon P / R | polygon R@P0.95 | first stage P / R | chosen voxel P / R | chosen R@P0.95 | chosen + tracks P / R |"
-echo "|---:|---|---|---:|---|---|---:|---|"
+echo "| seed | clutter | polygon P / R | polygon R@P0.95 | first stage P / R | second stage P / R | chosen voxel P / R | chosen R@P0.95 | chosen + tracks P / R |"
+echo "|---:|---|---|---:|---|---|---|---:|---|"
 for seed in "${seeds[@]}"; do
   for clutter in cluttered sparse; do
     data=$(simulate "$seed" "$clutter")
@@ -115,6 +118,9 @@ for seed in "${seeds[@]}"; do
     "$voxmatch" mine "$data" --method voxel $factors --no-track --no-maps --out "$out-factors" \
       --force > /dev/null 2>&1
     # shellcheck disable=SC2086
+    "$voxmatch" mine "$data" --method voxel $completed --no-track --no-maps --out "$out-completed" \
+      --force > /dev/null 2>&1
+    # shellcheck disable=SC2086
     "$voxmatch" mine "$data" --method voxel $chosen --no-track --no-maps --out "$out-voxel" \
       --force > /dev/null 2>&1
     # shellcheck disable=SC2086
@@ -122,9 +128,10 @@ for seed in "${seeds[@]}"; do
       --force > /dev/null 2>&1
     read -r pp pr prp _ < <(score "$data" "$out-polygon")
     read -r fp fr _ _ < <(score "$data" "$out-factors")
+    read -r cp cr _ _ < <(score "$data" "$out-completed")
     read -r vp vr vrp _ < <(score "$data" "$out-voxel")
     read -r tp tr _ _ < <(score "$data" "$out-tracks")
-    echo "| $seed | $clutter | $pp / $pr | $prp | $fp / $fr | $vp / $vr | $vrp | $tp / $tr |"
+    echo "| $seed | $clutter | $pp / $pr | $prp | $fp / $fr | $cp / $cr | $vp / $vr | $vrp | $tp / $tr |"
   done
 done
 echo

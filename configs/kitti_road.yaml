@@ -30,4 +30,5 @@ voxel:
   label_mismatch_factor: 1
   frame_exclusivity_power: 0
   neighbourhood_agreement_power: 0
+  position_agreement_sigma_m: 0
   completion_weight: 0

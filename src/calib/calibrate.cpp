@@ -34,6 +34,7 @@ mining::VoxelMinerOptions associationVoxelOptions(mining::VoxelMinerOptions base
   base.carve = true;
   base.contact_margin_m = 0.05;
   base.height_agreement_power = 0.0;
+  base.position_agreement_sigma_m = 0.0;
   base.label_mismatch_factor = 1.0;
   base.frame_exclusivity_power = 0.0;
   base.neighbourhood_agreement_power = 0.0;

@@ -33,17 +33,31 @@ Frustum makeFrustum(const Camera& camera, const Eigen::Isometry3d& world_from_ca
   return f;
 }
 
-void boundByFloorContact(Frustum& frustum, double floor_z_m, double object_depth_m,
-                         std::optional<double> near_margin_m) {
+namespace {
+
+// Where the rays through the bottom-right and bottom-left corners meet the floor z = floor_z_m;
+// nullopt unless both descend and the eye is above the floor.
+std::optional<std::array<Eigen::Vector2d, 2>> floorContact(const Frustum& frustum,
+                                                           double floor_z_m) {
   const Eigen::Vector3d& eye = frustum.eye;
+  if (!(eye.z() > floor_z_m)) return std::nullopt;
   std::array<Eigen::Vector2d, 2> contact;
   for (std::size_t c = 0; c < 2; ++c) {
     const Eigen::Vector3d& ray = frustum.rays[2 + c];
-    // The ray must descend, and meet the floor below the eye.
-    if (!(ray.z() < 0.0) || !(eye.z() > floor_z_m)) return;
-    const double t = (floor_z_m - eye.z()) / ray.z();
-    contact[c] = (eye + t * ray).head<2>();
+    if (!(ray.z() < 0.0)) return std::nullopt;
+    contact[c] = (eye + (floor_z_m - eye.z()) / ray.z() * ray).head<2>();
   }
+  return contact;
+}
+
+}  // namespace
+
+void boundByFloorContact(Frustum& frustum, double floor_z_m, double object_depth_m,
+                         std::optional<double> near_margin_m) {
+  const Eigen::Vector3d& eye = frustum.eye;
+  const std::optional<std::array<Eigen::Vector2d, 2>> found = floorContact(frustum, floor_z_m);
+  if (!found) return;
+  const std::array<Eigen::Vector2d, 2>& contact = *found;
   const Eigen::Vector2d along = contact[1] - contact[0];
   Eigen::Vector2d normal(-along.y(), along.x());
   if (!(normal.norm() > 1e-12)) {
@@ -74,6 +88,17 @@ std::optional<double> heightAtFloorContact(const Frustum& frustum, double floor_
     sum += eye.z() + up.z() * distance / horizontal - floor_z_m;
   }
   return sum / 2.0;
+}
+
+std::optional<Eigen::Vector2d> footprintCentreAtFloorContact(const Frustum& frustum,
+                                                             double floor_z_m) {
+  const std::optional<std::array<Eigen::Vector2d, 2>> contact = floorContact(frustum, floor_z_m);
+  if (!contact) return std::nullopt;
+  const Eigen::Vector2d middle = ((*contact)[0] + (*contact)[1]) / 2.0;
+  const Eigen::Vector2d away = middle - frustum.eye.head<2>();
+  if (!(away.norm() > 1e-12)) return middle;
+  return Eigen::Vector2d(middle +
+                         away.normalized() * (((*contact)[1] - (*contact)[0]).norm() / 2.0));
 }
 
 bool insideBounded(const Frustum& frustum, const FrustumBounds& b, const Eigen::Vector3d& p) {

@@ -119,6 +119,10 @@ const io::OptionSchema<VoxelMinerOptions>& voxelMinerOptionSchema() {
                       "voxel: score factor (lower / higher of the two boxes' heights over their "
                       "floor contacts) to this power (0: off)",
                       {0.0, 16.0}, &O::height_agreement_power));
+    add(io::fieldSpec("position_agreement_sigma_m", "position-agreement-sigma", "m",
+                      "voxel: score factor exp(-d^2 / 2 sigma^2), d the distance between the "
+                      "places the two boxes give their object on the floor (0: off)",
+                      {0.0, 10.0}, &O::position_agreement_sigma_m));
     add(io::fieldSpec("label_mismatch_factor", "label-mismatch-factor", "",
                       "voxel: score factor of a pair whose detections' labels differ (1: labels "
                       "ignored)",
@@ -637,24 +641,44 @@ std::vector<Pair> scoreVoxelPairs(const Episode& episode, const VoxelIncidences&
       keep[r] = static_cast<std::uint32_t>(hi - lo) >= need[t];
     }
   }
-  // Each detection's height over its floor contact, where the cross-view factor needs it.
+  // Each detection's height over its floor contact and place on the floor, where the
+  // cross-view factors need them (NaN where its box has none).
   std::vector<double> height_of;
-  if (o.height_agreement_power > 0.0 && o.floor_contact) {
-    height_of.assign(n, std::numeric_limits<double>::quiet_NaN());
-    for (std::size_t d = 0; d < n; ++d) {
-      if (borderCut(dets[d].box_px, episode.camera()).bottom) continue;
-      const auto [frustum, bounds] = boundedFrustum(episode, d, o);
+  std::vector<Eigen::Vector2d> place_of;
+  const bool heights = o.height_agreement_power > 0.0 && o.floor_contact;
+  const bool places = o.position_agreement_sigma_m > 0.0 && o.floor_contact;
+  if (heights) height_of.assign(n, std::numeric_limits<double>::quiet_NaN());
+  if (places) {
+    place_of.assign(n, Eigen::Vector2d::Constant(std::numeric_limits<double>::quiet_NaN()));
+  }
+  for (std::size_t d = 0; (heights || places) && d < n; ++d) {
+    if (borderCut(dets[d].box_px, episode.camera()).bottom) continue;
+    const auto [frustum, bounds] = boundedFrustum(episode, d, o);
+    if (heights) {
       if (const std::optional<double> h = heightAtFloorContact(frustum, bounds.floor_z_m)) {
         height_of[d] = *h;
       }
     }
+    if (places) {
+      if (const std::optional<Eigen::Vector2d> p =
+              footprintCentreAtFloorContact(frustum, bounds.floor_z_m)) {
+        place_of[d] = *p;
+      }
+    }
   }
+  const double position_scale =
+      o.position_agreement_sigma_m > 0.0
+          ? 1.0 / (2.0 * o.position_agreement_sigma_m * o.position_agreement_sigma_m)
+          : 0.0;
   const auto agreement = [&](std::uint32_t a, std::uint32_t b) {
     double factor = dets[a].label == dets[b].label ? 1.0 : o.label_mismatch_factor;
     if (!height_of.empty() && std::isfinite(height_of[a]) && std::isfinite(height_of[b])) {
       const double lo = std::min(height_of[a], height_of[b]);
       const double hi = std::max(height_of[a], height_of[b]);
       factor *= hi > 0.0 ? std::pow(std::max(lo, 0.0) / hi, o.height_agreement_power) : 1.0;
+    }
+    if (!place_of.empty() && place_of[a].allFinite() && place_of[b].allFinite()) {
+      factor *= std::exp(-(place_of[a] - place_of[b]).squaredNorm() * position_scale);
     }
     return factor;
   };

@@ -423,14 +423,16 @@ TEST(Cli, MinesWithTheAgreementFactorsAndRejectsBadOnes) {
   for (const char* line :
        {"\n  height_agreement_power: 4\n", "\n  label_mismatch_factor: 0.1\n",
         "\n  frame_exclusivity_power: 4\n", "\n  neighbourhood_agreement_power: 2\n",
-        "\n  completion_weight: 0.1\n", "\n  min_score: 0.0023\n", "\n  carve: false\n"}) {
+        "\n  position_agreement_sigma_m: 0.1\n", "\n  completion_weight: 0.3\n",
+        "\n  min_score: 0.00033\n", "\n  carve: false\n"}) {
     EXPECT_THAT(manifest, ::testing::HasSubstr(line));
   }
   // Without the factors, at min_score 0, the candidates are the same pairs with other scores;
   // completion adds pairs that share no voxel.
   const std::string off =
-      " --height-agreement-power 0 --label-mismatch-factor 1 --frame-exclusivity-power 0"
-      " --neighbourhood-agreement-power 0 --completion-weight 0 --min-score 0";
+      " --height-agreement-power 0 --position-agreement-sigma 0 --label-mismatch-factor 1"
+      " --frame-exclusivity-power 0 --neighbourhood-agreement-power 0 --completion-weight 0"
+      " --min-score 0";
   ASSERT_EQ(mine(off, "plain").exit_code, 0);
   ASSERT_EQ(mine(" --completion-weight 0 --min-score 0", "agreed").exit_code, 0);
   ASSERT_EQ(mine(" --min-score 0", "completed").exit_code, 0);
@@ -448,7 +450,9 @@ TEST(Cli, MinesWithTheAgreementFactorsAndRejectsBadOnes) {
            {" --frame-exclusivity-power nan", "--frame-exclusivity-power"},
            {" --neighbourhood-agreement-power -1",
             "option --neighbourhood-agreement-power: must be in [0, 16]"},
-           {" --completion-weight 2", "option --completion-weight: must be in [0, 1]"}}) {
+           {" --completion-weight 2", "option --completion-weight: must be in [0, 1]"},
+           {" --position-agreement-sigma -0.1",
+            "option --position-agreement-sigma: must be in [0, 10]"}}) {
     r = mine(options, "bad");
     EXPECT_EQ(r.exit_code, 1) << options;
     EXPECT_THAT(r.err, ::testing::HasSubstr(message)) << options;

@@ -221,6 +221,37 @@ TEST(Frustum, HeightAtFloorContactByHand) {
   EXPECT_FALSE(heightAtFloorContact(f, 0.1).has_value());
 }
 
+TEST(Frustum, FootprintCentreAtFloorContactByHand) {
+  // The camera of FloorContactBoundsByHand: the bottom edge meets the floor 0.5 m ahead, and
+  // columns 288 and 352 are 32 px either side of the principal point: the contact line runs
+  // from (0.5, −0.05) to (0.5, 0.05), 10 cm wide, so the place is 5 cm beyond its middle.
+  const Eigen::Isometry3d world_from_camera = pose({0, 0, 0.08}, 0, 0);
+  const double bottom = 240 + 320 * 0.08 / 0.5;
+  const Frustum f = makeFrustum(camera(false), world_from_camera, Box{288, 200, 352, bottom});
+  const std::optional<Eigen::Vector2d> place = footprintCentreAtFloorContact(f, 0.0);
+  ASSERT_TRUE(place.has_value());
+  EXPECT_NEAR(place->x(), 0.55, 1e-12);
+  EXPECT_NEAR(place->y(), 0.0, 1e-12);
+  // A box off the axis: the contact line from column 320 to 384 spans 10 cm on one side of the
+  // axis, its middle 0.5 m ahead and 5 cm aside; the place is 5 cm farther along that bearing.
+  const Frustum aside = makeFrustum(camera(false), world_from_camera, Box{320, 200, 384, bottom});
+  const Eigen::Vector2d middle(0.5, -0.05);
+  const Eigen::Vector2d expected = middle + middle.normalized() * 0.05;
+  const Eigen::Vector2d got = *footprintCentreAtFloorContact(aside, 0.0);
+  EXPECT_NEAR(got.x(), expected.x(), 1e-12);
+  EXPECT_NEAR(got.y(), expected.y(), 1e-12);
+  // The same box seen from elsewhere, turned: the place moves with the camera.
+  const Eigen::Isometry3d turned_pose = pose({3, -2, 0.08}, 1.1, 0);
+  const Frustum turned = makeFrustum(camera(false), turned_pose, Box{288, 200, 352, bottom});
+  const Eigen::Vector2d turned_place =
+      Eigen::Vector2d(3, -2) + Eigen::Rotation2Dd(1.1) * Eigen::Vector2d(0.55, 0.0);
+  EXPECT_NEAR((*footprintCentreAtFloorContact(turned, 0.0) - turned_place).norm(), 0.0, 1e-12);
+  // No contact, no place: a bottom edge above the horizon, an eye below the floor.
+  const Frustum high = makeFrustum(camera(false), world_from_camera, Box{288, 100, 352, 200});
+  EXPECT_FALSE(footprintCentreAtFloorContact(high, 0.0).has_value());
+  EXPECT_FALSE(footprintCentreAtFloorContact(f, 0.1).has_value());
+}
+
 TEST(Frustum, VoxelsAreOctoMapCells) {
   octomap::OcTree tree(0.02);
   for (const VoxelIndex& v :

@@ -71,6 +71,7 @@ TEST(MiningOptions, EveryOptionOfBothMinersIsInTheTable) {
                           "clamping_max",
                           "min_shared",
                           "height_agreement_power",
+                          "position_agreement_sigma_m",
                           "label_mismatch_factor",
                           "frame_exclusivity_power",
                           "neighbourhood_agreement_power",
@@ -82,7 +83,7 @@ TEST(MiningOptions, EveryOptionOfBothMinersIsInTheTable) {
                           "track_support"}) {
     EXPECT_NE(table.find(key), nullptr) << key;
   }
-  EXPECT_EQ(table.entries().size(), 31u);
+  EXPECT_EQ(table.entries().size(), 32u);
 }
 
 TEST(MiningOptions, TheManifestIsAConfigThatReproducesTheOptions) {

@@ -82,6 +82,7 @@ VoxelMinerOptions options(bool carve, bool floor_contact = false) {
   o.contact_margin_m = 0.05;
   o.prob_miss = 0.3;
   o.height_agreement_power = 0.0;
+  o.position_agreement_sigma_m = 0.0;
   o.label_mismatch_factor = 1.0;
   o.frame_exclusivity_power = 0.0;
   o.neighbourhood_agreement_power = 0.0;
@@ -451,6 +452,37 @@ TEST(VoxelMiner, HeightAgreementScalesAPairByItsHeightRatioToThePower) {
   EXPECT_EQ(scoreOf(VoxelMiner(unbounded).mineEpisode(e), 0, 1), free_plain);
 }
 
+TEST(VoxelMiner, PositionAgreementScalesAPairByTheGaussianOfTheDistanceBetweenItsPlaces) {
+  // The second box shifted 6 px right: that view places the cube a little to one side.
+  const Episode exact = oneCubeTwoViews();
+  std::vector<Detection> dets = exact.detections();
+  dets[1].box_px.x_min += 6;
+  dets[1].box_px.x_max += 6;
+  const Episode e("e", exact.camera(), exact.frames(), dets);
+  VoxelMinerOptions o = options(false, true);
+  const double plain = scoreOf(VoxelMiner(o).mineEpisode(e), 0, 1);
+  ASSERT_GT(plain, 0.0) << "the two views must share voxels";
+  std::vector<Eigen::Vector2d> place;
+  for (const Detection& d : e.detections()) {
+    const Frustum f =
+        makeFrustum(e.camera(), e.worldFromCamera(e.frames()[d.frame_id.value()]), d.box_px);
+    place.push_back(*footprintCentreAtFloorContact(f, 0.0));
+  }
+  // The cube's near face lies 5 cm before its centre from either view, and the box is about as
+  // wide as the cube: each place is within a few centimetres of (1, 0).
+  EXPECT_LT((place[0] - Eigen::Vector2d(1, 0)).norm(), 0.03);
+  const double d = (place[0] - place[1]).norm();
+  ASSERT_GT(d, 0.005);
+  o.position_agreement_sigma_m = 0.05;
+  EXPECT_NEAR(scoreOf(VoxelMiner(o).mineEpisode(e), 0, 1),
+              plain * std::exp(-d * d / (2 * 0.05 * 0.05)), 1e-12);
+  // Without the floor-contact bound there is no contact, so no place and no factor.
+  VoxelMinerOptions unbounded = options(false, false);
+  const double free_plain = scoreOf(VoxelMiner(unbounded).mineEpisode(e), 0, 1);
+  unbounded.position_agreement_sigma_m = 0.05;
+  EXPECT_EQ(scoreOf(VoxelMiner(unbounded).mineEpisode(e), 0, 1), free_plain);
+}
+
 TEST(VoxelMiner, LabelMismatchScalesAPairByItsFactor) {
   const Episode same = oneCubeTwoViews();
   std::vector<Detection> dets = same.detections();
@@ -676,6 +708,12 @@ TEST(VoxelMinerOptions, ValidateRejectsBadValues) {
   rejects([](VoxelMinerOptions& o) { o.contact_margin_m = -0.01; }, "contact_margin_m");
   rejects([](VoxelMinerOptions& o) { o.height_agreement_power = -1; }, "height_agreement_power");
   rejects([](VoxelMinerOptions& o) { o.height_agreement_power = 17; }, "height_agreement_power");
+  rejects([](VoxelMinerOptions& o) { o.position_agreement_sigma_m = -0.01; },
+          "position_agreement_sigma_m");
+  rejects([](VoxelMinerOptions& o) { o.position_agreement_sigma_m = 11; },
+          "position_agreement_sigma_m");
+  rejects([](VoxelMinerOptions& o) { o.position_agreement_sigma_m = std::nan(""); },
+          "position_agreement_sigma_m");
   rejects([](VoxelMinerOptions& o) { o.label_mismatch_factor = 1.5; }, "label_mismatch_factor");
   rejects([](VoxelMinerOptions& o) { o.label_mismatch_factor = std::nan(""); },
           "label_mismatch_factor");

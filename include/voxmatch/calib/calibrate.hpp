@@ -25,7 +25,7 @@ namespace voxmatch::calib {
 
 /// The voxel miner's options for the associations a calibration uses, on top of `base` (a
 /// config's or the defaults): min_score kAssociationMinScore, and the score on shared voxels
-/// alone with carving on and a 5 cm contact margin — no height, label, exclusivity or
+/// alone with carving on and a 5 cm contact margin — no height, position, label, exclusivity or
 /// neighbourhood factor and no completion (docs/calibration.md was measured with these).
 /// `voxmatch calibrate` starts from them.
 [[nodiscard]] mining::VoxelMinerOptions associationVoxelOptions(

@@ -79,6 +79,15 @@ void boundByFloorContact(Frustum& frustum, double floor_z_m, double object_depth
 /// contact (a bottom ray that does not descend, an eye not above the floor).
 [[nodiscard]] std::optional<double> heightAtFloorContact(const Frustum& frustum, double floor_z_m);
 
+/// Where the box's object stands on the floor z = floor_z_m, seen from this view alone: the
+/// midpoint of its floor-contact line (where the rays through the two bottom corners meet the
+/// floor, as in boundByFloorContact) moved away from the eye, horizontally, by half that line's
+/// length — the centre of a footprint as deep as the box is wide. nullopt where
+/// boundByFloorContact finds no contact (a bottom ray that does not descend, an eye not above
+/// the floor).
+[[nodiscard]] std::optional<Eigen::Vector2d> footprintCentreAtFloorContact(const Frustum& frustum,
+                                                                           double floor_z_m);
+
 /// Whether a point lies inside the frustum and the bounds — the brute-force predicate.
 [[nodiscard]] bool insideBounded(const Frustum& frustum, const FrustumBounds& bounds,
                                  const Eigen::Vector3d& p);

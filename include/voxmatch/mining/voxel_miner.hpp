@@ -81,6 +81,11 @@ struct VoxelMinerOptions {
   /// (h_lo / h_hi)^height_agreement_power — one physical object has one height from any view,
   /// two neighbours seldom do. 0 turns it off; a pair with an estimate missing gets 1.
   double height_agreement_power = 4.0;
+  /// Position: each detection with a floor contact (as for height) places its object on the
+  /// floor from its box alone (footprintCentreAtFloorContact); a pair whose two places lie d
+  /// apart gets the factor exp(−d² / (2 position_agreement_sigma_m²)). 0 turns it off; a pair
+  /// with a place missing gets 1.
+  double position_agreement_sigma_m = 0.1;
   /// Labels: a pair whose two detections carry different labels gets this factor (1: labels
   /// ignored, 0: such pairs dropped).
   double label_mismatch_factor = 0.1;
@@ -106,9 +111,9 @@ struct VoxelMinerOptions {
   /// candidate scores (after every factor above, before min_score) as edge weights; its record
   /// (Pair::extra) keeps the voxels it shares, fewer than min_shared (so 0 by default). Such a
   /// pair scores at most completion_weight. 0 turns it off.
-  double completion_weight = 0.1;
-  double min_score = 0.0023;  ///< the score (voxel score times the factors) a pair needs
-  int min_frame_gap = 0;      ///< as in polygon matching
+  double completion_weight = 0.3;
+  double min_score = 0.00033;  ///< the score (voxel score times the factors) a pair needs
+  int min_frame_gap = 0;       ///< as in polygon matching
   /// Temporal continuity: link detections into 2D tracks (tracker.hpp), pair every two members
   /// of a track with score 1, and score voxels only between tracks (see the top of this file).
   bool track = false;
@@ -123,7 +128,7 @@ struct VoxelMinerOptions {
   /// not in (0, 0.5), threshold and clamping not in (0, 1), min_shared < 1, min_score not in
   /// [0, 1], completion_weight not in [0, 1], height_agreement_power, frame_exclusivity_power or
   /// neighbourhood_agreement_power not in [0, 16],
-  /// label_mismatch_factor not in [0, 1],
+  /// label_mismatch_factor not in [0, 1], position_agreement_sigma_m not in [0, 10] m,
   /// min_frame_gap < 0, track_support not in (0, 1], the tracker's options
   /// (TrackerOptions::validate) — and when near is not below max depth or the clamping is not
   /// ordered around the threshold.
