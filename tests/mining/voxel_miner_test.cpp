@@ -483,6 +483,28 @@ TEST(VoxelMiner, PositionAgreementScalesAPairByTheGaussianOfTheDistanceBetweenIt
   EXPECT_EQ(scoreOf(VoxelMiner(unbounded).mineEpisode(e), 0, 1), free_plain);
 }
 
+TEST(VoxelMiner, PositionAgreementSeparatesANeighbourWhoseBandOverlaps) {
+  // Cube A at (1, 0) seen along +x from the origin; cube B 15 cm behind it, at (1.15, 0), seen
+  // from either side along y. The band of view 0 reaches 25 cm past A's near face, into B, so
+  // the wrong pair 0-1 shares voxels as the right pair 1-2 does; the places tell them apart.
+  const Episode e = episodeOf({{bodyAt(0, 0, 0), {{{1, 0}, 0}}},
+                               {bodyAt(1.15, -0.8, M_PI / 2), {{{1.15, 0}, 1}}},
+                               {bodyAt(1.15, 0.8, -M_PI / 2), {{{1.15, 0}, 1}}}});
+  VoxelMinerOptions o = options(false, true);
+  const auto plain = VoxelMiner(o).mineEpisode(e);
+  const double wrong = scoreOf(plain, 0, 1);
+  const double right = scoreOf(plain, 1, 2);
+  ASSERT_GT(wrong, 0.0) << "view 0's band must reach cube B";
+  ASSERT_GT(right, 0.0);
+  o.position_agreement_sigma_m = 0.1;
+  const auto placed = VoxelMiner(o).mineEpisode(e);
+  // A's place is about 15 cm from B's: a factor near exp(-1.125) = 0.32. B's two places are
+  // mirror images across y = 0, a few centimetres apart.
+  EXPECT_LT(scoreOf(placed, 0, 1) / wrong, 0.5);
+  EXPECT_GT(scoreOf(placed, 1, 2) / right, 0.8);
+  EXPECT_GT(scoreOf(placed, 1, 2), scoreOf(placed, 0, 1));
+}
+
 TEST(VoxelMiner, LabelMismatchScalesAPairByItsFactor) {
   const Episode same = oneCubeTwoViews();
   std::vector<Detection> dets = same.detections();
