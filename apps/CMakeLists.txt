@@ -1,4 +1,4 @@
-add_executable(voxmatch_cli main.cpp info.cpp import_kitti.cpp simulate.cpp mine.cpp evaluate.cpp calibrate.cpp compare.cpp crops.cpp map_output.cpp option_flags.cpp run_app.cpp scale_out.cpp scoring.cpp)
+add_executable(voxmatch_cli main.cpp info.cpp import_kitti.cpp simulate.cpp mine.cpp evaluate.cpp calibrate.cpp compare.cpp crops.cpp map_output.cpp option_flags.cpp plot.cpp run_app.cpp scale_out.cpp scoring.cpp)
 set_target_properties(voxmatch_cli PROPERTIES OUTPUT_NAME voxmatch
                       RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
 target_compile_options(voxmatch_cli PRIVATE ${VOXMATCH_WARNINGS})

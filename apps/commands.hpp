@@ -26,5 +26,6 @@ void registerCompare(CLI::App& app, Runner& runner);
 void registerCrops(CLI::App& app, Runner& runner);
 void registerTrain(CLI::App& app, Runner& runner);
 void registerLinearEval(CLI::App& app, Runner& runner);
+void registerPlot(CLI::App& app, Runner& runner);
 
 }  // namespace voxmatch::cli

@@ -51,6 +51,7 @@ int main(int argc, char** argv) {
   cli::registerCalibrate(app, runner);
   cli::registerCompare(app, runner);
   cli::registerCrops(app, runner);
+  cli::registerPlot(app, runner);
   // Listed here for --help; handed over to voxmatch-ssl above.
   app.add_subcommand("train", "Self-supervised training on the crops of a dataset (libtorch)");
   app.add_subcommand("linear-eval",

@@ -112,6 +112,7 @@ voxmatch_module(eval
   eval/explain.cpp
   eval/metrics.cpp
   eval/plot.cpp
+  eval/table_chart.cpp
   PUBLIC voxmatch_mining voxmatch_sim voxmatch_dist
   PRIVATE PkgConfig::PLPLOTCXX yaml-cpp nlohmann_json::nlohmann_json)
 

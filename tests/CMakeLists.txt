@@ -35,6 +35,7 @@ add_executable(voxmatch_tests
   eval/explain_test.cpp
   eval/metrics_test.cpp
   eval/plot_test.cpp
+  eval/table_chart_test.cpp
   io/objects_csv_test.cpp
   io/option_schema_test.cpp
   mining/frustum_test.cpp

@@ -1223,6 +1223,39 @@ TEST(Cli, TracksTheKittiSampleAndExplainsItsWrongPairs) {
   for (const char* out : {"bad1", "bad2", "bad3"}) EXPECT_FALSE(std::filesystem::exists(dir / out));
 }
 
+TEST(Cli, PlotDrawsColumnsOfATableAndRejectsBadOnesWithOneLine) {
+  TempDir dir;
+  test::writeText(dir / "study.csv",
+                  "positives,labels,top1\nvoxel,1,0.3\nvoxel,100,0.5\nnone,1,0.2\nnone,100,n/a\n");
+  const std::string table = (dir / "study.csv").string();
+  const std::string chart = (dir / "chart.png").string();
+  Result r = run("plot " + table +
+                     " --x labels --y top1 --series positives --where positives=voxel"
+                     " --out " +
+                     chart,
+                 dir);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_THAT(r.out, ::testing::HasSubstr("(1 series, 2 points)"));
+  const std::string png = test::readText(dir / "chart.png");
+  EXPECT_EQ(png.substr(1, 3), "PNG");
+  std::filesystem::remove(dir / "chart.png");
+  for (const auto& [options, message] : std::vector<std::pair<std::string, std::string>>{
+           {" --x labels --y accuracy", "study.csv:1"},
+           {" --x labels --y top1", "study.csv:5: top1: malformed number (n/a)"},
+           {" --x labels --y top1 --where positives=truth", "no row passes the filters"},
+           {" --x labels --y top1 --where =voxel", "--where"},
+           {" --x labels --y top1 --y-range 1:0", "y range"}}) {
+    r = run("plot " + table + options + " --out " + chart, dir);
+    EXPECT_EQ(r.exit_code, 1) << options;
+    EXPECT_THAT(r.err, ::testing::HasSubstr(message)) << options;
+    EXPECT_EQ(lines(r.err), 1u) << r.err;
+    EXPECT_FALSE(std::filesystem::exists(dir / "chart.png")) << options;
+  }
+  EXPECT_NE(
+      run("plot " + (dir / "missing.csv").string() + " --x a --y b --out " + chart, dir).exit_code,
+      0);
+}
+
 TEST(Cli, BadOptionsAreRejected) {
   TempDir dir;
   EXPECT_EQ(run("info", dir).exit_code, 2);
