@@ -1,6 +1,7 @@
 // voxmatch linear-eval MODEL_DIR DATASET: the learnt representation under linear evaluation.
 
 #include <cmath>
+#include <iomanip>
 #include <iostream>
 #include <memory>
 #include <nlohmann/json.hpp>
@@ -86,8 +87,9 @@ int runLinearEval(const LinearEvalArgs& args) {
   if (train_rows.empty() || test_rows.empty()) {
     throw DataError(args.dataset, 0, "linear evaluation needs labelled crops in both splits");
   }
-  const torch::Tensor features =
-      ssl::normaliseFeatures(ssl::extractFeatures(net->backbone, crops.images), train_rows);
+  const torch::Tensor raw_features = ssl::extractFeatures(net->backbone, crops.images);
+  const double feature_rank = ssl::effectiveRank(raw_features, train_rows);
+  const torch::Tensor features = ssl::normaliseFeatures(raw_features, train_rows);
   const int classes = static_cast<int>(crops.classes.size());
   json rows = json::array();
   std::ostringstream table;
@@ -145,13 +147,17 @@ int runLinearEval(const LinearEvalArgs& args) {
                     {"classes", crops.classes},
                     {"training_crops", train_rows.size()},
                     {"test_crops", test_rows.size()},
+                    {"feature_dim", features.size(1)},
+                    {"feature_rank", feature_rank},
                     {"results", rows}};
     std::cout << j.dump(1) << "\n";
   } else {
     std::cout << "linear evaluation of " << args.model.string() << " ("
               << ssl::toString(info.options.loss) << ", positives " << info.positives << ") on "
               << test_rows.size() << " test crops of " << crops.test_sessions
-              << " held-out sessions, " << classes << " classes:\n"
+              << " held-out sessions, " << classes << " classes; features of effective rank "
+              << std::fixed << std::setprecision(1) << feature_rank << " of " << features.size(1)
+              << ":\n"
               << table.str();
   }
   return kExitOk;

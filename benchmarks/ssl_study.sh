@@ -12,13 +12,18 @@
 # (ssl_top1_LOSS.png, drawn with `voxmatch plot`). With DEPTHS set (e.g. "0.5 0.6 0.7 0.8 0.9
 # 1.0"), also the paper's max-depth study for the first loss: both miners at each depth, one
 # model per miner, depth and seed, Top-1 at 10 and 100 % of the labels (ssl_depth.md, .csv,
-# .json and ssl_top1_vs_depth.png).
+# .json and ssl_top1_vs_depth_10.png, _100.png). With PLATEAU_EPOCHS set (e.g. "10 20 40 80"),
+# first the accuracy-against-epochs curve that sizes EPOCHS: the first loss trained on the
+# training homes alone for each epoch count, kind of positives (PLATEAU_KINDS) and seed, and
+# scored on the last training home (ssl_epochs.md, .csv, .json, ssl_top1_vs_epochs_10.png,
+# _100.png); PLATEAU_ONLY=1 stops after it.
 #
 # Usage: benchmarks/ssl_study.sh [WORK_DIR]
 # Environment (defaults in brackets): VOXMATCH [./build/bin/voxmatch], HOMES [6],
 # TEST_HOMES [2], SEEDS ["1 2 3"], LOSSES [simsiam], EPOCHS [20], WIDTH [0.125],
 # IMAGE_SIZE [32], BATCH [128], LR [0.05], THREADS [0], ETH80 [../shared/data/eth80],
-# SIM_SEED [101], DEPTHS ["": no depth study].
+# SIM_SEED [101], DEPTHS ["": no depth study], PLATEAU_EPOCHS ["": no curve],
+# PLATEAU_KINDS ["none voxel"], PLATEAU_ONLY [""].
 # The defaults are sized to the 2-core machine from the pilot (docs/studies/ssl-pilot.md):
 # about 65 minutes, but 20 epochs are short of the plateau there.
 set -euo pipefail
@@ -36,6 +41,9 @@ BATCH=${BATCH:-128}
 LR=${LR:-0.05}
 THREADS=${THREADS:-0}
 DEPTHS=${DEPTHS:-}
+PLATEAU_EPOCHS=${PLATEAU_EPOCHS:-}
+PLATEAU_KINDS=${PLATEAU_KINDS:-"none voxel"}
+PLATEAU_ONLY=${PLATEAU_ONLY:-}
 ETH80=${ETH80:-../shared/data/eth80}
 SIM_SEED=${SIM_SEED:-101}
 TRAIN_HOMES=$((HOMES - TEST_HOMES))
@@ -51,6 +59,51 @@ for method in polygon voxel; do
   "$VOXMATCH" evaluate "$WORK/data" --pairs "$WORK/mined_$method/pairs.csv" --json \
     > "$WORK/mined_$method/evaluation.json"
 done
+
+# The epochs curve (PLATEAU_EPOCHS): accuracy against the training length, on the training
+# homes alone (the last of them for validation), so the study's EPOCHS are chosen without
+# looking at the held-out homes.
+if [ -n "$PLATEAU_EPOCHS" ]; then
+  tune="$WORK/epochs/data"
+  rm -rf "$WORK/epochs" && mkdir -p "$tune"
+  for entry in "$WORK"/data/*; do
+    [ -d "$entry" ] || ln -s "$(cd "$(dirname "$entry")" && pwd)/$(basename "$entry")" "$tune/"
+  done
+  find "$WORK/data" -mindepth 1 -maxdepth 1 -type d | sort | head -n "$TRAIN_HOMES" |
+    while read -r session; do ln -s "$(cd "$session" && pwd)" "$tune/"; done
+  tune_fraction=$(python3 -c "print(1 / ${TRAIN_HOMES})")
+  "$VOXMATCH" mine "$tune" --method voxel --no-maps --out "$WORK/epochs/mined_voxel" --force
+  loss=${LOSSES%% *}
+  for positives in $PLATEAU_KINDS; do
+    case $positives in
+      polygon | voxel) source="$WORK/epochs/mined_$positives/positives.jsonl" ;;
+      *) source=$positives ;;
+    esac
+    if [ "$positives" = polygon ] && [ ! -d "$WORK/epochs/mined_polygon" ]; then
+      "$VOXMATCH" mine "$tune" --method polygon --no-maps --out "$WORK/epochs/mined_polygon" --force
+    fi
+    for epochs in $PLATEAU_EPOCHS; do
+      for seed in $SEEDS; do
+        model="$WORK/epochs/models/${loss}_${positives}_e${epochs}_s${seed}"
+        "$VOXMATCH" train "$tune" --loss "$loss" --positives "$source" --seed "$seed" \
+          --epochs "$epochs" --width "$WIDTH" --image-size "$IMAGE_SIZE" --batch-size "$BATCH" \
+          --lr "$LR" --test-fraction "$tune_fraction" --threads "$THREADS" --out "$model" --force
+        "$VOXMATCH" linear-eval "$model" "$tune" --labels 1,10,100 --seed "$seed" \
+          --threads "$THREADS" --json > "$model/linear_eval.json"
+      done
+    done
+  done
+  python3 "$(dirname "$0")/ssl_tables.py" epochs "$WORK" "$loss" "$SEEDS" "$PLATEAU_EPOCHS" \
+    "$PLATEAU_KINDS"
+  for labels in 10 100; do
+    "$VOXMATCH" plot "$WORK/ssl_epochs.csv" --x epochs --y top1_mean --series positives \
+      --where "labels_percent=$labels" \
+      --title "$loss: Top-1 at $labels % of the labels on a training home" \
+      --x-label "epochs" --y-label "Top-1" --out "$WORK/ssl_top1_vs_epochs_$labels.png" > /dev/null
+  done
+  echo "wrote $WORK/ssl_epochs.md, ssl_epochs.csv, ssl_epochs.json, ssl_top1_vs_epochs_*.png"
+  if [ -n "$PLATEAU_ONLY" ]; then exit 0; fi
+fi
 
 for loss in $LOSSES; do
   for positives in none polygon voxel truth; do
@@ -76,62 +129,7 @@ for seed in $SEEDS; do
     > "$model/supervised.json"
 done
 
-python3 - "$WORK" "$LOSSES" "$SEEDS" <<'PY'
-import json, math, os, sys
-work, losses, seeds = sys.argv[1], sys.argv[2].split(), sys.argv[3].split()
-def mean_sd(values):
-    m = sum(values) / len(values)
-    sd = math.sqrt(sum((v - m) ** 2 for v in values) / (len(values) - 1)) if len(values) > 1 else 0.0
-    return m, sd
-pairs = {}
-for method in ("polygon", "voxel"):
-    with open(os.path.join(work, f"mined_{method}", "evaluation.json")) as f:
-        e = json.load(f)
-    pairs[method] = (e["precision"], e["recall"])
-pairs["truth"] = (1.0, 1.0)
-rows = []
-for loss in losses:
-    for positives in ("none", "polygon", "voxel", "truth"):
-        per_label = {}
-        for seed in seeds:
-            with open(os.path.join(work, "models", f"{loss}_{positives}_s{seed}", "linear_eval.json")) as f:
-                for r in json.load(f)["results"]:
-                    per_label.setdefault(r["labels_percent"], []).append((r["top1"], r["balanced_top1"]))
-        for label, values in sorted(per_label.items()):
-            t, b = mean_sd([v[0] for v in values]), mean_sd([v[1] for v in values])
-            rows.append({"loss": loss, "positives": positives, "labels_percent": label,
-                         "labels_log10": math.log10(label),
-                         "top1_mean": t[0], "top1_sd": t[1], "balanced_mean": b[0], "balanced_sd": b[1],
-                         "pair_precision": pairs.get(positives, (None, None))[0],
-                         "pair_recall": pairs.get(positives, (None, None))[1], "seeds": len(values)})
-per_label = {}
-for seed in seeds:
-    with open(os.path.join(work, "models", f"{losses[0]}_none_s{seed}", "supervised.json")) as f:
-        for r in json.load(f)["results"]:
-            if r["method"].startswith("supervised"):
-                per_label.setdefault(r["labels_percent"], []).append((r["top1"], r["balanced_top1"]))
-for label, values in sorted(per_label.items()):
-    t, b = mean_sd([v[0] for v in values]), mean_sd([v[1] for v in values])
-    rows.append({"loss": "supervised (random init)", "positives": "labels only", "labels_percent": label,
-                 "labels_log10": math.log10(label),
-                 "top1_mean": t[0], "top1_sd": t[1], "balanced_mean": b[0], "balanced_sd": b[1],
-                 "pair_precision": None, "pair_recall": None, "seeds": len(values)})
-with open(os.path.join(work, "ssl_study.json"), "w") as f:
-    json.dump(rows, f, indent=1)
-keys = list(rows[0].keys())
-with open(os.path.join(work, "ssl_study.csv"), "w") as f:
-    f.write(",".join(keys) + "\n")
-    for r in rows:
-        f.write(",".join("" if r[k] is None else str(r[k]) for k in keys) + "\n")
-fmt = lambda m, s: f"{100 * m:.1f} ± {100 * s:.1f}"
-with open(os.path.join(work, "ssl_study.md"), "w") as f:
-    f.write("| loss | positives | pair precision | labels | Top-1 (%) | balanced Top-1 (%) |\n|---|---|---:|---:|---:|---:|\n")
-    for r in rows:
-        p = "" if r["pair_precision"] is None else f"{r['pair_precision']:.3f}"
-        f.write(f"| {r['loss']} | {r['positives']} | {p} | {r['labels_percent']:g} % | "
-                f"{fmt(r['top1_mean'], r['top1_sd'])} | {fmt(r['balanced_mean'], r['balanced_sd'])} |\n")
-print(open(os.path.join(work, "ssl_study.md")).read())
-PY
+python3 "$(dirname "$0")/ssl_tables.py" study "$WORK" "$LOSSES" "$SEEDS"
 for loss in $LOSSES; do
   "$VOXMATCH" plot "$WORK/ssl_study.csv" --x labels_log10 --y top1_mean --series positives \
     --where "loss=$loss" --where "loss=supervised (random init)" \
@@ -162,49 +160,7 @@ for depth in $DEPTHS; do
     done
   done
 done
-python3 - "$WORK" "$loss" "$SEEDS" "$DEPTHS" <<'PY'
-import json, math, os, sys
-work, loss, seeds, depths = sys.argv[1], sys.argv[2], sys.argv[3].split(), sys.argv[4].split()
-def mean_sd(values):
-    m = sum(values) / len(values)
-    sd = math.sqrt(sum((v - m) ** 2 for v in values) / (len(values) - 1)) if len(values) > 1 else 0.0
-    return m, sd
-rows = []
-for depth in depths:
-    for method in ("polygon", "voxel"):
-        with open(os.path.join(work, "depth", f"mined_{method}_d{depth}", "evaluation.json")) as f:
-            e = json.load(f)
-        per_label = {}
-        for seed in seeds:
-            path = os.path.join(work, "depth", "models", f"{loss}_{method}_d{depth}_s{seed}",
-                                "linear_eval.json")
-            with open(path) as f:
-                for r in json.load(f)["results"]:
-                    per_label.setdefault(r["labels_percent"], []).append((r["top1"], r["balanced_top1"]))
-        for label, values in sorted(per_label.items()):
-            t, b = mean_sd([v[0] for v in values]), mean_sd([v[1] for v in values])
-            rows.append({"loss": loss, "positives": method, "max_depth_m": float(depth),
-                         "labels_percent": label, "top1_mean": t[0], "top1_sd": t[1],
-                         "balanced_mean": b[0], "balanced_sd": b[1],
-                         "pair_precision": e["precision"], "pair_recall": e["recall"],
-                         "seeds": len(values)})
-with open(os.path.join(work, "ssl_depth.json"), "w") as f:
-    json.dump(rows, f, indent=1)
-keys = list(rows[0].keys())
-with open(os.path.join(work, "ssl_depth.csv"), "w") as f:
-    f.write(",".join(keys) + "\n")
-    for r in rows:
-        f.write(",".join(f"{r[k]:g}" if isinstance(r[k], float) else str(r[k]) for k in keys) + "\n")
-fmt = lambda m, s: f"{100 * m:.1f} ± {100 * s:.1f}"
-with open(os.path.join(work, "ssl_depth.md"), "w") as f:
-    f.write("| max depth (m) | positives | pair precision | pair recall | labels | Top-1 (%) | balanced Top-1 (%) |\n"
-            "|---:|---|---:|---:|---:|---:|---:|\n")
-    for r in rows:
-        f.write(f"| {r['max_depth_m']:g} | {r['positives']} | {r['pair_precision']:.3f} | "
-                f"{r['pair_recall']:.3f} | {r['labels_percent']:g} % | "
-                f"{fmt(r['top1_mean'], r['top1_sd'])} | {fmt(r['balanced_mean'], r['balanced_sd'])} |\n")
-print(open(os.path.join(work, "ssl_depth.md")).read())
-PY
+python3 "$(dirname "$0")/ssl_tables.py" depth "$WORK" "$loss" "$SEEDS" "$DEPTHS"
 for labels in 10 100; do
   "$VOXMATCH" plot "$WORK/ssl_depth.csv" --x max_depth_m --y top1_mean --series positives \
     --where "labels_percent=$labels" --title "$loss: Top-1 at $labels % of the labels" \

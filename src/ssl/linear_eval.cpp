@@ -33,6 +33,18 @@ torch::Tensor normaliseFeatures(const torch::Tensor& features,
   return F::normalize((features - mean) / std, F::NormalizeFuncOptions().dim(1));
 }
 
+double effectiveRank(const torch::Tensor& features, const std::vector<std::int64_t>& rows) {
+  if (rows.size() < 2) throw std::invalid_argument("effectiveRank: two rows at least");
+  torch::NoGradGuard no_grad;
+  const torch::Tensor x = features.index_select(0, torch::tensor(rows)).to(torch::kDouble);
+  const torch::Tensor singular = torch::linalg::svdvals(x - x.mean(0, true), c10::nullopt);
+  const double total = singular.sum().item<double>();
+  if (!(total > 0.0)) return 1.0;
+  const torch::Tensor p = singular / total;
+  const torch::Tensor positive = p.masked_select(p > 0.0);
+  return std::exp(-(positive * positive.log()).sum().item<double>());
+}
+
 std::vector<std::int64_t> labelSubset(const std::vector<std::int64_t>& candidates,
                                       const std::vector<int>& labels, double fraction,
                                       std::uint64_t seed) {

@@ -1,5 +1,6 @@
 #include "voxmatch/ssl/linear_eval.hpp"
 
+#include <cmath>
 #include <map>
 
 #include "test_util.hpp"
@@ -34,6 +35,27 @@ TEST(LinearEval, SeparableFeaturesAreClassifiedPerfectlyShuffledLabelsAtChance) 
         labels[static_cast<std::size_t>(permutation[i].item<std::int64_t>())];
   const LinearClassifier s = fitLogistic(x, shuffled, train, classes, {}, 1);
   EXPECT_LT(accuracy(s.predict(test_x), shuffled, test).top1, 0.45);
+}
+
+TEST(LinearEval, EffectiveRankByHand) {
+  // ±e0 … ±e3 in 6 columns: four equal singular values, rank 4.
+  torch::Tensor spread = torch::zeros({9, 6});
+  for (int k = 0; k < 4; ++k) {
+    spread[2 * k][k] = 1.0;
+    spread[2 * k + 1][k] = -1.0;
+  }
+  spread[8] = torch::full({6}, 50.0);  // not among the rows
+  const std::vector<std::int64_t> rows = {0, 1, 2, 3, 4, 5, 6, 7};
+  EXPECT_NEAR(effectiveRank(spread, rows), 4.0, 1e-9);
+  // Collinear rows, offset from the origin: rank 1.
+  torch::Tensor line = torch::zeros({5, 3});
+  for (int t = 0; t < 5; ++t) line[t] = torch::tensor({1.0 + t, 2.0 * t, -3.0 * t});
+  EXPECT_NEAR(effectiveRank(line, {0, 1, 2, 3, 4}), 1.0, 1e-6);
+  // (±2, 0) and (0, ±1): singular values 2√2 and √2, p = 2/3 and 1/3.
+  const torch::Tensor two = torch::tensor({2.0, 0.0, -2.0, 0.0, 0.0, 1.0, 0.0, -1.0}).view({4, 2});
+  const double expected = std::exp(-(2.0 / 3.0 * std::log(2.0 / 3.0) + std::log(1.0 / 3.0) / 3.0));
+  EXPECT_NEAR(effectiveRank(two, {0, 1, 2, 3}), expected, 1e-9);
+  EXPECT_THROW((void)effectiveRank(two, {1}), std::invalid_argument);
 }
 
 TEST(LinearEval, SubsetsArePerClassAndRoundedUp) {

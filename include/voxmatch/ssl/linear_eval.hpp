@@ -25,6 +25,13 @@ namespace voxmatch::ssl {
 [[nodiscard]] torch::Tensor normaliseFeatures(const torch::Tensor& features,
                                               const std::vector<std::int64_t>& fit_rows);
 
+/// The effective rank of the rows `rows` of `features` (RankMe, Garrido et al. 2023):
+/// exp(−Σ p_k log p_k) with p_k the singular values of the centred rows over their sum —
+/// between 1 (every row on one line: collapse) and min(rows, columns) (equal variance in
+/// every direction). Throws std::invalid_argument for fewer than two rows.
+[[nodiscard]] double effectiveRank(const torch::Tensor& features,
+                                   const std::vector<std::int64_t>& rows);
+
 /// A label subset: per class, ⌈fraction × its count⌉ of `candidates` (so every class keeps
 /// at least one example and the classes keep their imbalance), drawn by `seed`; sorted.
 /// Throws OptionError("labels") for a fraction outside (0, 1].

@@ -1,0 +1,163 @@
+#!/usr/bin/env python3
+"""Tables of benchmarks/ssl_study.sh: mean ± standard deviation over seeds of the linear
+evaluations its models wrote, as Markdown, CSV and JSON.
+
+Usage:
+  ssl_tables.py study  WORK "LOSSES" "SEEDS"
+  ssl_tables.py depth  WORK LOSS "SEEDS" "DEPTHS"
+  ssl_tables.py epochs WORK LOSS "SEEDS" "EPOCH_COUNTS" "KINDS"
+
+study  reads WORK/models/LOSS_KIND_sSEED/linear_eval.json (KIND: none, polygon, voxel, truth),
+       WORK/models/LOSS_none_sSEED/supervised.json and WORK/mined_METHOD/evaluation.json;
+       writes WORK/ssl_study.{md,csv,json}.
+depth  reads WORK/depth/mined_METHOD_dDEPTH/evaluation.json and
+       WORK/depth/models/LOSS_METHOD_dDEPTH_sSEED/linear_eval.json; writes WORK/ssl_depth.*.
+epochs reads WORK/epochs/models/LOSS_KIND_eEPOCHS_sSEED/linear_eval.json (validation on the
+       last training home); writes WORK/ssl_epochs.*.
+The standard deviation is the sample one (n - 1); with one seed it is 0.
+"""
+import json
+import math
+import os
+import sys
+
+
+def mean_sd(values):
+    m = sum(values) / len(values)
+    if len(values) < 2:
+        return m, 0.0
+    return m, math.sqrt(sum((v - m) ** 2 for v in values) / (len(values) - 1))
+
+
+def read_results(path, keep=lambda r: True):
+    with open(path) as f:
+        return [r for r in json.load(f)["results"] if keep(r)]
+
+
+def summarise(paths, keep=lambda r: True):
+    """{labels_percent: (top1 (mean, sd), balanced (mean, sd), seeds)} over the files."""
+    per_label = {}
+    for path in paths:
+        for r in read_results(path, keep):
+            per_label.setdefault(r["labels_percent"], []).append((r["top1"], r["balanced_top1"]))
+    return {label: (mean_sd([v[0] for v in values]), mean_sd([v[1] for v in values]), len(values))
+            for label, values in sorted(per_label.items())}
+
+
+def accuracy_columns(top1, balanced, seeds):
+    return {"top1_mean": top1[0], "top1_sd": top1[1], "balanced_mean": balanced[0],
+            "balanced_sd": balanced[1], "seeds": seeds}
+
+
+def cell(value):
+    if value is None:
+        return ""
+    return f"{value:g}" if isinstance(value, float) else str(value)
+
+
+def write_tables(work, stem, rows, columns):
+    """rows: dicts; columns: (heading, alignment, formatter of a row) for the Markdown."""
+    with open(os.path.join(work, stem + ".json"), "w") as f:
+        json.dump(rows, f, indent=1)
+    keys = list(rows[0].keys())
+    with open(os.path.join(work, stem + ".csv"), "w") as f:
+        f.write(",".join(keys) + "\n")
+        for r in rows:
+            f.write(",".join(cell(r[k]) for k in keys) + "\n")
+    with open(os.path.join(work, stem + ".md"), "w") as f:
+        f.write("| " + " | ".join(c[0] for c in columns) + " |\n")
+        f.write("|" + "|".join(c[1] for c in columns) + "|\n")
+        for r in rows:
+            f.write("| " + " | ".join(c[2](r) for c in columns) + " |\n")
+    print(open(os.path.join(work, stem + ".md")).read())
+
+
+def percent(mean_key, sd_key):
+    return lambda r: f"{100 * r[mean_key]:.1f} ± {100 * r[sd_key]:.1f}"
+
+
+ACCURACY_COLUMNS = [("labels", "---:", lambda r: f"{r['labels_percent']:g} %"),
+                    ("Top-1 (%)", "---:", percent("top1_mean", "top1_sd")),
+                    ("balanced Top-1 (%)", "---:", percent("balanced_mean", "balanced_sd"))]
+
+
+def pair_figures(path):
+    with open(path) as f:
+        e = json.load(f)
+    return e["precision"], e["recall"]
+
+
+def study(work, losses, seeds):
+    pairs = {m: pair_figures(os.path.join(work, f"mined_{m}", "evaluation.json"))
+             for m in ("polygon", "voxel")}
+    pairs["truth"] = (1.0, 1.0)
+    rows = []
+    for loss in losses:
+        for kind in ("none", "polygon", "voxel", "truth"):
+            paths = [os.path.join(work, "models", f"{loss}_{kind}_s{s}", "linear_eval.json")
+                     for s in seeds]
+            for label, (t, b, n) in summarise(paths).items():
+                precision, recall = pairs.get(kind, (None, None))
+                rows.append({"loss": loss, "positives": kind, "labels_percent": label,
+                             "labels_log10": math.log10(label), **accuracy_columns(t, b, n),
+                             "pair_precision": precision, "pair_recall": recall})
+    paths = [os.path.join(work, "models", f"{losses[0]}_none_s{s}", "supervised.json") for s in seeds]
+    for label, (t, b, n) in summarise(paths, lambda r: r["method"].startswith("supervised")).items():
+        rows.append({"loss": "supervised (random init)", "positives": "labels only",
+                     "labels_percent": label, "labels_log10": math.log10(label),
+                     **accuracy_columns(t, b, n), "pair_precision": None, "pair_recall": None})
+    precision = lambda r: "" if r["pair_precision"] is None else f"{r['pair_precision']:.3f}"
+    write_tables(work, "ssl_study", rows,
+                 [("loss", "---", lambda r: r["loss"]), ("positives", "---", lambda r: r["positives"]),
+                  ("pair precision", "---:", precision)] + ACCURACY_COLUMNS)
+
+
+def depth(work, loss, seeds, depths):
+    rows = []
+    for d in depths:
+        for method in ("polygon", "voxel"):
+            precision, recall = pair_figures(
+                os.path.join(work, "depth", f"mined_{method}_d{d}", "evaluation.json"))
+            paths = [os.path.join(work, "depth", "models", f"{loss}_{method}_d{d}_s{s}",
+                                  "linear_eval.json") for s in seeds]
+            for label, (t, b, n) in summarise(paths).items():
+                rows.append({"loss": loss, "positives": method, "max_depth_m": float(d),
+                             "labels_percent": label, **accuracy_columns(t, b, n),
+                             "pair_precision": precision, "pair_recall": recall})
+    write_tables(work, "ssl_depth", rows,
+                 [("max depth (m)", "---:", lambda r: f"{r['max_depth_m']:g}"),
+                  ("positives", "---", lambda r: r["positives"]),
+                  ("pair precision", "---:", lambda r: f"{r['pair_precision']:.3f}"),
+                  ("pair recall", "---:", lambda r: f"{r['pair_recall']:.3f}")] + ACCURACY_COLUMNS)
+
+
+def epochs(work, loss, seeds, counts, kinds):
+    rows = []
+    for kind in kinds:
+        for e in counts:
+            paths = [os.path.join(work, "epochs", "models", f"{loss}_{kind}_e{e}_s{s}",
+                                  "linear_eval.json") for s in seeds]
+            for label, (t, b, n) in summarise(paths).items():
+                rows.append({"loss": loss, "positives": kind, "epochs": int(e),
+                             "labels_percent": label, **accuracy_columns(t, b, n)})
+    write_tables(work, "ssl_epochs", rows,
+                 [("positives", "---", lambda r: r["positives"]),
+                  ("epochs", "---:", lambda r: str(r["epochs"]))] + ACCURACY_COLUMNS)
+
+
+def main(argv):
+    if len(argv) < 2 or argv[1] not in ("study", "depth", "epochs"):
+        sys.exit(__doc__)
+    work, rest = argv[2], [a.split() for a in argv[3:]]
+    if argv[1] == "study" and len(rest) == 2:
+        study(work, rest[0], rest[1])
+    elif argv[1] == "depth" and len(rest) == 3:
+        depth(work, rest[0][0], rest[1], rest[2])
+    elif argv[1] == "epochs" and len(rest) == 4:
+        epochs(work, rest[0][0], rest[1], rest[2], rest[3])
+    else:
+        sys.exit(__doc__)
+
+
+if __name__ == "__main__":
+    main(sys.argv)
