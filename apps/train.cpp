@@ -24,6 +24,7 @@ struct TrainArgs {
   std::optional<fs::path> crops;
   std::string loss = "simsiam";
   std::string positives = "none";
+  std::optional<std::string> predictor_lr;
   ssl::TrainOptions options;
   bool force = false;
 };
@@ -32,6 +33,15 @@ int runTrain(TrainArgs args) {
   const auto loss = ssl::parseLoss(args.loss);
   if (!loss) throw OptionError("--loss", "must be simclr, simsiam or triplet", args.loss);
   args.options.loss = *loss;
+  if (args.predictor_lr) {
+    if (*args.predictor_lr != "fixed" && *args.predictor_lr != "cosine") {
+      throw OptionError("--predictor-lr", "must be fixed or cosine", *args.predictor_lr);
+    }
+    if (*loss != ssl::Loss::kSimSiam) {
+      throw OptionError("--predictor-lr", "only simsiam has a predictor", args.loss);
+    }
+    args.options.fixed_predictor_rate = *args.predictor_lr == "fixed";
+  }
   args.options.validate();
   io::requireOutputApart(
       "--out", args.out,
@@ -122,6 +132,9 @@ void registerTrain(CLI::App& app, Runner& runner) {
   sub->add_option("--lr", o.learning_rate, "SGD learning rate at batch 256 (scaled linearly)")
       ->capture_default_str();
   sub->add_option("--weight-decay", o.weight_decay, "weight decay")->capture_default_str();
+  sub->add_option("--predictor-lr", args->predictor_lr,
+                  "simsiam: the predictor's rate, fixed at the base rate or on the cosine "
+                  "schedule [fixed]");
   sub->add_option("--temperature", o.temperature, "simclr: NT-Xent temperature")
       ->capture_default_str();
   sub->add_option("--margin", o.margin, "triplet: margin of the cosine distance")

@@ -137,9 +137,22 @@ std::vector<EpochLog> train(SslNet& net, const CropSet& crops, const PositiveLis
       std::min<std::size_t>(static_cast<std::size_t>(o.batch_size), order.size());
   const std::size_t steps = detail::stepsPerEpoch(order.size(), batch);
   const double base_lr = o.learning_rate * static_cast<double>(batch) / 256.0;
-  torch::optim::SGD optimizer(
-      net->parameters(),
-      torch::optim::SGDOptions(base_lr).momentum(o.momentum).weight_decay(o.weight_decay));
+  const auto sgd = [&] {
+    return torch::optim::SGDOptions(base_lr).momentum(o.momentum).weight_decay(o.weight_decay);
+  };
+  // With a fixed predictor rate the predictor is a second parameter group, left at base_lr.
+  const bool fixed_predictor = o.fixed_predictor_rate && o.loss == Loss::kSimSiam;
+  std::vector<torch::optim::OptimizerParamGroup> groups;
+  if (fixed_predictor) {
+    std::vector<torch::Tensor> scheduled = net->backbone->parameters();
+    for (const auto& p : net->projector->parameters()) scheduled.push_back(p);
+    groups.emplace_back(scheduled, std::make_unique<torch::optim::SGDOptions>(sgd()));
+    groups.emplace_back(net->predictor->parameters(),
+                        std::make_unique<torch::optim::SGDOptions>(sgd()));
+  } else {
+    groups.emplace_back(net->parameters(), std::make_unique<torch::optim::SGDOptions>(sgd()));
+  }
+  torch::optim::SGD optimizer(std::move(groups), sgd());
   sim::Rng order_rng(viewSeed(o.seed, -1, 0, 3));
   sim::Rng negatives(viewSeed(o.seed, -1, 0, 4));
   net->train();
@@ -157,6 +170,9 @@ std::vector<EpochLog> train(SslNet& net, const CropSet& crops, const PositiveLis
           order.begin() + static_cast<std::ptrdiff_t>(begin),
           order.begin() + static_cast<std::ptrdiff_t>(std::min(begin + batch, order.size())));
       detail::setCosineRate(optimizer, base_lr, step_done, total);
+      if (fixed_predictor) {
+        static_cast<torch::optim::SGDOptions&>(optimizer.param_groups()[1].options()).lr(base_lr);
+      }
       const auto [x1, x2] = views(crops, positives, members, o, epoch);
       optimizer.zero_grad();
       const torch::Tensor loss = lossOf(net, x1, x2, o, negatives);
@@ -196,6 +212,7 @@ json optionsJson(const TrainOptions& o) {
           {"temperature", o.temperature},
           {"margin", o.margin},
           {"positive_probability", o.positive_probability},
+          {"fixed_predictor_rate", o.fixed_predictor_rate},
           {"seed", o.seed},
           {"test_fraction", o.split.test_fraction}};
 }
@@ -266,6 +283,8 @@ std::pair<SslNet, ModelInfo> readModel(const fs::path& folder) {
     info.options.temperature = o.at("temperature").get<double>();
     info.options.margin = o.at("margin").get<double>();
     info.options.positive_probability = o.at("positive_probability").get<double>();
+    // Models written before the option existed were trained with the predictor on the schedule.
+    info.options.fixed_predictor_rate = o.value("fixed_predictor_rate", false);
     info.options.seed = o.at("seed").get<std::uint64_t>();
     info.options.split.test_fraction = o.at("test_fraction").get<double>();
     info.positives = j.at("positives").get<std::string>();

@@ -262,6 +262,9 @@ TEST(Cli, TrainAndLinearEvalRejectBadInputWithOneLine) {
   const std::string tiny = " --width 0.0625 --image-size 12 --epochs 1 --threads 1";
   expect("train " + data.string() + " --loss byol" + out, "must be simclr, simsiam or triplet");
   expect("train " + data.string() + " --epochs 0" + out, "option epochs");
+  expect("train " + data.string() + " --predictor-lr step" + out, "must be fixed or cosine");
+  expect("train " + data.string() + " --loss simclr --predictor-lr fixed" + out,
+         "only simsiam has a predictor");
   test::writeText(dir / "p.jsonl",
                   "{\"episode\":\"home_0001\",\"detection\":123456,\"positives\":[]}\n");
   expect("train " + data.string() + tiny + " --positives " + (dir / "p.jsonl").string() + out,

@@ -1,5 +1,6 @@
 #include "voxmatch/ssl/train.hpp"
 
+#include <cmath>
 #include <set>
 
 #include "test_util.hpp"
@@ -92,6 +93,29 @@ TEST(Train, TheSecondViewIsAListedPositiveOrTheItemItself) {
   EXPECT_EQ(drawPartner({}, 2, 1.0, 7, 3), 2);
 }
 
+TEST(Train, AFixedPredictorRateMovesThePredictorFurther) {
+  // The cosine schedule averages half the base rate; the fixed predictor keeps all of it, so
+  // its weights travel about twice as far from the same start.
+  const CropSet crops = syntheticCrops();
+  const auto travel = [&](bool fixed) {
+    TrainOptions o = tiny(Loss::kSimSiam);
+    o.learning_rate = 0.02;
+    o.fixed_predictor_rate = fixed;
+    SslNet net = makeNet(o);
+    std::vector<torch::Tensor> start;
+    for (const auto& p : net->predictor->parameters()) start.push_back(p.detach().clone());
+    (void)train(net, crops, {}, o);
+    double squared = 0.0;
+    std::size_t k = 0;
+    for (const auto& p : net->predictor->parameters())
+      squared += (p.detach() - start[k++]).pow(2).sum().item<double>();
+    return std::sqrt(squared);
+  };
+  const double scheduled = travel(false), fixed = travel(true);
+  EXPECT_GT(scheduled, 0.0);
+  EXPECT_GT(fixed, 1.4 * scheduled);
+}
+
 TEST(Train, OptionsAreValidated) {
   const auto bad = [](auto change) {
     TrainOptions o;
@@ -123,6 +147,7 @@ TEST(Train, ModelFoldersRoundTripAndRejectOtherArchitectures) {
   auto [back, info] = readModel(dir / "m");
   EXPECT_EQ(info.options.width, o.width);
   EXPECT_EQ(info.positives, "none");
+  EXPECT_TRUE(info.options.fixed_predictor_rate);
   EXPECT_EQ(info.log.size(), 1u);
   const torch::Tensor f1 = extractFeatures(net->backbone, crops.images);
   const torch::Tensor f2 = extractFeatures(back->backbone, crops.images);

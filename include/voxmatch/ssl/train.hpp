@@ -5,7 +5,8 @@
 // copy of the item's crop; the second an augmented copy of one of its positives, drawn
 // anew every epoch with probability `positive_probability` when it has any, and of the item
 // itself otherwise (positives none: always itself, SimCLR's "Standard").
-// SGD with momentum, a cosine learning-rate schedule to zero, weight decay.
+// SGD with momentum, a cosine learning-rate schedule to zero (for SimSiam's predictor
+// optionally none), weight decay.
 
 #include <filesystem>
 #include <functional>
@@ -30,6 +31,10 @@ struct TrainOptions {
   double temperature = 0.5;  ///< simclr
   double margin = 0.3;       ///< triplet
   double positive_probability = 1.0;
+  /// simsiam: the predictor keeps the base rate while the rest follows the cosine schedule
+  /// (SimSiam's fixed predictor learning rate); no effect on the other losses, which have no
+  /// predictor.
+  bool fixed_predictor_rate = true;
   std::uint64_t seed = 1;
   int threads = 0;  ///< 0: every core
   AugmentOptions augment;
