@@ -16,14 +16,17 @@
 # first the accuracy-against-epochs curve that sizes EPOCHS: the first loss trained on the
 # training homes alone for each epoch count, kind of positives (PLATEAU_KINDS) and seed, and
 # scored on the last training home (ssl_epochs.md, .csv, .json, ssl_top1_vs_epochs_10.png,
-# _100.png); PLATEAU_ONLY=1 stops after it.
+# _100.png); PLATEAU_ONLY=1 stops after it. EPOCHS=auto then trains each kind of positives
+# (and the supervised baseline, as none) for the epoch count of the curve with the best mean
+# Top-1 over the three label fractions (ssl_epochs_choice.json); it needs PLATEAU_EPOCHS and
+# every kind in PLATEAU_KINDS.
 #
 # Usage: benchmarks/ssl_study.sh [WORK_DIR]
 # Environment (defaults in brackets): VOXMATCH [./build/bin/voxmatch], HOMES [6],
 # TEST_HOMES [2], SEEDS ["1 2 3"], LOSSES [simsiam], EPOCHS [20], WIDTH [0.125],
 # IMAGE_SIZE [32], BATCH [128], LR [0.05], THREADS [0], ETH80 [../shared/data/eth80],
 # SIM_SEED [101], DEPTHS ["": no depth study], PLATEAU_EPOCHS ["": no curve],
-# PLATEAU_KINDS ["none voxel"], PLATEAU_ONLY [""].
+# PLATEAU_KINDS ["none voxel"; with EPOCHS=auto "none polygon voxel truth"], PLATEAU_ONLY [""].
 # The defaults are sized to the 2-core machine from the pilot (docs/studies/ssl-pilot.md):
 # about 65 minutes, but 20 epochs are short of the plateau there.
 set -euo pipefail
@@ -42,6 +45,16 @@ LR=${LR:-0.05}
 THREADS=${THREADS:-0}
 DEPTHS=${DEPTHS:-}
 PLATEAU_EPOCHS=${PLATEAU_EPOCHS:-}
+if [ "$EPOCHS" = auto ]; then
+  PLATEAU_KINDS=${PLATEAU_KINDS:-"none polygon voxel truth"}
+  for kind in none polygon voxel truth; do
+    case " $PLATEAU_KINDS " in
+      *" $kind "*) ;;
+      *) echo "ssl_study.sh: EPOCHS=auto needs $kind in PLATEAU_KINDS" >&2; exit 2 ;;
+    esac
+  done
+  [ -n "$PLATEAU_EPOCHS" ] || { echo "ssl_study.sh: EPOCHS=auto needs PLATEAU_EPOCHS" >&2; exit 2; }
+fi
 PLATEAU_KINDS=${PLATEAU_KINDS:-"none voxel"}
 PLATEAU_ONLY=${PLATEAU_ONLY:-}
 ETH80=${ETH80:-../shared/data/eth80}
@@ -49,6 +62,15 @@ SIM_SEED=${SIM_SEED:-101}
 TRAIN_HOMES=$((HOMES - TEST_HOMES))
 FRACTION=$(python3 -c "print(${TEST_HOMES} / ${HOMES})")
 mkdir -p "$WORK"
+# The epochs to train a kind of positives for: EPOCHS, or with EPOCHS=auto the curve's choice.
+epochs_for() {
+  if [ "$EPOCHS" = auto ]; then
+    python3 -c "import json, sys; print(json.load(open(sys.argv[1]))[sys.argv[2]])" \
+      "$WORK/ssl_epochs_choice.json" "$1"
+  else
+    echo "$EPOCHS"
+  fi
+}
 echo "ssl study in $WORK: $HOMES homes ($TEST_HOMES held out), seeds $SEEDS, losses $LOSSES, $EPOCHS epochs"
 
 "$VOXMATCH" simulate --preset demo --homes "$HOMES" --clutter cluttered --seed "$SIM_SEED" \
@@ -114,8 +136,9 @@ for loss in $LOSSES; do
     for seed in $SEEDS; do
       model="$WORK/models/${loss}_${positives}_s${seed}"
       "$VOXMATCH" train "$WORK/data" --loss "$loss" --positives "$source" --seed "$seed" \
-        --epochs "$EPOCHS" --width "$WIDTH" --image-size "$IMAGE_SIZE" --batch-size "$BATCH" \
-        --lr "$LR" --test-fraction "$FRACTION" --threads "$THREADS" --out "$model" --force
+        --epochs "$(epochs_for "$positives")" --width "$WIDTH" --image-size "$IMAGE_SIZE" \
+        --batch-size "$BATCH" --lr "$LR" --test-fraction "$FRACTION" --threads "$THREADS" \
+        --out "$model" --force
       "$VOXMATCH" linear-eval "$model" "$WORK/data" --labels 1,10,100 --seed "$seed" \
         --threads "$THREADS" --json > "$model/linear_eval.json"
     done
@@ -125,7 +148,7 @@ done
 for seed in $SEEDS; do
   model="$WORK/models/${LOSSES%% *}_none_s${seed}"
   "$VOXMATCH" linear-eval "$model" "$WORK/data" --labels 1,10,100 --seed "$seed" \
-    --supervised --supervised-epochs "$EPOCHS" --threads "$THREADS" --json \
+    --supervised --supervised-epochs "$(epochs_for none)" --threads "$THREADS" --json \
     > "$model/supervised.json"
 done
 
@@ -152,7 +175,7 @@ for depth in $DEPTHS; do
     for seed in $SEEDS; do
       model="$WORK/depth/models/${loss}_${method}_d${depth}_s$seed"
       "$VOXMATCH" train "$WORK/data" --loss "$loss" --positives "$run/positives.jsonl" \
-        --seed "$seed" --epochs "$EPOCHS" --width "$WIDTH" --image-size "$IMAGE_SIZE" \
+        --seed "$seed" --epochs "$(epochs_for "$method")" --width "$WIDTH" --image-size "$IMAGE_SIZE" \
         --batch-size "$BATCH" --lr "$LR" --test-fraction "$FRACTION" --threads "$THREADS" \
         --out "$model" --force
       "$VOXMATCH" linear-eval "$model" "$WORK/data" --labels 10,100 --seed "$seed" \

@@ -13,7 +13,9 @@ study  reads WORK/models/LOSS_KIND_sSEED/linear_eval.json (KIND: none, polygon, 
 depth  reads WORK/depth/mined_METHOD_dDEPTH/evaluation.json and
        WORK/depth/models/LOSS_METHOD_dDEPTH_sSEED/linear_eval.json; writes WORK/ssl_depth.*.
 epochs reads WORK/epochs/models/LOSS_KIND_eEPOCHS_sSEED/linear_eval.json (validation on the
-       last training home); writes WORK/ssl_epochs.*.
+       last training home); writes WORK/ssl_epochs.* and WORK/ssl_epochs_choice.json, each
+       kind's epoch count with the best mean Top-1 over the label fractions and seeds (the
+       fewer epochs on a tie).
 The standard deviation is the sample one (n - 1); with one seed it is 0.
 """
 import json
@@ -81,6 +83,15 @@ ACCURACY_COLUMNS = [("labels", "---:", lambda r: f"{r['labels_percent']:g} %"),
                     ("balanced Top-1 (%)", "---:", percent("balanced_mean", "balanced_sd"))]
 
 
+def trained_epochs(linear_eval_paths):
+    """The epochs the models were trained for (from each model.json); one number or a list."""
+    counts = set()
+    for path in linear_eval_paths:
+        with open(os.path.join(os.path.dirname(path), "model.json")) as f:
+            counts.add(json.load(f)["options"]["epochs"])
+    return counts.pop() if len(counts) == 1 else " ".join(str(c) for c in sorted(counts))
+
+
 def pair_figures(path):
     with open(path) as f:
         e = json.load(f)
@@ -98,17 +109,19 @@ def study(work, losses, seeds):
                      for s in seeds]
             for label, (t, b, n) in summarise(paths).items():
                 precision, recall = pairs.get(kind, (None, None))
-                rows.append({"loss": loss, "positives": kind, "labels_percent": label,
-                             "labels_log10": math.log10(label), **accuracy_columns(t, b, n),
+                rows.append({"loss": loss, "positives": kind, "epochs": trained_epochs(paths),
+                             "labels_percent": label, "labels_log10": math.log10(label),
+                             **accuracy_columns(t, b, n),
                              "pair_precision": precision, "pair_recall": recall})
     paths = [os.path.join(work, "models", f"{losses[0]}_none_s{s}", "supervised.json") for s in seeds]
     for label, (t, b, n) in summarise(paths, lambda r: r["method"].startswith("supervised")).items():
         rows.append({"loss": "supervised (random init)", "positives": "labels only",
-                     "labels_percent": label, "labels_log10": math.log10(label),
+                     "epochs": None, "labels_percent": label, "labels_log10": math.log10(label),
                      **accuracy_columns(t, b, n), "pair_precision": None, "pair_recall": None})
     precision = lambda r: "" if r["pair_precision"] is None else f"{r['pair_precision']:.3f}"
     write_tables(work, "ssl_study", rows,
                  [("loss", "---", lambda r: r["loss"]), ("positives", "---", lambda r: r["positives"]),
+                  ("epochs", "---:", lambda r: cell(r["epochs"])),
                   ("pair precision", "---:", precision)] + ACCURACY_COLUMNS)
 
 
@@ -140,6 +153,15 @@ def epochs(work, loss, seeds, counts, kinds):
             for label, (t, b, n) in summarise(paths).items():
                 rows.append({"loss": loss, "positives": kind, "epochs": int(e),
                              "labels_percent": label, **accuracy_columns(t, b, n)})
+    choice = {}
+    for kind in kinds:
+        mean_top1 = {}
+        for r in rows:
+            if r["positives"] == kind:
+                mean_top1.setdefault(r["epochs"], []).append(r["top1_mean"])
+        choice[kind] = max(sorted(mean_top1), key=lambda e: sum(mean_top1[e]) / len(mean_top1[e]))
+    with open(os.path.join(work, "ssl_epochs_choice.json"), "w") as f:
+        json.dump(choice, f, indent=1)
     write_tables(work, "ssl_epochs", rows,
                  [("positives", "---", lambda r: r["positives"]),
                   ("epochs", "---:", lambda r: str(r["epochs"]))] + ACCURACY_COLUMNS)
