@@ -27,8 +27,8 @@
 # IMAGE_SIZE [32], BATCH [128], LR [0.05], THREADS [0], ETH80 [../shared/data/eth80],
 # SIM_SEED [101], DEPTHS ["": no depth study], PLATEAU_EPOCHS ["": no curve],
 # PLATEAU_KINDS ["none voxel"; with EPOCHS=auto "none polygon voxel truth"], PLATEAU_ONLY [""].
-# The defaults are sized to the 2-core machine from the pilot (docs/studies/ssl-pilot.md):
-# about 65 minutes, but 20 epochs are short of the plateau there.
+# The defaults (EPOCHS 20) are sized to the 2-core machine, about 65 minutes; how long to
+# train is not settled yet (docs/studies/ssl-epochs.md).
 set -euo pipefail
 
 VOXMATCH=${VOXMATCH:-./build/bin/voxmatch}
