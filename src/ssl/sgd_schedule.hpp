@@ -4,8 +4,10 @@
 
 #include <torch/torch.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstddef>
+#include <cstdint>
 #include <numbers>
 
 namespace voxmatch::ssl::detail {
@@ -16,14 +18,16 @@ namespace voxmatch::ssl::detail {
   return items / batch + (items % batch >= 2 ? 1 : 0);
 }
 
-/// Sets every parameter group's rate to ½ base (1 + cos(π step / total)).
+/// Sets the rate of the first `groups` parameter groups (all by default) to
+/// ½ base (1 + cos(π step / total)); the groups after them keep the rate they have.
 inline void setCosineRate(torch::optim::SGD& optimizer, double base, std::size_t step,
-                          std::size_t total) {
+                          std::size_t total, std::size_t groups = SIZE_MAX) {
   const double rate =
       0.5 * base *
       (1.0 + std::cos(std::numbers::pi * static_cast<double>(step) / static_cast<double>(total)));
-  for (auto& group : optimizer.param_groups()) {
-    static_cast<torch::optim::SGDOptions&>(group.options()).lr(rate);
+  auto& all = optimizer.param_groups();
+  for (std::size_t g = 0; g < std::min(groups, all.size()); ++g) {
+    static_cast<torch::optim::SGDOptions&>(all[g].options()).lr(rate);
   }
 }
 

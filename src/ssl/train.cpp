@@ -140,17 +140,19 @@ std::vector<EpochLog> train(SslNet& net, const CropSet& crops, const PositiveLis
   const auto sgd = [&] {
     return torch::optim::SGDOptions(base_lr).momentum(o.momentum).weight_decay(o.weight_decay);
   };
-  // With a fixed predictor rate the predictor is a second parameter group, left at base_lr.
+  // With a fixed predictor rate the predictor is a second parameter group, off the schedule,
+  // so it stays at base_lr.
   const bool fixed_predictor = o.fixed_predictor_rate && o.loss == Loss::kSimSiam;
-  std::vector<torch::optim::OptimizerParamGroup> groups;
+  std::vector<torch::Tensor> scheduled = net->parameters();
   if (fixed_predictor) {
-    std::vector<torch::Tensor> scheduled = net->backbone->parameters();
+    scheduled = net->backbone->parameters();
     for (const auto& p : net->projector->parameters()) scheduled.push_back(p);
-    groups.emplace_back(scheduled, std::make_unique<torch::optim::SGDOptions>(sgd()));
+  }
+  std::vector<torch::optim::OptimizerParamGroup> groups;
+  groups.emplace_back(scheduled, std::make_unique<torch::optim::SGDOptions>(sgd()));
+  if (fixed_predictor) {
     groups.emplace_back(net->predictor->parameters(),
                         std::make_unique<torch::optim::SGDOptions>(sgd()));
-  } else {
-    groups.emplace_back(net->parameters(), std::make_unique<torch::optim::SGDOptions>(sgd()));
   }
   torch::optim::SGD optimizer(std::move(groups), sgd());
   sim::Rng order_rng(viewSeed(o.seed, -1, 0, 3));
@@ -169,10 +171,7 @@ std::vector<EpochLog> train(SslNet& net, const CropSet& crops, const PositiveLis
       const std::vector<std::int64_t> members(
           order.begin() + static_cast<std::ptrdiff_t>(begin),
           order.begin() + static_cast<std::ptrdiff_t>(std::min(begin + batch, order.size())));
-      detail::setCosineRate(optimizer, base_lr, step_done, total);
-      if (fixed_predictor) {
-        static_cast<torch::optim::SGDOptions&>(optimizer.param_groups()[1].options()).lr(base_lr);
-      }
+      detail::setCosineRate(optimizer, base_lr, step_done, total, 1);
       const auto [x1, x2] = views(crops, positives, members, o, epoch);
       optimizer.zero_grad();
       const torch::Tensor loss = lossOf(net, x1, x2, o, negatives);
