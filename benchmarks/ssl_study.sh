@@ -27,8 +27,9 @@
 # IMAGE_SIZE [32], BATCH [128], LR [0.05], THREADS [0], ETH80 [../shared/data/eth80],
 # SIM_SEED [101], DEPTHS ["": no depth study], PLATEAU_EPOCHS ["": no curve],
 # PLATEAU_KINDS ["none voxel"; with EPOCHS=auto "none polygon voxel truth"], PLATEAU_ONLY [""].
-# The defaults (EPOCHS 20) are sized to the 2-core machine, about 65 minutes; how long to
-# train is not settled yet (docs/studies/ssl-epochs.md).
+# The defaults (EPOCHS 20) are meant for the 2-core machine; the default study's time with
+# the fixed predictor rate is not measured yet, nor is how long to train settled
+# (docs/studies/ssl-epochs.md).
 set -euo pipefail
 
 VOXMATCH=${VOXMATCH:-./build/bin/voxmatch}
@@ -71,6 +72,16 @@ epochs_for() {
     echo "$EPOCHS"
   fi
 }
+# Trains MODEL on DATASET (LOSS, POSITIVES: none, truth or a positives file, SEED, EPOCHS,
+# the held-out FRACTION) and writes its linear evaluation at LABELS to MODEL/linear_eval.json.
+train_and_score() {
+  local dataset=$1 loss=$2 positives=$3 seed=$4 epochs=$5 fraction=$6 labels=$7 model=$8
+  "$VOXMATCH" train "$dataset" --loss "$loss" --positives "$positives" --seed "$seed" \
+    --epochs "$epochs" --width "$WIDTH" --image-size "$IMAGE_SIZE" --batch-size "$BATCH" \
+    --lr "$LR" --test-fraction "$fraction" --threads "$THREADS" --out "$model" --force
+  "$VOXMATCH" linear-eval "$model" "$dataset" --labels "$labels" --seed "$seed" \
+    --threads "$THREADS" --json > "$model/linear_eval.json"
+}
 echo "ssl study in $WORK: $HOMES homes ($TEST_HOMES held out), seeds $SEEDS, losses $LOSSES, $EPOCHS epochs"
 
 "$VOXMATCH" simulate --preset demo --homes "$HOMES" --clutter cluttered --seed "$SIM_SEED" \
@@ -94,24 +105,24 @@ if [ -n "$PLATEAU_EPOCHS" ]; then
   find "$WORK/data" -mindepth 1 -maxdepth 1 -type d | sort | head -n "$TRAIN_HOMES" |
     while read -r session; do ln -s "$(cd "$session" && pwd)" "$tune/"; done
   tune_fraction=$(python3 -c "print(1 / ${TRAIN_HOMES})")
-  "$VOXMATCH" mine "$tune" --method voxel --no-maps --out "$WORK/epochs/mined_voxel" --force
+  for method in polygon voxel; do
+    case " $PLATEAU_KINDS " in
+      *" $method "*)
+        "$VOXMATCH" mine "$tune" --method "$method" --no-maps --out "$WORK/epochs/mined_$method" \
+          --force
+        ;;
+    esac
+  done
   loss=${LOSSES%% *}
   for positives in $PLATEAU_KINDS; do
     case $positives in
       polygon | voxel) source="$WORK/epochs/mined_$positives/positives.jsonl" ;;
       *) source=$positives ;;
     esac
-    if [ "$positives" = polygon ] && [ ! -d "$WORK/epochs/mined_polygon" ]; then
-      "$VOXMATCH" mine "$tune" --method polygon --no-maps --out "$WORK/epochs/mined_polygon" --force
-    fi
     for epochs in $PLATEAU_EPOCHS; do
       for seed in $SEEDS; do
-        model="$WORK/epochs/models/${loss}_${positives}_e${epochs}_s${seed}"
-        "$VOXMATCH" train "$tune" --loss "$loss" --positives "$source" --seed "$seed" \
-          --epochs "$epochs" --width "$WIDTH" --image-size "$IMAGE_SIZE" --batch-size "$BATCH" \
-          --lr "$LR" --test-fraction "$tune_fraction" --threads "$THREADS" --out "$model" --force
-        "$VOXMATCH" linear-eval "$model" "$tune" --labels 1,10,100 --seed "$seed" \
-          --threads "$THREADS" --json > "$model/linear_eval.json"
+        train_and_score "$tune" "$loss" "$source" "$seed" "$epochs" "$tune_fraction" 1,10,100 \
+          "$WORK/epochs/models/${loss}_${positives}_e${epochs}_s${seed}"
       done
     done
   done
@@ -134,13 +145,8 @@ for loss in $LOSSES; do
       *) source=$positives ;;
     esac
     for seed in $SEEDS; do
-      model="$WORK/models/${loss}_${positives}_s${seed}"
-      "$VOXMATCH" train "$WORK/data" --loss "$loss" --positives "$source" --seed "$seed" \
-        --epochs "$(epochs_for "$positives")" --width "$WIDTH" --image-size "$IMAGE_SIZE" \
-        --batch-size "$BATCH" --lr "$LR" --test-fraction "$FRACTION" --threads "$THREADS" \
-        --out "$model" --force
-      "$VOXMATCH" linear-eval "$model" "$WORK/data" --labels 1,10,100 --seed "$seed" \
-        --threads "$THREADS" --json > "$model/linear_eval.json"
+      train_and_score "$WORK/data" "$loss" "$source" "$seed" "$(epochs_for "$positives")" \
+        "$FRACTION" 1,10,100 "$WORK/models/${loss}_${positives}_s${seed}"
     done
   done
 done
@@ -173,13 +179,9 @@ for depth in $DEPTHS; do
     "$VOXMATCH" evaluate "$WORK/data" --pairs "$run/pairs.csv" --max-depth "$depth" --json \
       > "$run/evaluation.json"
     for seed in $SEEDS; do
-      model="$WORK/depth/models/${loss}_${method}_d${depth}_s$seed"
-      "$VOXMATCH" train "$WORK/data" --loss "$loss" --positives "$run/positives.jsonl" \
-        --seed "$seed" --epochs "$(epochs_for "$method")" --width "$WIDTH" --image-size "$IMAGE_SIZE" \
-        --batch-size "$BATCH" --lr "$LR" --test-fraction "$FRACTION" --threads "$THREADS" \
-        --out "$model" --force
-      "$VOXMATCH" linear-eval "$model" "$WORK/data" --labels 10,100 --seed "$seed" \
-        --threads "$THREADS" --json > "$model/linear_eval.json"
+      train_and_score "$WORK/data" "$loss" "$run/positives.jsonl" "$seed" \
+        "$(epochs_for "$method")" "$FRACTION" 10,100 \
+        "$WORK/depth/models/${loss}_${method}_d${depth}_s$seed"
     done
   done
 done
