@@ -7,8 +7,10 @@
 # linear evaluation at 1, 10 and 100 % of the training labels on the held-out homes
 # (instances never seen in training). Writes WORK_DIR/ssl_study.md, .csv and .json: Top-1
 # and balanced Top-1 as mean ± standard deviation over the seeds, the pair precision and
-# recall of each positives file beside its rows, and the supervised baseline from random
-# initialisation; and charts of Top-1 against the label fraction, one per loss
+# recall of each positives file beside its rows, the features' effective rank, and the
+# supervised baseline from random initialisation; ssl_study_differences.md, .csv, .json: each
+# kind of positives against Standard, paired by seed, with its 95 % interval and whether it
+# exceeds the seed-to-seed spread; and charts of Top-1 against the label fraction, one per loss
 # (ssl_top1_LOSS.png, drawn with `voxmatch plot`). With DEPTHS set (e.g. "0.5 0.6 0.7 0.8 0.9
 # 1.0"), also the paper's max-depth study for the first loss: both miners at each depth, one
 # model per miner, depth and seed, Top-1 at 10 and 100 % of the labels (ssl_depth.md, .csv,
@@ -166,7 +168,7 @@ for loss in $LOSSES; do
     --x-label "labels (log10 of the percentage)" --y-label "Top-1" \
     --out "$WORK/ssl_top1_$loss.png" > /dev/null
 done
-echo "wrote $WORK/ssl_study.md, ssl_study.csv, ssl_study.json, ssl_top1_*.png"
+echo "wrote $WORK/ssl_study.{md,csv,json}, ssl_study_differences.{md,csv,json}, ssl_top1_*.png"
 
 # The max-depth study: what the miners' max depth does to the learnt representation.
 [ -n "$DEPTHS" ] || exit 0

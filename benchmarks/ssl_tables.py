@@ -9,7 +9,11 @@ Usage:
 
 study  reads WORK/models/LOSS_KIND_sSEED/linear_eval.json (KIND: none, polygon, voxel, truth),
        WORK/models/LOSS_none_sSEED/supervised.json and WORK/mined_METHOD/evaluation.json;
-       writes WORK/ssl_study.{md,csv,json}.
+       writes WORK/ssl_study.{md,csv,json} and WORK/ssl_study_differences.{md,csv,json}: each
+       kind of mined or true positives against Standard (none) of the same loss, the
+       difference paired by seed (same initialisation, augmentations and label subsets), its
+       95 % confidence interval (Student's t over the seeds) and whether it exceeds the
+       seed-to-seed spread (the interval excludes 0).
 depth  reads WORK/depth/mined_METHOD_dDEPTH/evaluation.json and
        WORK/depth/models/LOSS_METHOD_dDEPTH_sSEED/linear_eval.json; writes WORK/ssl_depth.*.
 epochs reads WORK/epochs/models/LOSS_KIND_eEPOCHS_sSEED/linear_eval.json (validation on the
@@ -49,6 +53,30 @@ def summarise(paths, keep=lambda r: True):
 def accuracy_columns(top1, balanced, seeds):
     return {"top1_mean": top1[0], "top1_sd": top1[1], "balanced_mean": balanced[0],
             "balanced_sd": balanced[1], "seeds": seeds}
+
+
+# Student's t, two-sided 95 %, by degrees of freedom (1.96 beyond the table).
+T975 = [None, 12.706, 4.303, 3.182, 2.776, 2.571, 2.447, 2.365, 2.306, 2.262, 2.228, 2.201,
+        2.179, 2.160, 2.145, 2.131, 2.120, 2.110, 2.101, 2.093, 2.086]
+
+
+def paired_difference(values):
+    """(mean, 95 % half-width or None with one value) of per-seed differences."""
+    m, sd = mean_sd(values)
+    if len(values) < 2:
+        return m, None
+    dof = len(values) - 1
+    t = T975[dof] if dof < len(T975) else 1.96
+    return m, t * sd / math.sqrt(len(values))
+
+
+def mean_rank(linear_eval_paths):
+    """Mean effective rank of the models' features (None where the files predate it)."""
+    ranks = []
+    for path in linear_eval_paths:
+        with open(path) as f:
+            ranks.append(json.load(f).get("feature_rank"))
+    return None if None in ranks else sum(ranks) / len(ranks)
 
 
 def cell(value):
@@ -112,17 +140,60 @@ def study(work, losses, seeds):
                 rows.append({"loss": loss, "positives": kind, "epochs": trained_epochs(paths),
                              "labels_percent": label, "labels_log10": math.log10(label),
                              **accuracy_columns(t, b, n),
-                             "pair_precision": precision, "pair_recall": recall})
+                             "pair_precision": precision, "pair_recall": recall,
+                             "feature_rank": mean_rank(paths)})
     paths = [os.path.join(work, "models", f"{losses[0]}_none_s{s}", "supervised.json") for s in seeds]
     for label, (t, b, n) in summarise(paths, lambda r: r["method"].startswith("supervised")).items():
         rows.append({"loss": "supervised (random init)", "positives": "labels only",
                      "epochs": None, "labels_percent": label, "labels_log10": math.log10(label),
-                     **accuracy_columns(t, b, n), "pair_precision": None, "pair_recall": None})
+                     **accuracy_columns(t, b, n), "pair_precision": None, "pair_recall": None,
+                     "feature_rank": None})
     precision = lambda r: "" if r["pair_precision"] is None else f"{r['pair_precision']:.3f}"
+    rank = lambda r: "" if r["feature_rank"] is None else f"{r['feature_rank']:.1f}"
     write_tables(work, "ssl_study", rows,
                  [("loss", "---", lambda r: r["loss"]), ("positives", "---", lambda r: r["positives"]),
                   ("epochs", "---:", lambda r: cell(r["epochs"])),
-                  ("pair precision", "---:", precision)] + ACCURACY_COLUMNS)
+                  ("pair precision", "---:", precision)] + ACCURACY_COLUMNS +
+                 [("effective rank", "---:", rank)])
+    differences(work, losses, seeds)
+
+
+def per_seed(path):
+    """{labels_percent: (top1, balanced_top1)} of one linear evaluation."""
+    return {r["labels_percent"]: (r["top1"], r["balanced_top1"]) for r in read_results(path)}
+
+
+def differences(work, losses, seeds):
+    rows = []
+    for loss in losses:
+        model = lambda kind, s: os.path.join(work, "models", f"{loss}_{kind}_s{s}",
+                                             "linear_eval.json")
+        standard = {s: per_seed(model("none", s)) for s in seeds}
+        for kind in ("polygon", "voxel", "truth"):
+            other = {s: per_seed(model(kind, s)) for s in seeds}
+            for label in sorted(standard[seeds[0]]):
+                row = {"loss": loss, "positives": kind, "labels_percent": label, "seeds": len(seeds)}
+                for i, name in ((0, "top1"), (1, "balanced")):
+                    m, half = paired_difference([other[s][label][i] - standard[s][label][i]
+                                                 for s in seeds])
+                    row.update({f"{name}_difference": m, f"{name}_half_width_95": half,
+                                f"{name}_exceeds_spread": None if half is None else abs(m) > half})
+                rows.append(row)
+
+    def shown(name):
+        def show(r):
+            m, half = r[f"{name}_difference"], r[f"{name}_half_width_95"]
+            if half is None:
+                return f"{100 * m:+.1f} (one seed)"
+            verdict = "**exceeds the spread**" if r[f"{name}_exceeds_spread"] else "within the spread"
+            return f"{100 * m:+.1f} ± {100 * half:.1f}, {verdict}"
+        return show
+    write_tables(work, "ssl_study_differences", rows,
+                 [("loss", "---", lambda r: r["loss"]),
+                  ("positives against Standard", "---", lambda r: r["positives"]),
+                  ("labels", "---:", lambda r: f"{r['labels_percent']:g} %"),
+                  ("Top-1 difference (points, 95 %)", "---", shown("top1")),
+                  ("balanced Top-1 difference", "---", shown("balanced"))])
 
 
 def depth(work, loss, seeds, depths):
