@@ -13,25 +13,28 @@
 # exceeds the seed-to-seed spread; and charts of Top-1 against the label fraction, one per loss
 # (ssl_top1_LOSS.png, drawn with `voxmatch plot`). With DEPTHS set (e.g. "0.5 0.6 0.7 0.8 0.9
 # 1.0"), also the paper's max-depth study for the first loss: both miners at each depth, one
-# model per miner, depth and seed, Top-1 at 10 and 100 % of the labels (ssl_depth.md, .csv,
-# .json and ssl_top1_vs_depth_10.png, _100.png). With PLATEAU_EPOCHS set (e.g. "10 20 40 80"),
-# first the accuracy-against-epochs curve that sizes EPOCHS: the first loss trained on the
-# training homes alone for each epoch count, kind of positives (PLATEAU_KINDS) and seed, and
-# scored on the last training home (ssl_epochs.md, .csv, .json, ssl_top1_vs_epochs_10.png,
-# _100.png); PLATEAU_ONLY=1 stops after it. EPOCHS=auto then trains each kind of positives
-# (and the supervised baseline, as none) for the epoch count of the curve with the best mean
-# Top-1 over the three label fractions (ssl_epochs_choice.json); it needs PLATEAU_EPOCHS and
-# every kind in PLATEAU_KINDS.
+# model per miner, depth and seed, Top-1 at 1, 10 and 100 % of the labels (ssl_depth.md, .csv,
+# .json and ssl_top1_vs_depth_10.png, _100.png); at a depth whose positives are the study's own
+# (the miners' default, 0.7 m) the study's models are linked, not trained again. With
+# PLATEAU_EPOCHS set (e.g. "10 20 40 80"), first the accuracy-against-epochs curve that sizes
+# EPOCHS: the first loss trained on the training homes alone for each epoch count, kind of
+# positives (PLATEAU_KINDS) and seed, and scored on the last training home (ssl_epochs.md,
+# .csv, .json, ssl_top1_vs_epochs_10.png, _100.png); PLATEAU_ONLY=1 stops after it.
+# EPOCHS=auto then trains each kind of positives (and the supervised baseline, as none) for
+# the epoch count of the curve with the best mean Top-1 over the three label fractions
+# (ssl_epochs_choice.json); it needs PLATEAU_EPOCHS and every kind in PLATEAU_KINDS.
 #
 # Usage: benchmarks/ssl_study.sh [WORK_DIR]
 # Environment (defaults in brackets): VOXMATCH [./build/bin/voxmatch], HOMES [6],
 # TEST_HOMES [2], SEEDS ["1 2 3"], LOSSES [simsiam], EPOCHS [20], WIDTH [0.125],
 # IMAGE_SIZE [32], BATCH [128], LR [0.05], THREADS [0], ETH80 [../shared/data/eth80],
 # SIM_SEED [101], DEPTHS ["": no depth study], PLATEAU_EPOCHS ["": no curve],
-# PLATEAU_KINDS ["none voxel"; with EPOCHS=auto "none polygon voxel truth"], PLATEAU_ONLY [""].
-# The defaults (EPOCHS 20) are meant for the 2-core machine; the default study's time with
-# the fixed predictor rate is not measured yet, nor is how long to train settled
-# (docs/studies/ssl-epochs.md).
+# PLATEAU_KINDS ["none voxel"; with EPOCHS=auto "none polygon voxel truth"], PLATEAU_ONLY [""],
+# RESUME ["": train every model; set, keep each model that already has its linear evaluation,
+# so a study cut short, or one given DEPTHS afterwards, goes on where it stopped; only with
+# unchanged settings].
+# The defaults (EPOCHS 20) are sized for the 2-core machine: the default study takes about 55
+# minutes there, the depth study about 4 minutes per model (docs/ssl.md).
 set -euo pipefail
 
 VOXMATCH=${VOXMATCH:-./build/bin/voxmatch}
@@ -60,6 +63,7 @@ if [ "$EPOCHS" = auto ]; then
 fi
 PLATEAU_KINDS=${PLATEAU_KINDS:-"none voxel"}
 PLATEAU_ONLY=${PLATEAU_ONLY:-}
+RESUME=${RESUME:-}
 ETH80=${ETH80:-../shared/data/eth80}
 SIM_SEED=${SIM_SEED:-101}
 TRAIN_HOMES=$((HOMES - TEST_HOMES))
@@ -75,14 +79,17 @@ epochs_for() {
   fi
 }
 # Trains MODEL on DATASET (LOSS, POSITIVES: none, truth or a positives file, SEED, EPOCHS,
-# the held-out FRACTION) and writes its linear evaluation at LABELS to MODEL/linear_eval.json.
+# the held-out FRACTION) and writes its linear evaluation at LABELS to MODEL/linear_eval.json
+# (written whole or not at all); with RESUME set, a MODEL that has one is kept as it is.
 train_and_score() {
   local dataset=$1 loss=$2 positives=$3 seed=$4 epochs=$5 fraction=$6 labels=$7 model=$8
+  if [ -n "$RESUME" ] && [ -s "$model/linear_eval.json" ]; then return 0; fi
   "$VOXMATCH" train "$dataset" --loss "$loss" --positives "$positives" --seed "$seed" \
     --epochs "$epochs" --width "$WIDTH" --image-size "$IMAGE_SIZE" --batch-size "$BATCH" \
     --lr "$LR" --test-fraction "$fraction" --threads "$THREADS" --out "$model" --force
   "$VOXMATCH" linear-eval "$model" "$dataset" --labels "$labels" --seed "$seed" \
-    --threads "$THREADS" --json > "$model/linear_eval.json"
+    --threads "$THREADS" --json > "$model/linear_eval.json.partial"
+  mv "$model/linear_eval.json.partial" "$model/linear_eval.json"
 }
 echo "ssl study in $WORK: $HOMES homes ($TEST_HOMES held out), seeds $SEEDS, losses $LOSSES, $EPOCHS epochs"
 
@@ -155,9 +162,11 @@ done
 # The supervised baseline from random initialisation, on the same label subsets.
 for seed in $SEEDS; do
   model="$WORK/models/${LOSSES%% *}_none_s${seed}"
+  if [ -n "$RESUME" ] && [ -s "$model/supervised.json" ]; then continue; fi
   "$VOXMATCH" linear-eval "$model" "$WORK/data" --labels 1,10,100 --seed "$seed" \
     --supervised --supervised-epochs "$(epochs_for none)" --threads "$THREADS" --json \
-    > "$model/supervised.json"
+    > "$model/supervised.json.partial"
+  mv "$model/supervised.json.partial" "$model/supervised.json"
 done
 
 python3 "$(dirname "$0")/ssl_tables.py" study "$WORK" "$LOSSES" "$SEEDS"
@@ -181,9 +190,16 @@ for depth in $DEPTHS; do
     "$VOXMATCH" evaluate "$WORK/data" --pairs "$run/pairs.csv" --max-depth "$depth" --json \
       > "$run/evaluation.json"
     for seed in $SEEDS; do
+      model="$WORK/depth/models/${loss}_${method}_d${depth}_s$seed"
+      # At the study's own max depth the positives are the study's, and so is the model
+      # (training and evaluation are deterministic): link it rather than train it again.
+      if cmp -s "$run/positives.jsonl" "$WORK/mined_$method/positives.jsonl"; then
+        mkdir -p "$(dirname "$model")" && rm -rf "$model"
+        ln -s "../../models/${loss}_${method}_s$seed" "$model"
+        continue
+      fi
       train_and_score "$WORK/data" "$loss" "$run/positives.jsonl" "$seed" \
-        "$(epochs_for "$method")" "$FRACTION" 10,100 \
-        "$WORK/depth/models/${loss}_${method}_d${depth}_s$seed"
+        "$(epochs_for "$method")" "$FRACTION" 1,10,100 "$model"
     done
   done
 done
