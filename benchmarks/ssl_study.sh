@@ -78,18 +78,25 @@ epochs_for() {
     echo "$EPOCHS"
   fi
 }
+# Runs COMMAND... with its standard output to FILE, written whole or not at all (a run killed
+# part way leaves no truncated FILE for RESUME to trust).
+written_whole() {
+  local file=$1
+  shift
+  "$@" > "$file.partial"
+  mv "$file.partial" "$file"
+}
 # Trains MODEL on DATASET (LOSS, POSITIVES: none, truth or a positives file, SEED, EPOCHS,
 # the held-out FRACTION) and writes its linear evaluation at LABELS to MODEL/linear_eval.json
-# (written whole or not at all); with RESUME set, a MODEL that has one is kept as it is.
+# (written whole); with RESUME set, a MODEL that has one is kept as it is.
 train_and_score() {
   local dataset=$1 loss=$2 positives=$3 seed=$4 epochs=$5 fraction=$6 labels=$7 model=$8
   if [ -n "$RESUME" ] && [ -s "$model/linear_eval.json" ]; then return 0; fi
   "$VOXMATCH" train "$dataset" --loss "$loss" --positives "$positives" --seed "$seed" \
     --epochs "$epochs" --width "$WIDTH" --image-size "$IMAGE_SIZE" --batch-size "$BATCH" \
     --lr "$LR" --test-fraction "$fraction" --threads "$THREADS" --out "$model" --force
-  "$VOXMATCH" linear-eval "$model" "$dataset" --labels "$labels" --seed "$seed" \
-    --threads "$THREADS" --json > "$model/linear_eval.json.partial"
-  mv "$model/linear_eval.json.partial" "$model/linear_eval.json"
+  written_whole "$model/linear_eval.json" "$VOXMATCH" linear-eval "$model" "$dataset" \
+    --labels "$labels" --seed "$seed" --threads "$THREADS" --json
 }
 echo "ssl study in $WORK: $HOMES homes ($TEST_HOMES held out), seeds $SEEDS, losses $LOSSES, $EPOCHS epochs"
 
@@ -163,10 +170,9 @@ done
 for seed in $SEEDS; do
   model="$WORK/models/${LOSSES%% *}_none_s${seed}"
   if [ -n "$RESUME" ] && [ -s "$model/supervised.json" ]; then continue; fi
-  "$VOXMATCH" linear-eval "$model" "$WORK/data" --labels 1,10,100 --seed "$seed" \
-    --supervised --supervised-epochs "$(epochs_for none)" --threads "$THREADS" --json \
-    > "$model/supervised.json.partial"
-  mv "$model/supervised.json.partial" "$model/supervised.json"
+  written_whole "$model/supervised.json" "$VOXMATCH" linear-eval "$model" "$WORK/data" \
+    --labels 1,10,100 --seed "$seed" --supervised --supervised-epochs "$(epochs_for none)" \
+    --threads "$THREADS" --json
 done
 
 python3 "$(dirname "$0")/ssl_tables.py" study "$WORK" "$LOSSES" "$SEEDS"

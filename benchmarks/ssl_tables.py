@@ -22,10 +22,18 @@ epochs reads WORK/epochs/models/LOSS_KIND_eEPOCHS_sSEED/linear_eval.json (valida
        fewer epochs on a tie).
 The standard deviation is the sample one (n - 1); with one seed it is 0.
 """
+import functools
 import json
 import math
 import os
 import sys
+
+
+@functools.lru_cache(maxsize=None)
+def load(path):
+    """The parsed JSON file at path, read once however many tables use it (not to be mutated)."""
+    with open(path) as f:
+        return json.load(f)
 
 
 def mean_sd(values):
@@ -36,8 +44,7 @@ def mean_sd(values):
 
 
 def read_results(path, keep=lambda r: True):
-    with open(path) as f:
-        return [r for r in json.load(f)["results"] if keep(r)]
+    return [r for r in load(path)["results"] if keep(r)]
 
 
 def summarise(paths, keep=lambda r: True):
@@ -72,10 +79,7 @@ def paired_difference(values):
 
 def mean_rank(linear_eval_paths):
     """Mean effective rank of the models' features (None where the files predate it)."""
-    ranks = []
-    for path in linear_eval_paths:
-        with open(path) as f:
-            ranks.append(json.load(f).get("feature_rank"))
+    ranks = [load(path).get("feature_rank") for path in linear_eval_paths]
     return None if None in ranks else sum(ranks) / len(ranks)
 
 
@@ -113,16 +117,13 @@ ACCURACY_COLUMNS = [("labels", "---:", lambda r: f"{r['labels_percent']:g} %"),
 
 def trained_epochs(linear_eval_paths):
     """The epochs the models were trained for (from each model.json); one number or a list."""
-    counts = set()
-    for path in linear_eval_paths:
-        with open(os.path.join(os.path.dirname(path), "model.json")) as f:
-            counts.add(json.load(f)["options"]["epochs"])
+    counts = {load(os.path.join(os.path.dirname(path), "model.json"))["options"]["epochs"]
+              for path in linear_eval_paths}
     return counts.pop() if len(counts) == 1 else " ".join(str(c) for c in sorted(counts))
 
 
 def pair_figures(path):
-    with open(path) as f:
-        e = json.load(f)
+    e = load(path)
     return e["precision"], e["recall"]
 
 

@@ -143,16 +143,15 @@ std::vector<EpochLog> train(SslNet& net, const CropSet& crops, const PositiveLis
   // With a fixed predictor rate the predictor is a second parameter group, off the schedule,
   // so it stays at base_lr.
   const bool fixed_predictor = o.fixed_predictor_rate && o.loss == Loss::kSimSiam;
-  std::vector<torch::Tensor> scheduled = net->parameters();
-  if (fixed_predictor) {
-    scheduled = net->backbone->parameters();
-    for (const auto& p : net->projector->parameters()) scheduled.push_back(p);
-  }
   std::vector<torch::optim::OptimizerParamGroup> groups;
-  groups.emplace_back(scheduled, std::make_unique<torch::optim::SGDOptions>(sgd()));
   if (fixed_predictor) {
+    std::vector<torch::Tensor> scheduled = net->backbone->parameters();
+    for (const auto& p : net->projector->parameters()) scheduled.push_back(p);
+    groups.emplace_back(std::move(scheduled), std::make_unique<torch::optim::SGDOptions>(sgd()));
     groups.emplace_back(net->predictor->parameters(),
                         std::make_unique<torch::optim::SGDOptions>(sgd()));
+  } else {
+    groups.emplace_back(net->parameters(), std::make_unique<torch::optim::SGDOptions>(sgd()));
   }
   torch::optim::SGD optimizer(std::move(groups), sgd());
   sim::Rng order_rng(viewSeed(o.seed, -1, 0, 3));
