@@ -34,7 +34,8 @@
 # so a study cut short, or one given DEPTHS afterwards, goes on where it stopped; only with
 # unchanged settings].
 # The defaults (EPOCHS 20) are sized for the 2-core machine: the default study takes about 55
-# minutes there, the depth study about 4 minutes per model (docs/ssl.md).
+# minutes there, SimCLR and the triplet loss added (LOSSES="simsiam simclr triplet") about 100
+# minutes more, the depth study about 4 minutes per model (docs/ssl.md).
 set -euo pipefail
 
 VOXMATCH=${VOXMATCH:-./build/bin/voxmatch}
