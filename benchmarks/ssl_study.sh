@@ -23,6 +23,9 @@
 # EPOCHS=auto then trains each kind of positives (and the supervised baseline, as none) for
 # the epoch count of the curve with the best mean Top-1 over the three label fractions
 # (ssl_epochs_choice.json); it needs PLATEAU_EPOCHS and every kind in PLATEAU_KINDS.
+# With MIXES set (e.g. "0.5"), each loss also trains polygon and voxel positives at each of
+# those `--positive-probability` values (kinds polygon_pP, voxel_pP: a mined view with
+# probability P, else the augmented crop itself), in the tables beside the others.
 #
 # Usage: benchmarks/ssl_study.sh [WORK_DIR]
 # Environment (defaults in brackets): VOXMATCH [./build/bin/voxmatch], HOMES [6],
@@ -30,6 +33,7 @@
 # IMAGE_SIZE [32], BATCH [128], LR [0.05], THREADS [0], ETH80 [../shared/data/eth80],
 # SIM_SEED [101], DEPTHS ["": no depth study], PLATEAU_EPOCHS ["": no curve],
 # PLATEAU_KINDS ["none voxel"; with EPOCHS=auto "none polygon voxel truth"], PLATEAU_ONLY [""],
+# MIXES ["": none],
 # RESUME ["": train every model; set, keep each model that already has its linear evaluation,
 # so a study cut short, or one given DEPTHS afterwards, goes on where it stopped; only with
 # unchanged settings].
@@ -64,6 +68,11 @@ if [ "$EPOCHS" = auto ]; then
 fi
 PLATEAU_KINDS=${PLATEAU_KINDS:-"none voxel"}
 PLATEAU_ONLY=${PLATEAU_ONLY:-}
+MIXES=${MIXES:-}
+for mix in $MIXES; do
+  python3 -c "import sys; p = float(sys.argv[1]); sys.exit(0 if 0 < p < 1 else 1)" "$mix" ||
+    { echo "ssl_study.sh: MIXES holds $mix; each must be a probability strictly between 0 and 1" >&2; exit 2; }
+done
 RESUME=${RESUME:-}
 ETH80=${ETH80:-../shared/data/eth80}
 SIM_SEED=${SIM_SEED:-101}
@@ -88,14 +97,16 @@ written_whole() {
   mv "$file.partial" "$file"
 }
 # Trains MODEL on DATASET (LOSS, POSITIVES: none, truth or a positives file, SEED, EPOCHS,
-# the held-out FRACTION) and writes its linear evaluation at LABELS to MODEL/linear_eval.json
-# (written whole); with RESUME set, a MODEL that has one is kept as it is.
+# the held-out FRACTION, then any further `train` options) and writes its linear evaluation at
+# LABELS to MODEL/linear_eval.json (written whole); with RESUME set, a MODEL that has one is
+# kept as it is.
 train_and_score() {
   local dataset=$1 loss=$2 positives=$3 seed=$4 epochs=$5 fraction=$6 labels=$7 model=$8
+  shift 8
   if [ -n "$RESUME" ] && [ -s "$model/linear_eval.json" ]; then return 0; fi
   "$VOXMATCH" train "$dataset" --loss "$loss" --positives "$positives" --seed "$seed" \
     --epochs "$epochs" --width "$WIDTH" --image-size "$IMAGE_SIZE" --batch-size "$BATCH" \
-    --lr "$LR" --test-fraction "$fraction" --threads "$THREADS" --out "$model" --force
+    --lr "$LR" --test-fraction "$fraction" --threads "$THREADS" --out "$model" --force "$@"
   written_whole "$model/linear_eval.json" "$VOXMATCH" linear-eval "$model" "$dataset" \
     --labels "$labels" --seed "$seed" --threads "$THREADS" --json
 }
@@ -166,6 +177,15 @@ for loss in $LOSSES; do
         "$FRACTION" 1,10,100 "$WORK/models/${loss}_${positives}_s${seed}"
     done
   done
+  for mix in $MIXES; do
+    for method in polygon voxel; do
+      for seed in $SEEDS; do
+        train_and_score "$WORK/data" "$loss" "$WORK/mined_$method/positives.jsonl" "$seed" \
+          "$(epochs_for "$method")" "$FRACTION" 1,10,100 \
+          "$WORK/models/${loss}_${method}_p${mix}_s${seed}" --positive-probability "$mix"
+      done
+    done
+  done
 done
 # The supervised baseline from random initialisation, on the same label subsets.
 for seed in $SEEDS; do
@@ -176,7 +196,7 @@ for seed in $SEEDS; do
     --threads "$THREADS" --json
 done
 
-python3 "$(dirname "$0")/ssl_tables.py" study "$WORK" "$LOSSES" "$SEEDS"
+python3 "$(dirname "$0")/ssl_tables.py" study "$WORK" "$LOSSES" "$SEEDS" "$MIXES"
 for loss in $LOSSES; do
   "$VOXMATCH" plot "$WORK/ssl_study.csv" --x labels_log10 --y top1_mean --series positives \
     --where "loss=$loss" --where "loss=supervised (random init)" \

@@ -3,17 +3,25 @@
 evaluations its models wrote, as Markdown, CSV and JSON.
 
 Usage:
-  ssl_tables.py study  WORK "LOSSES" "SEEDS"
+  ssl_tables.py study  WORK "LOSSES" "SEEDS" ["MIXES"]
+  ssl_tables.py pooled OUT "WORKS" "LOSSES" "SEEDS"
   ssl_tables.py depth  WORK LOSS "SEEDS" "DEPTHS"
   ssl_tables.py epochs WORK LOSS "SEEDS" "EPOCH_COUNTS" "KINDS"
 
-study  reads WORK/models/LOSS_KIND_sSEED/linear_eval.json (KIND: none, polygon, voxel, truth),
-       WORK/models/LOSS_none_sSEED/supervised.json and WORK/mined_METHOD/evaluation.json;
-       writes WORK/ssl_study.{md,csv,json} and WORK/ssl_study_differences.{md,csv,json}: each
-       kind of mined or true positives against Standard (none) of the same loss, the
-       difference paired by seed (same initialisation, augmentations and label subsets), its
-       95 % confidence interval (Student's t over the seeds) and whether it exceeds the
-       seed-to-seed spread (the interval excludes 0).
+study  reads WORK/models/LOSS_KIND_sSEED/linear_eval.json (KIND: none, polygon, voxel, truth,
+       and polygon_pP, voxel_pP for each P in MIXES), WORK/models/LOSS_none_sSEED/supervised.json
+       and WORK/mined_METHOD/evaluation.json; writes WORK/ssl_study.{md,csv,json} and
+       WORK/ssl_study_differences.{md,csv,json}: each kind of mined or true positives against
+       Standard (none) of the same loss, the difference paired by seed (same initialisation,
+       augmentations and label subsets), its 95 % confidence interval (Student's t over the
+       seeds) and whether it exceeds the seed-to-seed spread (the interval excludes 0).
+pooled reads the same files of several studies (WORKS: one folder per simulated dataset, each
+       run with the same settings but its own SIM_SEED) and treats every (dataset, seed) as one
+       replicate; writes OUT/ssl_pooled.{md,csv,json} (mean ± standard deviation over the
+       replicates, and each dataset's own mean) and OUT/ssl_pooled_differences.{md,csv,json}:
+       the difference from Standard paired by replicate, its 95 % interval over the replicates,
+       and each dataset's own mean difference, so a reader sees whether its sign holds on
+       every set of homes.
 depth  reads WORK/depth/mined_METHOD_dDEPTH/evaluation.json and
        WORK/depth/models/LOSS_METHOD_dDEPTH_sSEED/linear_eval.json; writes WORK/ssl_depth.*.
 epochs reads WORK/epochs/models/LOSS_KIND_eEPOCHS_sSEED/linear_eval.json (validation on the
@@ -127,17 +135,42 @@ def pair_figures(path):
     return e["precision"], e["recall"]
 
 
-def study(work, losses, seeds):
-    pairs = {m: pair_figures(os.path.join(work, f"mined_{m}", "evaluation.json"))
-             for m in ("polygon", "voxel")}
-    pairs["truth"] = (1.0, 1.0)
+KINDS = ("none", "polygon", "voxel", "truth")
+
+
+def kinds_with(mixes):
+    """The study's kinds of positives: KINDS, then each miner at each mixing probability."""
+    return list(KINDS) + [f"{method}_p{p}" for p in mixes for method in ("polygon", "voxel")]
+
+
+def miner_of(kind):
+    """The mining method a kind of positives comes from (None for none and truth)."""
+    method = kind.split("_p")[0]
+    return method if method in ("polygon", "voxel") else None
+
+
+def mined_pairs(work):
+    """{method: (pair precision, pair recall)} of the study's two mining runs."""
+    return {m: pair_figures(os.path.join(work, f"mined_{m}", "evaluation.json"))
+            for m in ("polygon", "voxel")}
+
+
+def pair_columns(pairs, kind):
+    if kind == "truth":
+        return 1.0, 1.0
+    return pairs.get(miner_of(kind), (None, None))
+
+
+def study(work, losses, seeds, mixes=()):
+    pairs = mined_pairs(work)
+    kinds = kinds_with(mixes)
     rows = []
     for loss in losses:
-        for kind in ("none", "polygon", "voxel", "truth"):
+        for kind in kinds:
             paths = [os.path.join(work, "models", f"{loss}_{kind}_s{s}", "linear_eval.json")
                      for s in seeds]
             for label, (t, b, n) in summarise(paths).items():
-                precision, recall = pairs.get(kind, (None, None))
+                precision, recall = pair_columns(pairs, kind)
                 rows.append({"loss": loss, "positives": kind, "epochs": trained_epochs(paths),
                              "labels_percent": label, "labels_log10": math.log10(label),
                              **accuracy_columns(t, b, n),
@@ -149,14 +182,17 @@ def study(work, losses, seeds):
                      "epochs": None, "labels_percent": label, "labels_log10": math.log10(label),
                      **accuracy_columns(t, b, n), "pair_precision": None, "pair_recall": None,
                      "feature_rank": None})
-    precision = lambda r: "" if r["pair_precision"] is None else f"{r['pair_precision']:.3f}"
     rank = lambda r: "" if r["feature_rank"] is None else f"{r['feature_rank']:.1f}"
     write_tables(work, "ssl_study", rows,
                  [("loss", "---", lambda r: r["loss"]), ("positives", "---", lambda r: r["positives"]),
                   ("epochs", "---:", lambda r: cell(r["epochs"])),
-                  ("pair precision", "---:", precision)] + ACCURACY_COLUMNS +
+                  ("pair precision", "---:", shown_precision)] + ACCURACY_COLUMNS +
                  [("effective rank", "---:", rank)])
-    differences(work, losses, seeds)
+    differences(work, losses, seeds, kinds)
+
+
+def shown_precision(r):
+    return "" if r["pair_precision"] is None else f"{r['pair_precision']:.3f}"
 
 
 def per_seed(path):
@@ -164,37 +200,97 @@ def per_seed(path):
     return {r["labels_percent"]: (r["top1"], r["balanced_top1"]) for r in read_results(path)}
 
 
-def differences(work, losses, seeds):
+def model_file(work, loss, kind, seed, name="linear_eval.json"):
+    return os.path.join(work, "models", f"{loss}_{kind}_s{seed}", name)
+
+
+def difference_columns(differences_by_replicate):
+    """The paired difference of each accuracy over the replicates, as table columns."""
+    row = {}
+    for i, name in ((0, "top1"), (1, "balanced")):
+        m, half = paired_difference([d[i] for d in differences_by_replicate])
+        row.update({f"{name}_difference": m, f"{name}_half_width_95": half,
+                    f"{name}_exceeds_spread": None if half is None else abs(m) > half})
+    return row
+
+
+def shown_difference(name):
+    def show(r):
+        m, half = r[f"{name}_difference"], r[f"{name}_half_width_95"]
+        if half is None:
+            return f"{100 * m:+.1f} (one seed)"
+        verdict = "**exceeds the spread**" if r[f"{name}_exceeds_spread"] else "within the spread"
+        return f"{100 * m:+.1f} ± {100 * half:.1f}, {verdict}"
+    return show
+
+
+DIFFERENCE_COLUMNS = [("loss", "---", lambda r: r["loss"]),
+                      ("positives against Standard", "---", lambda r: r["positives"]),
+                      ("labels", "---:", lambda r: f"{r['labels_percent']:g} %"),
+                      ("Top-1 difference (points, 95 %)", "---", shown_difference("top1")),
+                      ("balanced Top-1 difference", "---", shown_difference("balanced"))]
+
+
+def differences(work, losses, seeds, kinds):
     rows = []
     for loss in losses:
-        model = lambda kind, s: os.path.join(work, "models", f"{loss}_{kind}_s{s}",
-                                             "linear_eval.json")
-        standard = {s: per_seed(model("none", s)) for s in seeds}
-        for kind in ("polygon", "voxel", "truth"):
-            other = {s: per_seed(model(kind, s)) for s in seeds}
+        standard = {s: per_seed(model_file(work, loss, "none", s)) for s in seeds}
+        for kind in kinds[1:]:
+            other = {s: per_seed(model_file(work, loss, kind, s)) for s in seeds}
             for label in sorted(standard[seeds[0]]):
-                row = {"loss": loss, "positives": kind, "labels_percent": label, "seeds": len(seeds)}
-                for i, name in ((0, "top1"), (1, "balanced")):
-                    m, half = paired_difference([other[s][label][i] - standard[s][label][i]
-                                                 for s in seeds])
-                    row.update({f"{name}_difference": m, f"{name}_half_width_95": half,
-                                f"{name}_exceeds_spread": None if half is None else abs(m) > half})
-                rows.append(row)
+                rows.append({"loss": loss, "positives": kind, "labels_percent": label,
+                             "seeds": len(seeds),
+                             **difference_columns([
+                                 [o - b for o, b in zip(other[s][label], standard[s][label])]
+                                 for s in seeds])})
+    write_tables(work, "ssl_study_differences", rows, DIFFERENCE_COLUMNS)
 
-    def shown(name):
-        def show(r):
-            m, half = r[f"{name}_difference"], r[f"{name}_half_width_95"]
-            if half is None:
-                return f"{100 * m:+.1f} (one seed)"
-            verdict = "**exceeds the spread**" if r[f"{name}_exceeds_spread"] else "within the spread"
-            return f"{100 * m:+.1f} ± {100 * half:.1f}, {verdict}"
-        return show
-    write_tables(work, "ssl_study_differences", rows,
+
+def pooled(out, works, losses, seeds):
+    """The study's tables over every (dataset, seed) replicate of several studies."""
+    names = [os.path.basename(os.path.normpath(w)) for w in works]
+    pairs = {w: mined_pairs(w) for w in works}
+    replicates = [(w, s) for w in works for s in seeds]
+    rows, difference_rows = [], []
+    for loss in losses:
+        results = {kind: {(w, s): per_seed(model_file(w, loss, kind, s)) for w, s in replicates}
+                   for kind in KINDS}
+        for kind in KINDS:
+            per_dataset = lambda label, i: " ".join(
+                f"{n} {100 * mean_sd([results[kind][(w, s)][label][i] for s in seeds])[0]:.1f}"
+                for n, w in zip(names, works))
+            precisions = [pair_columns(pairs[w], kind)[0] for w in works]
+            for label in sorted(results[kind][replicates[0]]):
+                values = [results[kind][r][label] for r in replicates]
+                rows.append({"loss": loss, "positives": kind, "labels_percent": label,
+                             "labels_log10": math.log10(label),
+                             **accuracy_columns(mean_sd([v[0] for v in values]),
+                                                mean_sd([v[1] for v in values]), len(values)),
+                             "top1_by_dataset": per_dataset(label, 0),
+                             "pair_precision": None if None in precisions else
+                             sum(precisions) / len(precisions)})
+                if kind == "none":
+                    continue
+                by_replicate = {r: [o - b for o, b in zip(results[kind][r][label],
+                                                          results["none"][r][label])]
+                                for r in replicates}
+                difference_rows.append({
+                    "loss": loss, "positives": kind, "labels_percent": label,
+                    "seeds": len(replicates), **difference_columns(list(by_replicate.values())),
+                    "top1_difference_by_dataset": " ".join(
+                        f"{n} {100 * mean_sd([by_replicate[(w, s)][0] for s in seeds])[0]:+.1f}"
+                        for n, w in zip(names, works))})
+    os.makedirs(out, exist_ok=True)
+    write_tables(out, "ssl_pooled", rows,
                  [("loss", "---", lambda r: r["loss"]),
-                  ("positives against Standard", "---", lambda r: r["positives"]),
-                  ("labels", "---:", lambda r: f"{r['labels_percent']:g} %"),
-                  ("Top-1 difference (points, 95 %)", "---", shown("top1")),
-                  ("balanced Top-1 difference", "---", shown("balanced"))])
+                  ("positives", "---", lambda r: r["positives"]),
+                  ("pair precision", "---:", shown_precision)] + ACCURACY_COLUMNS +
+                 [("replicates", "---:", lambda r: str(r["seeds"])),
+                  ("Top-1 per dataset (%)", "---", lambda r: r["top1_by_dataset"])])
+    write_tables(out, "ssl_pooled_differences", difference_rows,
+                 DIFFERENCE_COLUMNS +
+                 [("Top-1 difference per dataset", "---",
+                   lambda r: r["top1_difference_by_dataset"])])
 
 
 def depth(work, loss, seeds, depths):
@@ -240,11 +336,13 @@ def epochs(work, loss, seeds, counts, kinds):
 
 
 def main(argv):
-    if len(argv) < 2 or argv[1] not in ("study", "depth", "epochs"):
+    if len(argv) < 3 or argv[1] not in ("study", "pooled", "depth", "epochs"):
         sys.exit(__doc__)
     work, rest = argv[2], [a.split() for a in argv[3:]]
-    if argv[1] == "study" and len(rest) == 2:
-        study(work, rest[0], rest[1])
+    if argv[1] == "study" and len(rest) in (2, 3):
+        study(work, rest[0], rest[1], rest[2] if len(rest) == 3 else [])
+    elif argv[1] == "pooled" and len(rest) == 3 and rest[0]:
+        pooled(work, rest[0], rest[1], rest[2])
     elif argv[1] == "depth" and len(rest) == 3:
         depth(work, rest[0][0], rest[1], rest[2])
     elif argv[1] == "epochs" and len(rest) == 4:
