@@ -39,6 +39,7 @@ BENCHMARK(BM_SimSiamStep)
     ->Args({250, 32})
     ->Args({1000, 32})
     ->Args({125, 64})
+    ->Args({1000, 64})
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime()
     ->Iterations(3);
