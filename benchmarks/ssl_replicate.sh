@@ -7,7 +7,7 @@
 # dataset's own mean), WORK_DIR/ssl_pooled_differences.{md,csv,json} (each kind of positives
 # against Standard, paired by replicate, its 95 % interval and each dataset's own mean
 # difference) and WORK_DIR/ssl_pooled_top1_LOSS.png. The pooled tables cover the four kinds
-# of positives (MIXES rows stay in each dataset's own tables).
+# of positives and, with MIXES set, the polygon_pP and voxel_pP rows of each P in MIXES.
 #
 # Usage: benchmarks/ssl_replicate.sh [WORK_DIR]
 # Environment (defaults in brackets): SIM_SEEDS ["101 202"; distinct], LOSSES [triplet],
@@ -31,7 +31,8 @@ for sim in "${sims[@]}"; do
   SIM_SEED=$sim "$(dirname "$0")/ssl_study.sh" "$WORK/sim$sim"
   works+=("$WORK/sim$sim")
 done
-python3 "$(dirname "$0")/ssl_tables.py" pooled "$WORK" "${works[*]}" "$LOSSES" "$SEEDS"
+python3 "$(dirname "$0")/ssl_tables.py" pooled "$WORK" "${works[*]}" "$LOSSES" "$SEEDS" \
+  "${MIXES:-}"
 VOXMATCH=${VOXMATCH:-./build/bin/voxmatch}
 for loss in $LOSSES; do
   "$VOXMATCH" plot "$WORK/ssl_pooled.csv" --x labels_log10 --y top1_mean --series positives \

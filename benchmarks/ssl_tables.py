@@ -4,7 +4,7 @@ evaluations its models wrote, as Markdown, CSV and JSON.
 
 Usage:
   ssl_tables.py study  WORK "LOSSES" "SEEDS" ["MIXES"]
-  ssl_tables.py pooled OUT "WORKS" "LOSSES" "SEEDS"
+  ssl_tables.py pooled OUT "WORKS" "LOSSES" "SEEDS" ["MIXES"]
   ssl_tables.py depth  WORK LOSS "SEEDS" "DEPTHS"
   ssl_tables.py epochs WORK LOSS "SEEDS" "EPOCH_COUNTS" "KINDS"
 
@@ -21,7 +21,8 @@ pooled reads the same files of several studies (WORKS: one folder per simulated 
        replicates, and each dataset's own mean) and OUT/ssl_pooled_differences.{md,csv,json}:
        the difference from Standard paired by replicate, its 95 % interval over the replicates,
        and each dataset's own mean difference, so a reader sees whether its sign holds on
-       every set of homes.
+       every set of homes. With MIXES, the polygon_pP and voxel_pP rows as well (every study
+       must then have trained them).
 depth  reads WORK/depth/mined_METHOD_dDEPTH/evaluation.json and
        WORK/depth/models/LOSS_METHOD_dDEPTH_sSEED/linear_eval.json; writes WORK/ssl_depth.*.
 epochs reads WORK/epochs/models/LOSS_KIND_eEPOCHS_sSEED/linear_eval.json (validation on the
@@ -167,8 +168,7 @@ def study(work, losses, seeds, mixes=()):
     rows = []
     for loss in losses:
         for kind in kinds:
-            paths = [os.path.join(work, "models", f"{loss}_{kind}_s{s}", "linear_eval.json")
-                     for s in seeds]
+            paths = [model_file(work, loss, kind, s) for s in seeds]
             for label, (t, b, n) in summarise(paths).items():
                 precision, recall = pair_columns(pairs, kind)
                 rows.append({"loss": loss, "positives": kind, "epochs": trained_epochs(paths),
@@ -176,7 +176,7 @@ def study(work, losses, seeds, mixes=()):
                              **accuracy_columns(t, b, n),
                              "pair_precision": precision, "pair_recall": recall,
                              "feature_rank": mean_rank(paths)})
-    paths = [os.path.join(work, "models", f"{losses[0]}_none_s{s}", "supervised.json") for s in seeds]
+    paths = [model_file(work, losses[0], "none", s, "supervised.json") for s in seeds]
     for label, (t, b, n) in summarise(paths, lambda r: r["method"].startswith("supervised")).items():
         rows.append({"loss": "supervised (random init)", "positives": "labels only",
                      "epochs": None, "labels_percent": label, "labels_log10": math.log10(label),
@@ -246,16 +246,17 @@ def differences(work, losses, seeds, kinds):
     write_tables(work, "ssl_study_differences", rows, DIFFERENCE_COLUMNS)
 
 
-def pooled(out, works, losses, seeds):
+def pooled(out, works, losses, seeds, mixes=()):
     """The study's tables over every (dataset, seed) replicate of several studies."""
+    kinds = kinds_with(mixes)
     names = [os.path.basename(os.path.normpath(w)) for w in works]
     pairs = {w: mined_pairs(w) for w in works}
     replicates = [(w, s) for w in works for s in seeds]
     rows, difference_rows = [], []
     for loss in losses:
         results = {kind: {(w, s): per_seed(model_file(w, loss, kind, s)) for w, s in replicates}
-                   for kind in KINDS}
-        for kind in KINDS:
+                   for kind in kinds}
+        for kind in kinds:
             per_dataset = lambda label, i: " ".join(
                 f"{n} {100 * mean_sd([results[kind][(w, s)][label][i] for s in seeds])[0]:.1f}"
                 for n, w in zip(names, works))
@@ -341,8 +342,8 @@ def main(argv):
     work, rest = argv[2], [a.split() for a in argv[3:]]
     if argv[1] == "study" and len(rest) in (2, 3):
         study(work, rest[0], rest[1], rest[2] if len(rest) == 3 else [])
-    elif argv[1] == "pooled" and len(rest) == 3 and rest[0]:
-        pooled(work, rest[0], rest[1], rest[2])
+    elif argv[1] == "pooled" and len(rest) in (3, 4) and rest[0]:
+        pooled(work, rest[0], rest[1], rest[2], rest[3] if len(rest) == 4 else [])
     elif argv[1] == "depth" and len(rest) == 3:
         depth(work, rest[0][0], rest[1], rest[2])
     elif argv[1] == "epochs" and len(rest) == 4:
