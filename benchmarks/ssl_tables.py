@@ -107,12 +107,12 @@ def write_tables(work, stem, rows, columns):
         f.write(",".join(keys) + "\n")
         for r in rows:
             f.write(",".join(cell(r[k]) for k in keys) + "\n")
+    markdown = ["| " + " | ".join(c[0] for c in columns) + " |\n",
+                "|" + "|".join(c[1] for c in columns) + "|\n"]
+    markdown += ["| " + " | ".join(c[2](r) for c in columns) + " |\n" for r in rows]
     with open(os.path.join(work, stem + ".md"), "w") as f:
-        f.write("| " + " | ".join(c[0] for c in columns) + " |\n")
-        f.write("|" + "|".join(c[1] for c in columns) + "|\n")
-        for r in rows:
-            f.write("| " + " | ".join(c[2](r) for c in columns) + " |\n")
-    print(open(os.path.join(work, stem + ".md")).read())
+        f.writelines(markdown)
+    print("".join(markdown))
 
 
 def percent(mean_key, sd_key):
