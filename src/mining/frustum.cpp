@@ -35,17 +35,24 @@ Frustum makeFrustum(const Camera& camera, const Eigen::Isometry3d& world_from_ca
 
 namespace {
 
+// The parameter t at which the ray through `corner` (an index into Frustum::rays) meets the
+// floor z = floor_z_m, at eye + t · ray; nullopt unless the eye is above the floor and the ray
+// descends.
+std::optional<double> floorParameter(const Frustum& frustum, std::size_t corner, double floor_z_m) {
+  const Eigen::Vector3d& ray = frustum.rays[corner];
+  if (!(frustum.eye.z() > floor_z_m) || !(ray.z() < 0.0)) return std::nullopt;
+  return (floor_z_m - frustum.eye.z()) / ray.z();
+}
+
 // Where the rays through the bottom-right and bottom-left corners meet the floor z = floor_z_m;
 // nullopt unless both descend and the eye is above the floor.
 std::optional<std::array<Eigen::Vector2d, 2>> floorContact(const Frustum& frustum,
                                                            double floor_z_m) {
-  const Eigen::Vector3d& eye = frustum.eye;
-  if (!(eye.z() > floor_z_m)) return std::nullopt;
   std::array<Eigen::Vector2d, 2> contact;
   for (std::size_t c = 0; c < 2; ++c) {
-    const Eigen::Vector3d& ray = frustum.rays[2 + c];
-    if (!(ray.z() < 0.0)) return std::nullopt;
-    contact[c] = (eye + (floor_z_m - eye.z()) / ray.z() * ray).head<2>();
+    const std::optional<double> t = floorParameter(frustum, 2 + c, floor_z_m);
+    if (!t) return std::nullopt;
+    contact[c] = (frustum.eye + *t * frustum.rays[2 + c]).head<2>();
   }
   return contact;
 }
@@ -73,19 +80,17 @@ void boundByFloorContact(Frustum& frustum, double floor_z_m, double object_depth
 }
 
 std::optional<double> heightAtFloorContact(const Frustum& frustum, double floor_z_m) {
-  const Eigen::Vector3d& eye = frustum.eye;
-  if (!(eye.z() > floor_z_m)) return std::nullopt;
   // rays: top-left, top-right, bottom-right, bottom-left; each top corner above its bottom one.
   constexpr std::array<std::pair<std::size_t, std::size_t>, 2> kSides = {{{0, 3}, {1, 2}}};
   double sum = 0.0;
   for (const auto& [top, bottom] : kSides) {
-    const Eigen::Vector3d& down = frustum.rays[bottom];
+    const std::optional<double> t = floorParameter(frustum, bottom, floor_z_m);
+    if (!t) return std::nullopt;
+    const double distance = *t * frustum.rays[bottom].head<2>().norm();
     const Eigen::Vector3d& up = frustum.rays[top];
-    if (!(down.z() < 0.0)) return std::nullopt;
-    const double distance = (floor_z_m - eye.z()) / down.z() * down.head<2>().norm();
     const double horizontal = up.head<2>().norm();
     if (!(horizontal > 1e-12)) return std::nullopt;
-    sum += eye.z() + up.z() * distance / horizontal - floor_z_m;
+    sum += frustum.eye.z() + up.z() * distance / horizontal - floor_z_m;
   }
   return sum / 2.0;
 }
